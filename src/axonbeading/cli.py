@@ -1,0 +1,217 @@
+"""Command line: a thin shell over ``axonbeading.stability`` (argparse, tqdm).
+
+Every failure is one line on stderr, ``axonbeading: error: ...``, and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .model import ParameterError, check_k, check_lambda_a, check_m, check_rho
+
+RANGES = {"rho": "(0, 1)", "lambda_a": "(0, 1]", "k": "> 0", "m": "an integer >= 0"}
+CHECKS = {"rho": check_rho, "lambda_a": check_lambda_a, "k": lambda v: float(check_k(v)), "m": check_m}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise SystemExit(_fail(message))
+
+
+def _fail(message: str) -> int:
+    print(f"axonbeading: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _param(name):
+    """argparse type for a named model parameter, with its valid range in the message."""
+
+    def conv(text):
+        try:
+            return CHECKS[name](text)
+        except ParameterError as exc:
+            raise argparse.ArgumentTypeError(f"{exc} (valid: {name} {RANGES[name]})") from None
+
+    conv.__name__ = name
+    return conv
+
+
+def _grid(name):
+    """argparse type for ``start:stop:count`` grids (or a single value)."""
+
+    def conv(text):
+        parts = text.split(":")
+        try:
+            if len(parts) == 1:
+                values = [float(parts[0])]
+            elif len(parts) == 3:
+                count = int(parts[2])
+                if count < 1:
+                    raise ValueError
+                values = np.linspace(float(parts[0]), float(parts[1]), count).tolist()
+            else:
+                raise ValueError
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} grid must be start:stop:count (count >= 1) or a number, got {text!r}") from None
+        try:
+            return [CHECKS[name](v) for v in values]
+        except ParameterError as exc:
+            raise argparse.ArgumentTypeError(f"{exc} (valid: {name} {RANGES[name]})") from None
+
+    conv.__name__ = f"{name} grid"
+    return conv
+
+
+def _common(p, json_flag=True):
+    p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
+    p.add_argument("--lambda-a", dest="lambda_a", type=_param("lambda_a"), required=True, help="active stretch in (0, 1]")
+    p.add_argument("--m", type=_param("m"), default=0, help="azimuthal number (default 0, axisymmetric)")
+    if json_flag:
+        p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="axonbeading", description="Mechanics of axonal beading (Riccobelli, PRE 2021).")
+    parser.add_argument("--version", action="version", version=f"axonbeading {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("critical", help="critical wave number and stiffness ratio")
+    _common(p)
+
+    p = sub.add_parser("marginal", help="marginal stability curve mu(k)")
+    _common(p)
+    p.add_argument("--k", type=_param("k"), nargs="+", help="wave numbers (default: 200 points on (0, 2] and a plot)")
+    p.add_argument("--out", type=Path, default=Path("results"), help="folder for the plot (default: results)")
+
+    p = sub.add_parser("map", help="critical points over a (rho, lambda_a) grid (Fig. 4)")
+    p.add_argument("--rho", type=_grid("rho"), required=True, help="start:stop:count")
+    p.add_argument("--lambda-a", dest="lambda_a", type=_grid("lambda_a"), required=True, help="start:stop:count")
+    p.add_argument("--m", type=_param("m"), default=0)
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    p = sub.add_parser("figures", help="Fig. 3, the critical mode shapes and the non-axisymmetric modes")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    return parser
+
+
+def _fmt(x, spec=".10g"):
+    return "none" if x is None else format(x, spec)
+
+
+def cmd_critical(a):
+    from .stability import critical_point
+
+    cp = critical_point(a.rho, a.lambda_a, a.m)
+    if a.json:
+        print(json.dumps(cp.to_dict()))
+    else:
+        print(f"rho = {cp.rho:g}, lambda_a = {cp.lambda_a:g}, m = {cp.m}")
+        if cp.k_cr is None:
+            print("stable for every mu: no critical point")
+        else:
+            print(f"k_cr = {_fmt(cp.k_cr)}  mu_cr = {_fmt(cp.mu_cr)}  wavelength = {_fmt(cp.wavelength, '.6g')} Ro")
+
+
+def cmd_marginal(a):
+    from .io import save_figure, write_json
+    from .plotting import plot_marginal_curves, plot_mode_shape
+    from .stability import critical_point, marginal_curve, mode_shape
+
+    curve = marginal_curve(a.rho, a.lambda_a, a.k, a.m)
+    if a.k is not None:
+        if a.json:
+            print(json.dumps(curve.to_dict()))
+        else:
+            for k, mu in zip(curve.k, curve.mu):
+                print(f"k = {k:<10g} mu = {_fmt(mu if np.isfinite(mu) else None)}")
+        return
+    cp = critical_point(a.rho, a.lambda_a, a.m)
+    stem = f"marginal_rho{a.rho:g}_la{a.lambda_a:g}_m{a.m}"
+    fig = plot_marginal_curves({rf"$\rho={a.rho:g}$, m = {a.m}": [curve]}, {rf"$\rho={a.rho:g}$, m = {a.m}": [cp]})
+    files = [save_figure(fig, a.out / f"{stem}.{ext}") for ext in ("png", "pdf")]
+    files.append(write_json(a.out / f"{stem}.json", {**curve.to_dict(), "critical": cp.to_dict()}))
+    if cp.k_cr is not None:
+        fig = plot_mode_shape(mode_shape(a.rho, a.lambda_a, cp.k_cr, cp.mu_cr, a.m))
+        files += [save_figure(fig, a.out / f"mode_{stem[9:]}.{ext}") for ext in ("png", "pdf")]
+    if a.json:
+        print(json.dumps({**curve.to_dict(), "critical": cp.to_dict(), "files": [str(f) for f in files]}))
+        return
+    print(f"rho = {a.rho:g}, lambda_a = {a.lambda_a:g}, m = {a.m}")
+    if cp.k_cr is None:
+        print("stable for every mu at every k")
+    else:
+        print(f"critical point: k_cr = {_fmt(cp.k_cr)}  mu_cr = {_fmt(cp.mu_cr)}  wavelength = {_fmt(cp.wavelength, '.6g')} Ro")
+    for f in files:
+        print(f"wrote {f}")
+
+
+def cmd_map(a):
+    from tqdm import tqdm
+
+    from .io import save_figure, write_csv
+    from .plotting import plot_critical_map
+    from .stability import critical_map
+
+    total = len(a.rho) * len(a.lambda_a)
+    with tqdm(total=total, unit="pt", desc="critical map", disable=a.no_progress, file=sys.stderr) as bar:
+        result = critical_map(a.rho, a.lambda_a, a.m, progress=bar.update)
+    cols = ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength"]
+    files = [write_csv(a.out / "critical_map.csv", result.rows(), cols)]
+    fig = plot_critical_map(result)
+    files += [save_figure(fig, a.out / f"fig4_critical_map.{ext}") for ext in ("png", "pdf")]
+    print(f"{total} grid points: k_cr in [{np.nanmin(result.k_cr):.6g}, {np.nanmax(result.k_cr):.6g}], "
+          f"mu_cr in [{np.nanmin(result.mu_cr):.6g}, {np.nanmax(result.mu_cr):.6g}]")
+    for f in files:
+        print(f"wrote {f}")
+
+
+def cmd_figures(a):
+    from .io import save_figure
+    from .plotting import plot_azimuthal, plot_marginal_curves, plot_mode_shape
+    from .stability import critical_point, marginal_curve, mode_shape, neutral_mus
+
+    k = np.linspace(0.01, 2.0, 200)
+    lams = [0.2, 0.3, 0.4, 0.5, 0.6]
+    panels, crit, files = {}, {}, []
+    for rho in (0.8, 0.9):
+        title = rf"$\rho={rho:g}$"
+        panels[title] = [marginal_curve(rho, la, k) for la in lams]
+        crit[title] = [critical_point(rho, la) for la in lams]
+    files += [save_figure(plot_marginal_curves(panels, crit), a.out / f"fig3_marginal_curves.{ext}") for ext in ("png", "pdf")]
+    for rho in (0.8, 0.9):
+        ms = mode_shape(rho, 0.5)
+        files += [save_figure(plot_mode_shape(ms), a.out / f"mode_rho{rho:g}_la0.5.{ext}") for ext in ("png", "pdf")]
+    kk = np.linspace(0.02, 3.0, 150)
+    roots = {m: neutral_mus(kk, 0.8, 0.5, m) for m in (0, 1, 2, 3)}
+    files += [save_figure(plot_azimuthal(kk, roots, 0.8, 0.5), a.out / f"azimuthal_rho0.8_la0.5.{ext}") for ext in ("png", "pdf")]
+    for f in files:
+        print(f"wrote {f}")
+
+
+COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "figures": cmd_figures}
+
+
+def main(argv=None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        COMMANDS[args.command](args)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    except (ParameterError, ValueError, FloatingPointError) as exc:
+        return _fail(str(exc))
+    except OSError as exc:
+        return _fail(f"{exc.strerror or exc}: {exc.filename}" if exc.filename else str(exc))
+    except KeyboardInterrupt:
+        return _fail("interrupted")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

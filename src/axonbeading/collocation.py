@@ -1,0 +1,229 @@
+"""Independent thresholds by Chebyshev collocation in primitive variables.
+
+A second route to the neutral stiffness ratios, sharing nothing with the Stroh
+matrix, the Riccati equation or the Bessel solutions: the incremental
+equations are discretised directly in ``(U, V, W, P)`` in both layers.
+
+Incremental stresses (``dP = mu Gamma B + p Gamma^T - dp I``, moduli
+``c = mu B_RR``, ``d = mu B_TT``, base pressure ``p``; angular and axial
+factors as in ``stroh``)::
+
+    S_RR = (c + p) U' - P             S_RT = c V' - p (m U + V)/R
+    S_RZ = c W' - p k U               P_TR = -d (m U + V)/R + p V'
+    P_TT = (d + p)(U + m V)/R - P     P_ZT = -d m W/R - p k V
+    P_RZ' = -d k U + p W'             P_TZ = -d k V - p m W/R
+    P_ZZ = (d + p) k W - P
+
+(``P_TR`` is the (R, Theta) component with the divergence on the second index,
+``P_RZ'`` the (R, Z) one) and equilibrium ``Div dP = 0``::
+
+    S_RR' + (m P_TR + S_RR - P_TT)/R + k P_RZ' = 0
+    S_RT' + (P_TR + S_RT - m P_TT)/R + k P_TZ  = 0
+    S_RZ' + (m P_ZT + S_RZ)/R - k P_ZZ          = 0
+    U' + (U + m V)/R + k W = 0.
+
+Derivatives of the stresses are taken by the differentiation matrix applied to
+their nodal values, so ``p'(R)`` never appears explicitly.  The axoplasm uses
+Chebyshev points on ``[-rho, rho]`` folded by parity (Trefethen, *Spectral
+Methods in MATLAB*, ch. 11): ``U, V`` have parity ``(-1)**(m+1)``, ``W, P``
+parity ``(-1)**m``, so regularity on the axis is built in.  The cortex uses
+Chebyshev points on ``[rho, 1]``.  The system is affine in ``mu``,
+``(A0 + mu A1) x = 0``, and is solved as a generalised eigenproblem.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+
+__all__ = ["cheb", "neutral_mus", "marginal_mu"]
+
+
+#: Working precision of the collocation matrices (x87 extended where available).
+FLOAT = np.longdouble
+
+
+def cheb(n: int):
+    """Chebyshev points ``x_j = cos(pi j / n)`` and differentiation matrix (Trefethen's cheb)."""
+    pi = np.arccos(FLOAT(-1))
+    x = np.cos(pi * np.arange(n + 1, dtype=FLOAT) / n)
+    c = np.ones(n + 1, dtype=FLOAT)
+    c[0] = c[-1] = 2.0
+    c *= (-1.0) ** np.arange(n + 1)
+    X = np.tile(x, (n + 1, 1)).T
+    dX = X - X.T
+    D = np.outer(c, 1.0 / c) / (dX + np.eye(n + 1, dtype=FLOAT))
+    D -= np.diag(D.sum(axis=1))
+    return x, D
+
+
+def _core_grid(rho: float, n: int):
+    """Positive half of ``2n`` Chebyshev points on [-rho, rho] and folded D for parities +1, -1."""
+    x, D = cheb(2 * n - 1)
+    x = rho * x
+    D = D / rho
+    Dp = D[:n, :n] + D[:n, n:][:, ::-1]
+    Dm = D[:n, :n] - D[:n, n:][:, ::-1]
+    return x[:n], {1: Dp, -1: Dm}
+
+
+def _layer_equations(R, Dfun, m, k, c, d, p, with_v):
+    """Stress operators and equilibrium operators of one layer on its nodes.
+
+    ``Dfun(parity)`` returns the differentiation matrix for a nodal function of
+    that parity (ignored in the cortex).  Returns dict of operators acting on the
+    stacked nodal vector ``[U, (V,) W, P]``.
+    """
+    n = len(R)
+    Id = np.eye(n, dtype=FLOAT)
+    Z = np.zeros((n, n), dtype=FLOAT)
+    sm = (-1) ** m  # parity of W, P
+    su = -sm  # parity of U, V
+    invR = np.diag(1.0 / R)
+    c, d, p = (np.diag(np.broadcast_to(np.asarray(v, dtype=FLOAT), R.shape)) for v in (c, d, p))
+    Du, Dw = Dfun(su), Dfun(sm)
+
+    if with_v:
+        fields = ["U", "V", "W", "P"]
+    else:
+        fields = ["U", "W", "P"]
+
+    def op(**blocks):
+        return np.hstack([blocks.get(f, Z) for f in fields])
+
+    U = op(U=Id)
+    V = op(V=Id) if with_v else 0 * U
+    W = op(W=Id)
+    P = op(P=Id)
+    dU = op(U=Du)
+    dV = op(V=Du) if with_v else 0 * U
+    dW = op(W=Dw)
+
+    S_RR = (c + p) @ dU - P
+    S_RT = c @ dV - p @ invR @ (m * U + V)
+    S_RZ = c @ dW - k * p @ U
+    P_TR = -d @ invR @ (m * U + V) + p @ dV
+    P_TT = (d + p) @ invR @ (U + m * V) - P
+    P_ZT = -m * d @ invR @ W - k * p @ V
+    P_RZ = -k * d @ U + p @ dW
+    P_TZ = -k * d @ V - m * p @ invR @ W
+    P_ZZ = k * (d + p) @ W - P
+
+    # parities: S_RR, S_RT like P (sm); S_RZ like U (su)
+    E_R = Dfun(sm) @ S_RR + invR @ (m * P_TR + S_RR - P_TT) + k * P_RZ
+    E_T = Dfun(sm) @ S_RT + invR @ (P_TR + S_RT - m * P_TT) + k * P_TZ
+    E_Z = Dfun(su) @ S_RZ + invR @ (m * P_ZT + S_RZ) - k * P_ZZ
+    inc = dU + invR @ (U + m * V) + k * W
+    out = {"U": U, "W": W, "S_RR": S_RR, "S_RZ": S_RZ, "E_R": E_R, "E_Z": E_Z, "inc": inc}
+    if with_v:
+        out.update(V=V, S_RT=S_RT, E_T=E_T)
+    return out
+
+
+def _system(k: float, m: int, rho: float, lambda_a: float, mu: float, n_core: int, n_cortex: int):
+    with_v = m != 0
+    k, rho, lambda_a, mu = FLOAT(k), FLOAT(rho), FLOAT(lambda_a), FLOAT(mu)
+    # axoplasm: c = d = 1, p = C1
+    Rc, Dc = _core_grid(rho, n_core)
+    A = (lambda_a**6 - 1) / lambda_a**2
+    core = _layer_equations(Rc, lambda s: Dc[s], m, k, 1.0, 1.0, 1 + mu * A * np.log(rho), with_v)
+    # cortex on [rho, 1], node 0 at R = 1, last node at R = rho
+    x, D = cheb(n_cortex - 1)
+    Ro = rho + (1.0 - rho) * (x + 1.0) / 2.0
+    Do = D * 2.0 / (1.0 - rho)
+    b_rr, b_tt = lambda_a**4, lambda_a**-2
+    p_o = mu * (A * np.log(Ro) + b_rr)
+    cortex = _layer_equations(Ro, lambda s: Do, m, k, mu * b_rr, mu * b_tt, p_o, with_v)
+
+    nf = 4 if with_v else 3
+    nc, no = len(Rc), len(Ro)
+    eqs = ["E_R", "E_T", "E_Z"] if with_v else ["E_R", "E_Z"]
+    disp = ["U", "V", "W"] if with_v else ["U", "W"]
+    trac = ["S_RR", "S_RT", "S_RZ"] if with_v else ["S_RR", "S_RZ"]
+    rows = []
+
+    def pad(block_core=None, block_cortex=None):
+        a = block_core if block_core is not None else np.zeros((block_cortex.shape[0], nf * nc), dtype=FLOAT)
+        b = block_cortex if block_cortex is not None else np.zeros((a.shape[0], nf * no), dtype=FLOAT)
+        return np.hstack([a, b])
+
+    # core: equilibrium at all but the interface node (index 0, R = rho); incompressibility everywhere
+    for e in eqs:
+        rows.append(pad(core[e][1:], None))
+    rows.append(pad(core["inc"], None))
+    # cortex: equilibrium at interior nodes; incompressibility everywhere
+    for e in eqs:
+        rows.append(pad(None, cortex[e][1:-1]))
+    rows.append(pad(None, cortex["inc"]))
+    # interface: continuity of displacement and traction (core node 0, cortex node -1)
+    for f in disp + trac:
+        rows.append(pad(core[f][:1], -cortex[f][-1:]))
+    # free outer surface (cortex node 0)
+    for f in trac:
+        rows.append(pad(None, cortex[f][:1]))
+    return np.vstack(rows)
+
+
+def _pencil(k, m, rho, lambda_a, n_core, n_cortex):
+    """Row- and column-equilibrated ``(A0, A1)`` with ``(A0 + mu A1) x = 0``."""
+    A0 = _system(k, m, rho, lambda_a, 0.0, n_core, n_cortex)
+    A1 = _system(k, m, rho, lambda_a, 1.0, n_core, n_cortex) - A0
+    r = 1.0 / np.maximum(np.abs(A0).max(1), np.abs(A1).max(1))
+    A0, A1 = A0 * r[:, None], A1 * r[:, None]
+    c = 1.0 / np.maximum(np.abs(A0).max(0), np.abs(A1).max(0))
+    return A0 * c, A1 * c
+
+
+def _refine(A0, A1, mu, iters: int = 8):
+    """Newton on the bordered system ``(A0 + mu A1) x = 0``, ``l . x = 1``.
+
+    Residuals in the working precision ``FLOAT``, corrections in double: the
+    eigenvalue is then accurate to about ``cond * eps(FLOAT)``.
+    """
+    A = (A0 + FLOAT(mu) * A1).astype(float)
+    x = np.linalg.svd(A)[2][-1].astype(FLOAT)
+    l = x / (x @ x)
+    mu = FLOAT(mu)
+    n = len(x)
+    for _ in range(iters):
+        J = np.zeros((n + 1, n + 1))
+        J[:n, :n] = (A0 + mu * A1).astype(float)
+        J[:n, n] = (A1 @ x).astype(float)
+        J[n, :n] = l.astype(float)
+        r = np.concatenate([(A0 + mu * A1) @ x, [l @ x - 1]])
+        step = np.linalg.solve(J, -r.astype(float)).astype(FLOAT)
+        x = x + step[:n]
+        mu = mu + step[n]
+        if abs(step[n]) <= 1e-17 * abs(mu):
+            break
+    return float(mu)
+
+
+def _candidates(k, m, rho, lambda_a, n_core, n_cortex, mu_max):
+    A0, A1 = _pencil(k, m, rho, lambda_a, n_core, n_cortex)
+    ev = scipy.linalg.eigvals(A0.astype(float), -A1.astype(float))
+    ev = ev[np.isfinite(ev)]
+    real = ev[np.abs(ev.imag) <= 1e-6 * np.abs(ev)].real
+    real = np.sort(real[(real > 1e-6) & (real < mu_max)])
+    return A0, A1, real
+
+
+def neutral_mus(k: float, m: int, rho: float, lambda_a: float, n_core: int = 20, n_cortex: int = 32, mu_max: float = 1e8):
+    """Real neutral stiffness ratios ``0 < mu < mu_max`` at wave number ``k`` (sorted).
+
+    Candidates from the QZ algorithm at two resolutions; those that agree (to 1e-3)
+    are kept, as spurious modes of the discretisation do not converge,
+    and polished by Newton's method on the bordered collocation system.
+    """
+    A0, A1, fine = _candidates(k, m, rho, lambda_a, n_core, n_cortex, mu_max)
+    _, _, coarse = _candidates(k, m, rho, lambda_a, n_core - 4, n_cortex - 6, mu_max)
+    keep = [mu for mu in fine if coarse.size and np.min(np.abs(coarse - mu)) <= 1e-3 * mu]
+    return np.array(sorted(_refine(A0, A1, mu) for mu in keep))
+
+
+def marginal_mu(k: float, m: int, rho: float, lambda_a: float, mu_min: float = 1.0, **kw):
+    """Smallest neutral ``mu > mu_min`` at ``k`` by collocation (NaN if none)."""
+    mus = neutral_mus(k, m, rho, lambda_a, **kw)
+    mus = mus[mus > mu_min]
+    return float(mus[0]) if mus.size else float("nan")

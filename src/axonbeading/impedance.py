@@ -26,25 +26,7 @@ import numpy as np
 
 from .stroh import cortex_moduli, stroh_blocks
 
-__all__ = ["riccati_rhs", "gbs_integrate", "stiffness", "default_steps", "cortex_impedance"]
-
-
-def _rhs_axisymmetric(t, Y, k, L, lambda_a):
-    """``dZ/dt`` for m = 0, ``s = t L``, with ``Z = [[z1, z2], [z2, z3]]`` stored as ``Y = (z1, z2, z3)``."""
-    s = t * L
-    R = np.exp(s)
-    c, d, p = cortex_moduli(R, lambda_a)
-    x = k * R
-    e = p * p / c - d
-    f = c + d + 2.0 * p
-    g = c + p
-    Px = p / c * x
-    z1, z2, z3 = Y
-    out = np.empty_like(Y)
-    out[0] = f - e * x * x + 2.0 * z1 - 2.0 * Px * z2 - z2 * z2 / c
-    out[1] = g * x + x * z1 + z2 - Px * z3 - z2 * z3 / c
-    out[2] = f * x * x + 2.0 * x * z2 - z3 * z3 / c
-    return out * L
+__all__ = ["riccati_rhs", "gbs_nodes", "gbs_integrate", "stiffness", "default_steps", "cortex_impedance"]
 
 
 def riccati_rhs(s, Z, k, lambda_a, m: int):
@@ -59,35 +41,84 @@ def riccati_rhs(s, Z, k, lambda_a, m: int):
     return N3 - G - np.swapaxes(G, -1, -2) - (Z * np.diagonal(N2, axis1=-2, axis2=-1)[..., None, :]) @ Z
 
 
-def gbs_integrate(f, y0, s0: float, s1: float, steps: int, levels: int = 6):
-    """Integrate ``y' = f(s, y)`` from ``s0`` to ``s1`` by Gragg-Bulirsch-Stoer.
+def gbs_nodes(t0: float, t1: float, steps: int, levels: int = 6) -> np.ndarray:
+    """The abscissae at which ``gbs_integrate`` evaluates the right-hand side, in call order."""
+    H = (t1 - t0) / steps
+    out = []
+    for st in range(steps):
+        s = t0 + st * H
+        out.append(s)
+        for n in range(2, 2 * levels + 1, 2):
+            out.extend(s + i * H / n for i in range(1, n))
+    return np.array(out)
+
+
+def gbs_integrate(f, y0, t0: float, t1: float, steps: int, levels: int = 6):
+    """Integrate ``y' = f(j, y)`` from ``t0`` to ``t1`` by Gragg-Bulirsch-Stoer.
 
     ``steps`` macro steps, each the modified midpoint rule with ``2, 4, ...,
-    2 levels`` substeps extrapolated to zero step by Aitken-Neville in ``h**2``.
-    Vectorised: ``y0`` is any array; ``f`` must accept and return that shape.
+    2 levels`` substeps extrapolated to zero step by Aitken-Neville in ``h**2``
+    (Hairer, Norsett & Wanner, *Solving ODEs I*, II.9).  ``f`` receives the
+    index ``j`` of its abscissa in ``gbs_nodes(t0, t1, steps, levels)``, so that
+    coefficients can be tabulated once.  Vectorised: ``y0`` is any array.
     """
-    H = (s1 - s0) / steps
+    H = (t1 - t0) / steps
     ns = [2 * (j + 1) for j in range(levels)]
     y = np.array(y0, copy=True)
-    s = s0
+    j = 0
     for _ in range(steps):
-        f0 = f(s, y)
+        f0 = f(j, y)
+        j += 1
         T = []
         for n in ns:
             h = H / n
-            z_prev = y
-            z = y + h * f0
-            for i in range(1, n):
-                z_prev, z = z, z_prev + 2.0 * h * f(s + i * h, z)
+            z_prev, z = y, y + h * f0
+            for _i in range(1, n):
+                z_prev, z = z, z_prev + (2.0 * h) * f(j, z)
+                j += 1
             T.append(z)
-        # Aitken-Neville extrapolation: T[j] <- T[j] + (T[j] - T[j-1]) / ((n_j / n_{j-l})**2 - 1)
         for lev in range(1, levels):
-            for j in range(levels - 1, lev - 1, -1):
-                ratio = (ns[j] / ns[j - lev]) ** 2 - 1.0
-                T[j] = T[j] + (T[j] - T[j - 1]) / ratio
+            for i in range(levels - 1, lev - 1, -1):
+                T[i] = T[i] + (T[i] - T[i - 1]) / ((ns[i] / ns[i - lev]) ** 2 - 1.0)
         y = T[-1]
-        s = s0 + (_ + 1) * H
     return y
+
+
+def _axisymmetric_rhs(t, k, rho, lambda_a):
+    """``dY/dt`` for m = 0 with ``Z = [[z1, z2], [z2, z3]]`` stored as ``Y = (z1, z2, z3)``.
+
+    ``t = log R / log rho``; the coefficients are tabulated at all abscissae ``t``.
+    Written out from eq. (A8) with the blocks of ``stroh``::
+
+        z1' = N3_11 + 2 z1 - 2 (p/c) x z2 - z2**2/c
+        z2' = N3_12 + x z1 + z2 - (p/c) x z3 - z2 z3/c
+        z3' = N3_22 + 2 x z2 - z3**2/c,          x = k R,  (') = d/ds.
+    """
+    L = np.log(rho)
+    R = np.exp(np.multiply.outer(t, L))  # (nodes, ...)
+    c, d, p = cortex_moduli(R, lambda_a)
+    c = np.full_like(R, c)
+    x = k * R
+    e = p * p / c - d
+    f = c + d + 2.0 * p
+    a1, a2, a3 = L * (f - e * x * x), L * (c + p) * x, L * f * x * x
+    bx = 2.0 * L * (p / c) * x
+    Lx, gam = L * x, L / c
+    L2, Lx2 = 2.0 * L, 2.0 * Lx
+    L = L * np.ones(k.shape)
+
+    def rhs(j, Y):
+        z1, z2, z3 = Y
+        g = gam[j]
+        return np.stack(
+            [
+                a1[j] + L2 * z1 - bx[j] * z2 - g * (z2 * z2),
+                a2[j] + Lx[j] * z1 + L * z2 - 0.5 * bx[j] * z3 - g * (z2 * z3),
+                a3[j] + Lx2[j] * z2 - g * (z3 * z3),
+            ]
+        )
+
+    return rhs
 
 
 def stiffness(k, m: int, rho, lambda_a: float) -> float:
@@ -101,8 +132,10 @@ def stiffness(k, m: int, rho, lambda_a: float) -> float:
     return float(np.max(q * np.abs(np.log(rho)))) if np.size(q) else 1.0
 
 
-#: Macro-step size (in units of the fastest decay length) giving ~1e-13 accuracy.
-STEP_SCALE = 0.4
+#: Extrapolation levels of the GBS integrator (order 2 * LEVELS) and macro-step
+#: size in units of the fastest decay length; chosen in benchmarks/calibrate_riccati.py.
+LEVELS = 5
+STEP_SCALE = 1.0
 
 
 def default_steps(k, m: int, rho, lambda_a: float) -> int:
@@ -110,7 +143,7 @@ def default_steps(k, m: int, rho, lambda_a: float) -> int:
     return max(2, math.ceil(stiffness(k, m, rho, lambda_a) / STEP_SCALE))
 
 
-def cortex_impedance(k, m: int, rho, lambda_a: float, steps: int | None = None, levels: int = 6):
+def cortex_impedance(k, m: int, rho, lambda_a: float, steps: int | None = None, levels: int | None = None):
     """``Zhat(rho)``: the cortex impedance at the interface for ``mu = 1``, eq. (A8).
 
     ``k`` and ``rho`` broadcast (``k`` real, or complex for complex-step
@@ -120,18 +153,19 @@ def cortex_impedance(k, m: int, rho, lambda_a: float, steps: int | None = None, 
     ``t = log R / log rho`` from 0 (``R = 1``, ``Z = 0``) to 1 (``R = rho``).
     """
     k, rho = np.broadcast_arrays(np.asarray(k), np.asarray(rho, dtype=float))
+    levels = LEVELS if levels is None else levels
     if steps is None:
         steps = default_steps(k, m, rho, lambda_a)
-    L = np.log(rho)
+    t = gbs_nodes(0.0, 1.0, steps, levels)
     dtype = np.result_type(k.dtype, float)
     if m == 0:
-        Y0 = np.zeros((3,) + k.shape, dtype=dtype)
-        Y = gbs_integrate(lambda t, Y: _rhs_axisymmetric(t, Y, k, L, lambda_a), Y0, 0.0, 1.0, steps, levels)
+        rhs = _axisymmetric_rhs(t, k, rho, lambda_a)
+        Y = gbs_integrate(rhs, np.zeros((3,) + k.shape, dtype=dtype), 0.0, 1.0, steps, levels)
         return np.stack([np.stack([Y[0], Y[1]], -1), np.stack([Y[1], Y[2]], -1)], -2)
-    Y0 = np.zeros(k.shape + (3, 3), dtype=dtype)
+    L = np.log(rho)
     Lz = L[..., None, None]
 
-    def rhs(t, Y):
-        return riccati_rhs(t * L, Y, k, lambda_a, m) * Lz
+    def rhs(j, Y):
+        return riccati_rhs(t[j] * L, Y, k, lambda_a, m) * Lz
 
-    return gbs_integrate(rhs, Y0, 0.0, 1.0, steps, levels)
+    return gbs_integrate(rhs, np.zeros(k.shape + (3, 3), dtype=dtype), 0.0, 1.0, steps, levels)

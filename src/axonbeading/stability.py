@@ -235,69 +235,81 @@ class CriticalPoint:
         }
 
 
-#: Coarse wave-number grid on which the minimum of mu(k) is first bracketed.
-K_GRID = np.geomspace(0.02, 4.0, 40)
+#: Coarse wave-number grid on which the minimum of mu(k) is first bracketed
+#: (extended upwards while the minimum sits at its last point).
+K_GRID = np.geomspace(0.05, 2.5, 24)
 
 
-def critical_points(rho, lambda_a: float, m: int = 0, mu_min: float = 1.0, k_grid=None, xtol: float = 1e-12):
+def _bracket(kg, mu):
+    """Index ``i`` of the grid minimum of each column of ``mu`` (-1 where none)."""
+    col = np.where(np.isfinite(mu), mu, np.inf)
+    i = np.argmin(col, axis=0)
+    return np.where(np.isfinite(col[i, np.arange(col.shape[1])]), i, -1)
+
+
+def critical_points(rho, lambda_a: float, m: int = 0, mu_min: float = 1.0, k_grid=None, k_limit: float = 100.0):
     """Critical points for an array of ``rho`` at one ``lambda_a`` (vectorised).
 
-    The minimum of ``mu(k)`` is bracketed on ``k_grid``, then ``d mu/dk = 0`` is
-    solved by the Illinois (modified regula falsi) method on the bracket, all
-    ``rho`` at once.  Returns arrays ``(k_cr, mu_cr)``, NaN where no mode.
+    1. ``mu(k)`` on a coarse geometric grid brackets the minimum (the grid is
+       extended upwards while the minimum sits at its end, up to ``k_limit``);
+    2. ``d mu/dk`` (complex step) at 6 Chebyshev points of the bracket is
+       interpolated by a polynomial whose root gives ``k1``;
+    3. quasi-Newton steps ``k <- k - mu'(k) / mu''`` with ``mu''`` from the
+       interpolant, until the step is below 1e-13 k.
+
+    All ``rho`` share each pass.  Returns arrays ``(k_cr, mu_cr)``, NaN where
+    no mode destabilises.  A minimum at the lower end of the grid (mu(k)
+    decreasing towards k = 0) is returned as found there.
     """
     rho = np.atleast_1d(np.asarray(rho, dtype=float))
-    kg = K_GRID if k_grid is None else np.asarray(k_grid, dtype=float)
-    K = kg[:, None] * np.ones_like(rho)[None, :]
-    mu, dmu = _marginal(K, m, rho[None, :], lambda_a, mu_min, slope=True)
     n = len(rho)
-    k_cr = np.full(n, np.nan)
-    mu_cr = np.full(n, np.nan)
-    a = np.full(n, np.nan)
-    b = np.full(n, np.nan)
-    fa = np.full(n, np.nan)
-    fb = np.full(n, np.nan)
-    for j in range(n):
-        col = np.where(np.isfinite(mu[:, j]), mu[:, j], np.inf)
-        i = int(np.argmin(col))
-        if not np.isfinite(col[i]):
+    kg = np.array(K_GRID if k_grid is None else k_grid, dtype=float)
+    k_cr, mu_cr = np.full(n, np.nan), np.full(n, np.nan)
+    lo, hi = np.full(n, np.nan), np.full(n, np.nan)
+    todo = np.arange(n)
+    while todo.size:
+        mu = _marginal(kg[:, None] * np.ones(todo.size), m, rho[None, todo], lambda_a, mu_min)
+        i = _bracket(kg, mu)
+        at_end = (i == len(kg) - 1) & (kg[-1] < k_limit)
+        inner = (i > 0) & ~at_end
+        lo[todo[inner]], hi[todo[inner]] = kg[i[inner] - 1], kg[np.minimum(i[inner] + 1, len(kg) - 1)]
+        edge = (i == 0) | ((i == len(kg) - 1) & ~at_end)
+        k_cr[todo[edge]] = kg[i[edge]]
+        mu_cr[todo[edge]] = mu[i[edge], np.flatnonzero(edge)]
+        todo = todo[at_end]
+        kg = np.geomspace(kg[-2], 8.0 * kg[-1], 16)
+    act = np.flatnonzero(np.isfinite(lo))
+    if act.size == 0:
+        return k_cr, mu_cr
+    # 2. interpolate mu'(k) on Chebyshev points of each bracket
+    x = np.cos(np.pi * (np.arange(6) + 0.5) / 6)[:, None]
+    a, b = lo[act], hi[act]
+    kc = 0.5 * (a + b) + 0.5 * (b - a) * x
+    _, dmu = _marginal(kc, m, rho[None, act], lambda_a, mu_min, slope=True)
+    k1, d2 = np.full(act.size, np.nan), np.full(act.size, np.nan)
+    for j in range(act.size):
+        ok = np.isfinite(dmu[:, j])
+        if ok.sum() < 3:
             continue
-        # bracket of the sign change of dmu/dk around the grid minimum
-        lo, hi = max(i - 1, 0), min(i + 1, len(kg) - 1)
-        if i > 0 and np.isfinite(dmu[i, j]) and dmu[i, j] < 0 and i + 1 < len(kg):
-            lo, hi = i, i + 1
-        elif i + 1 < len(kg) and np.isfinite(dmu[i, j]) and dmu[i, j] > 0 and i > 0:
-            lo, hi = i - 1, i
-        ok = np.isfinite(dmu[lo, j]) and np.isfinite(dmu[hi, j]) and dmu[lo, j] < 0 < dmu[hi, j]
-        if ok:
-            a[j], b[j], fa[j], fb[j] = kg[lo], kg[hi], dmu[lo, j], dmu[hi, j]
-        else:  # minimum at an end of the grid or of the unstable band
-            k_cr[j], mu_cr[j] = kg[i], col[i]
-    active = np.isfinite(a)
-    side = np.zeros(n)
-    for _ in range(100):
-        if not np.any(active):
+        poly = np.polynomial.Polynomial.fit(kc[ok, j], dmu[ok, j], min(5, ok.sum() - 1))
+        roots = poly.roots()
+        roots = roots[(np.abs(roots.imag) < 1e-12) & (roots.real >= a[j]) & (roots.real <= b[j])].real
+        roots = roots[poly.deriv()(roots) > 0]
+        if roots.size:
+            k1[j] = roots[np.argmin(np.abs(roots - 0.5 * (a[j] + b[j])))]
+            d2[j] = poly.deriv()(k1[j])
+    # 3. quasi-Newton polish
+    live = np.isfinite(k1)
+    for _ in range(6):
+        if not live.any():
             break
-        idx = np.flatnonzero(active)
-        kn = (a[idx] * fb[idx] - b[idx] * fa[idx]) / (fb[idx] - fa[idx])
-        mu_n, f_n = _marginal(kn, m, rho[idx], lambda_a, mu_min, slope=True)
-        k_cr[idx], mu_cr[idx] = kn, mu_n
-        bad = ~np.isfinite(f_n)
-        f_n = np.where(bad, 0.0, f_n)
-        left = f_n < 0
-        for loc, j in enumerate(idx):
-            if left[loc]:
-                a[j], fa[j] = kn[loc], f_n[loc]
-                if side[j] == -1:
-                    fb[j] *= 0.5
-                side[j] = -1
-            else:
-                b[j], fb[j] = kn[loc], f_n[loc]
-                if side[j] == 1:
-                    fa[j] *= 0.5
-                side[j] = 1
-        done = (b[idx] - a[idx] <= xtol * np.abs(kn)) | (f_n == 0.0)
-        active[idx[done]] = False
+        idx = np.flatnonzero(live)
+        mu_n, dmu_n = _marginal(k1[idx], m, rho[act[idx]], lambda_a, mu_min, slope=True)
+        step = dmu_n / d2[idx]
+        k_cr[act[idx]] = k1[idx] - step
+        mu_cr[act[idx]] = mu_n - 0.5 * dmu_n * step
+        k1[idx] -= step
+        live[idx] = np.isfinite(step) & (np.abs(step) > 1e-13 * np.abs(k1[idx]))
     return k_cr, mu_cr
 
 

@@ -37,7 +37,7 @@ import numpy as np
 import scipy.linalg
 
 
-__all__ = ["cheb", "neutral_mus", "marginal_mu"]
+__all__ = ["cheb", "default_points", "neutral_mus", "marginal_mu"]
 
 
 #: Working precision of the collocation matrices (x87 extended where available).
@@ -209,13 +209,21 @@ def _candidates(k, m, rho, lambda_a, n_core, n_cortex, mu_max):
     return A0, A1, real
 
 
-def neutral_mus(k: float, m: int, rho: float, lambda_a: float, n_core: int = 20, n_cortex: int = 32, mu_max: float = 1e8):
+def default_points(k: float, m: int, rho: float, lambda_a: float) -> int:
+    """Cortex points resolving its boundary layers, of width ``lambda_a**3 / sqrt(m**2 + k**2)``."""
+    q = np.hypot(m, k) * lambda_a**-3
+    return max(32, int(np.ceil(8.0 * np.sqrt((1.0 - rho) * q))))
+
+
+def neutral_mus(k: float, m: int, rho: float, lambda_a: float, n_core: int = 20, n_cortex: int | None = None, mu_max: float = 1e8):
     """Real neutral stiffness ratios ``0 < mu < mu_max`` at wave number ``k`` (sorted).
 
     Candidates from the QZ algorithm at two resolutions; those that agree (to 1e-3)
     are kept, as spurious modes of the discretisation do not converge,
     and polished by Newton's method on the bordered collocation system.
     """
+    if n_cortex is None:
+        n_cortex = default_points(k, m, rho, lambda_a)
     A0, A1, fine = _candidates(k, m, rho, lambda_a, n_core, n_cortex, mu_max)
     _, _, coarse = _candidates(k, m, rho, lambda_a, n_core - 4, n_cortex - 6, mu_max)
     keep = [mu for mu in fine if coarse.size and np.min(np.abs(coarse - mu)) <= 1e-3 * mu]

@@ -236,7 +236,7 @@ class CriticalPoint:
 
 
 #: Coarse wave-number grid on which the minimum of mu(k) is first bracketed
-#: (extended upwards while the minimum sits at its last point).
+#: (extended while the minimum sits at one of its ends).
 K_GRID = np.geomspace(0.05, 2.5, 24)
 
 
@@ -247,37 +247,41 @@ def _bracket(kg, mu):
     return np.where(np.isfinite(col[i, np.arange(col.shape[1])]), i, -1)
 
 
-def critical_points(rho, lambda_a: float, m: int = 0, mu_min: float = 1.0, k_grid=None, k_limit: float = 100.0):
+def critical_points(rho, lambda_a: float, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor: float = 1e-3, k_limit: float = 100.0):
     """Critical points for an array of ``rho`` at one ``lambda_a`` (vectorised).
 
     1. ``mu(k)`` on a coarse geometric grid brackets the minimum (the grid is
-       extended upwards while the minimum sits at its end, up to ``k_limit``);
+       extended while the minimum sits at one of its ends, within
+       ``[k_floor, k_limit]``);
     2. ``d mu/dk`` (complex step) at 6 Chebyshev points of the bracket is
        interpolated by a polynomial whose root gives ``k1``;
     3. quasi-Newton steps ``k <- k - mu'(k) / mu''`` with ``mu''`` from the
        interpolant, until the step is below 1e-13 k.
 
     All ``rho`` share each pass.  Returns arrays ``(k_cr, mu_cr)``, NaN where
-    no mode destabilises.  A minimum at the lower end of the grid (mu(k)
-    decreasing towards k = 0) is returned as found there.
+    no mode destabilises.  A minimum at ``k_floor`` or ``k_limit`` (mu(k)
+    monotonic there) is returned as found on the grid.
     """
     rho = np.atleast_1d(np.asarray(rho, dtype=float))
     n = len(rho)
-    kg = np.array(K_GRID if k_grid is None else k_grid, dtype=float)
     k_cr, mu_cr = np.full(n, np.nan), np.full(n, np.nan)
     lo, hi = np.full(n, np.nan), np.full(n, np.nan)
-    todo = np.arange(n)
-    while todo.size:
+    pending = [(np.arange(n), np.array(K_GRID if k_grid is None else k_grid, dtype=float))]
+    while pending:
+        todo, kg = pending.pop()
         mu = _marginal(kg[:, None] * np.ones(todo.size), m, rho[None, todo], lambda_a, mu_min)
         i = _bracket(kg, mu)
-        at_end = (i == len(kg) - 1) & (kg[-1] < k_limit)
-        inner = (i > 0) & ~at_end
-        lo[todo[inner]], hi[todo[inner]] = kg[i[inner] - 1], kg[np.minimum(i[inner] + 1, len(kg) - 1)]
-        edge = (i == 0) | ((i == len(kg) - 1) & ~at_end)
+        up = (i == len(kg) - 1) & (kg[-1] < k_limit)
+        down = (i == 0) & (kg[0] > k_floor)
+        inner = (i > 0) & (i < len(kg) - 1)
+        lo[todo[inner]], hi[todo[inner]] = kg[i[inner] - 1], kg[i[inner] + 1]
+        edge = (i >= 0) & ~inner & ~up & ~down
         k_cr[todo[edge]] = kg[i[edge]]
         mu_cr[todo[edge]] = mu[i[edge], np.flatnonzero(edge)]
-        todo = todo[at_end]
-        kg = np.geomspace(kg[-2], 8.0 * kg[-1], 16)
+        if up.any():
+            pending.append((todo[up], np.geomspace(kg[-2], 8.0 * kg[-1], 16)))
+        if down.any():
+            pending.append((todo[down], np.geomspace(kg[0] / 8.0, kg[1], 16)))
     act = np.flatnonzero(np.isfinite(lo))
     if act.size == 0:
         return k_cr, mu_cr

@@ -1,0 +1,221 @@
+"""Generic natural-parameter continuation with stability, bifurcation location and restarts.
+
+The engine knows nothing of the physics.  A problem provides::
+
+    solve(lam) -> iterations        Newton from the current state; raises on failure
+    get_state() / set_state(x)      the local part of the solution vector
+    observables() -> dict           scalar functionals of the current state
+    eigenvalues() -> array          smallest eigenvalues of the constrained Hessian (or None)
+
+The parameter is stepped in ``s = log(lam)`` (``lam`` spans decades), with a
+secant predictor, steps that shrink on Newton failure or on a silent jump
+(the smallest eigenvalue changing sign over a step longer than ``ds_min``) and
+grow after easy steps.  A sign change of the smallest eigenvalue between two
+accepted points is located by the secant method on the branch.
+
+Run folder: ``branch.csv`` (one row per accepted point), ``checkpoint.npz`` (the
+last two states, step size and table, written atomically after every point) and
+``run.json`` (settings).  ``resume=True`` continues from the checkpoint and gives
+the same branch as an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .io import atomic_write_text, write_csv
+
+__all__ = ["Settings", "ContinuationError", "run_continuation"]
+
+
+class ContinuationError(RuntimeError):
+    """Continuation stopped (step below ``ds_min`` without convergence)."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    lam_start: float = 1.0
+    lam_max: float = 2000.0
+    ds: float = 0.2  # initial step in log(lam)
+    ds_min: float = 1e-4
+    ds_max: float = 0.25
+    grow: float = 1.5
+    shrink: float = 0.5
+    easy_iterations: int = 3
+    max_points: int = 2000
+    eigenvalues: bool = True
+    locate_tol: float = 1e-6  # relative, on lam, for the zero crossing of the smallest eigenvalue
+    zero_tol: float = 1e-6  # |eigenvalue| below this is neutral (e.g. the phase mode of a periodic pattern)
+    switch_amplitude: float = 0.0  # > 0: at a crossing, step onto the bifurcated branch along the critical mode
+    # (requires problem.critical_mode() and an observable 'delta_r')
+
+
+@dataclass
+class State:
+    rows: list = field(default_factory=list)
+    x_prev: np.ndarray | None = None
+    s_prev: float | None = None
+    x: np.ndarray | None = None
+    s: float | None = None
+    ds: float = 0.0
+    crossings: list = field(default_factory=list)
+
+
+def _save_checkpoint(path: Path, st: State, rank: int):
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
+    os.close(fd)
+    np.savez(tmp, x=st.x, s=st.s, ds=st.ds,
+             x_prev=st.x if st.x_prev is None else st.x_prev, s_prev=np.nan if st.s_prev is None else st.s_prev,
+             rows=json.dumps(st.rows), crossings=json.dumps(st.crossings))
+    os.replace(tmp, path)
+
+
+def _load_checkpoint(path: Path) -> State:
+    with np.load(path) as d:
+        st = State(rows=json.loads(str(d["rows"])), x=d["x"].copy(), s=float(d["s"]), ds=float(d["ds"]),
+                   crossings=json.loads(str(d["crossings"])))
+        if np.isfinite(d["s_prev"]):
+            st.x_prev, st.s_prev = d["x_prev"].copy(), float(d["s_prev"])
+    return st
+
+
+def _min_eig(ev):
+    return float(np.min(ev)) if ev is not None and len(ev) else math.nan
+
+
+def run_continuation(problem, settings: Settings, run_dir, resume: bool = False, rank: int = 0, columns=None, progress=None):
+    """Continue from ``lam_start`` to ``lam_max``; returns the list of branch rows (dicts).
+
+    ``columns`` orders the CSV; ``progress(row)`` is called after each accepted point.
+    """
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    ckpt = run_dir / (f"checkpoint_rank{rank}.npz")
+    cfg = settings
+    if resume and ckpt.exists():
+        st = _load_checkpoint(ckpt)
+        problem.set_state(st.x)
+    else:
+        st = State(ds=cfg.ds)
+        if rank == 0:
+            atomic_write_text(run_dir / "run.json", json.dumps({"settings": asdict(cfg)}, indent=2) + "\n")
+        its = problem.solve(cfg.lam_start)
+        st.x, st.s = problem.get_state(), math.log(cfg.lam_start)
+        _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress)
+    s_end = math.log(cfg.lam_max)
+    while st.s < s_end - 1e-12 and len(st.rows) < cfg.max_points:
+        ds = min(st.ds, s_end - st.s)
+        s_new = st.s + ds
+        if st.x_prev is not None and st.s_prev is not None and st.s != st.s_prev:
+            pred = st.x + (st.x - st.x_prev) * (ds / (st.s - st.s_prev))
+        else:
+            pred = st.x
+        problem.set_state(pred)
+        try:
+            its = problem.solve(math.exp(s_new))
+            ok = True
+        except RuntimeError:
+            ok = False
+        if ok and cfg.eigenvalues:
+            ev = problem.eigenvalues()
+            prev_min = st.rows[-1]["min_eigenvalue"]
+            jumped = np.isfinite(prev_min) and prev_min > -cfg.zero_tol and _min_eig(ev) < -cfg.zero_tol
+            if jumped and ds > cfg.ds_min * 1.0001:
+                ok = False  # a sign change over a long step: refine before accepting
+        if not ok:
+            if ds <= cfg.ds_min * 1.0001:
+                problem.set_state(st.x)
+                raise ContinuationError(f"no convergence at mu = {math.exp(s_new):.6g} with the smallest step "
+                                        f"(ds = {cfg.ds_min:g}); {len(st.rows)} points kept in {run_dir}")
+            st.ds = max(cfg.ds_min, ds * cfg.shrink)
+            problem.set_state(st.x)
+            continue
+        x_old, s_old, old_min = st.x, st.s, st.rows[-1]["min_eigenvalue"]
+        st.x_prev, st.s_prev, st.x, st.s = st.x, st.s, problem.get_state(), s_new
+        st.ds = min(cfg.ds_max, ds * cfg.grow) if its <= cfg.easy_iterations else ds
+        row = _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=ds, ev=ev if cfg.eigenvalues else None)
+        new_min = row["min_eigenvalue"]
+        if cfg.eigenvalues and np.isfinite(old_min) and old_min > cfg.zero_tol and new_min < -cfg.zero_tol:
+            lam_c = _locate_crossing(problem, x_old, s_old, old_min, st.x, st.s, new_min, cfg)
+            st.crossings.append(lam_c)
+            if cfg.switch_amplitude > 0:
+                # branch switching: from the crossing, along the critical eigenvector (problem.critical_mode)
+                x_c = problem.get_state()
+                st.x, st.s = _switch_branch(problem, lam_c, cfg)
+                st.x_prev, st.s_prev = x_c, math.log(lam_c)
+                st.ds = cfg.ds
+                _accept(problem, st, cfg, 0, run_dir, ckpt, rank, columns, progress, ds=st.s - st.s_prev)
+            problem.set_state(st.x)
+            _save_checkpoint(ckpt, st, rank)
+    return st.rows, st.crossings
+
+
+def _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=0.0, ev=None):
+    if ev is None and cfg.eigenvalues:
+        ev = problem.eigenvalues()
+    lam = math.exp(st.s)
+    row = {"mu": lam, **problem.observables(), "newton_iterations": its, "step": ds,
+           "min_eigenvalue": _min_eig(ev), "eigenvalues": " ".join(f"{v:.10g}" for v in (ev if ev is not None else [])),
+           "stable": bool(_min_eig(ev) > -cfg.zero_tol) if ev is not None and len(ev) else ""}
+    st.rows.append(row)
+    if rank == 0:
+        cols = columns or list(row)
+        write_csv(run_dir / "branch.csv", ({c: r.get(c, "") for c in cols} for r in st.rows), cols)
+    _save_checkpoint(ckpt, st, rank)
+    if progress is not None:
+        progress(row)
+    return row
+
+
+def _switch_branch(problem, lam_c, cfg, offsets=(0.01, 0.03, 0.1)):
+    """Step from the crossing onto the bifurcated branch: perturb along the critical mode and
+    solve a little beyond ``lam_c``; accept the first solution that did not fall back."""
+    x_c = problem.get_state()
+    phi = problem.critical_mode()
+    base = problem.observables()
+    for off in offsets:
+        lam = lam_c * (1.0 + off)
+        problem.set_state(x_c + cfg.switch_amplitude * phi)
+        try:
+            problem.solve(lam)
+        except RuntimeError:
+            continue
+        obs = problem.observables()
+        if abs(obs["delta_r"] - base["delta_r"]) > 0.1 * cfg.switch_amplitude * math.sqrt(off):
+            return problem.get_state(), math.log(lam)
+    problem.set_state(x_c)
+    raise ContinuationError(f"branch switching at mu = {lam_c:.8g} fell back onto the trivial branch")
+
+
+def _locate_crossing(problem, x0, s0, e0, x1, s1, e1, cfg, max_it: int = 30):
+    """Secant (regula falsi, Illinois) on the smallest eigenvalue between two branch points."""
+    a, fa, b, fb = s0, e0, s1, e1
+    xa = x0
+    side = 0
+    for _ in range(max_it):
+        s = (a * fb - b * fa) / (fb - fa)
+        problem.set_state(xa + (x1 - x0) * ((s - s0) / (s1 - s0)))
+        problem.solve(math.exp(s))
+        f = _min_eig(problem.eigenvalues())
+        if abs(b - a) < cfg.locate_tol or f == 0.0:
+            return math.exp(s)
+        if f > 0:
+            a, fa = s, f
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        else:
+            b, fb = s, f
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        if abs(b - a) < cfg.locate_tol:
+            return math.exp(0.5 * (a + b))
+    return math.exp(0.5 * (a + b))

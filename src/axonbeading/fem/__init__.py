@@ -1,0 +1,1 @@
+"""Finite-element layer (DOLFINx): imports the analytic layer, never the other way round."""

@@ -1,0 +1,318 @@
+"""The fully non-linear axisymmetric axon on DOLFINx (paper Sec. IV).
+
+Domain ``(Z, R) in (0, L) x (0, 1)`` (``x[0] = Z``, ``x[1] = R``), periodic in
+``Z``; displacement ``u = (u_Z, u_R)`` in P2, pressure in P0.  In the reference
+cylindrical basis::
+
+    F = [[1 + du_R/dR, du_R/dZ, 0], [du_Z/dR, 1 + du_Z/dZ, 0], [0, 0, 1 + u_R/R]]   (R, Z, Theta)
+
+and, with ``Fe = F Fa^-1`` (``Fa^-1 = diag(la^2, 1/la, 1/la)`` in the cortex, ``I``
+in the axoplasm), the Lagrangian per radian is::
+
+    Pi(u, p) = int [ mu/2 (tr(Fe^T Fe) - 3) - p (det F - 1) ] R dR dZ,
+
+whose first variation is the residual and second the Jacobian (UFL
+derivatives).  The pressure is ``p = p_base(R; mu) + q`` with the exact base
+pressure of eq. (9) and ``q`` the P0 unknown, so that the straight axon is a
+discrete solution (no O(h^2) drift of the base state).  Constraints: ``u_R = 0`` on the axis, ``u_Z(0, 0) = 0``
+(no rigid translation), ``u_Z(L/2, 0) = 0`` (pins the phase of the pattern:
+the periodic problem is invariant under axial shifts of the beads, whose zero
+mode would make the Jacobian singular on the bifurcated branch; the
+constraint holds on the symmetric branch), periodicity in Z; the total length is fixed by
+periodicity over a fixed period.  The residual is affine in ``mu``:
+``F = F_0 + mu F_1``, so ``dF/dmu = F_1``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import dolfinx_solver  # noqa: F401  (loads libmpi before dolfinx)
+import basix.ufl
+import dolfinx
+import dolfinx.fem.petsc
+import ufl
+from dolfinx import fem, mesh
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from .periodic import PeriodicReduction
+
+__all__ = ["AxonFEM", "FEMParams"]
+
+
+@dataclass(frozen=True)
+class FEMParams:
+    """Discretisation: ``h`` maximum cell diameter, imperfection amplitude, quadrature degree."""
+
+    rho: float
+    lambda_a: float
+    k: float
+    h: float = 0.0354
+    imperfection: float = 2.5e-5
+    quadrature_degree: int = 4
+
+    @property
+    def length(self) -> float:
+        return 2.0 * math.pi / self.k
+
+
+def build_mesh(comm, p: FEMParams):
+    """Structured triangles, a grid line on ``R = rho``, cell diameter ``<= h``.
+
+    Cells are right triangles of sides ``dz, dr`` with ``sqrt(dz^2 + dr^2) <= h``
+    and ``dz ~ dr``; the imperfection ``R -> R (1 + A cos(k Z))`` is applied to
+    the coordinates.
+    """
+    d = p.h / math.sqrt(2.0)
+    n_in = max(1, math.ceil(p.rho / d))
+    n_out = max(1, math.ceil((1.0 - p.rho) / d))
+    nz = 2 * max(1, math.ceil(p.length / d / 2))  # even: a vertex at Z = L/2 on the axis
+    ny = n_in + n_out
+    msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([p.length, 1.0])], [nz, ny], mesh.CellType.triangle,
+                                diagonal=mesh.DiagonalType.right)
+    x = msh.geometry.x
+    s = x[:, 1] * ny  # grid index along R
+    x[:, 1] = np.where(s <= n_in, s / n_in * p.rho, p.rho + (s - n_in) / n_out * (1.0 - p.rho))
+    x[:, 1] *= 1.0 + p.imperfection * np.cos(p.k * x[:, 0])
+    return msh
+
+
+class AxonFEM:
+    """Mixed P2/P0 discretisation with periodic reduction and Newton solver."""
+
+    def __init__(self, params: FEMParams, comm=MPI.COMM_WORLD, petsc_prefix: str = "axon_"):
+        self.p = params
+        self.comm = comm
+        self.mesh = msh = build_mesh(comm, params)
+        P2 = basix.ufl.element("Lagrange", msh.basix_cell(), 2, shape=(2,))
+        P0 = basix.ufl.element("DG", msh.basix_cell(), 0)
+        self.W = W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P0]))
+        self.w = fem.Function(W)
+        self.mu = fem.Constant(msh, PETSc.ScalarType(1.0))
+        # cortex indicator (cell-wise), from the reference cell midpoints
+        Q = fem.functionspace(msh, ("DG", 0))
+        self.chi = fem.Function(Q)
+        self.chi.interpolate(lambda x: (x[1] > params.rho * (1 + params.imperfection * np.cos(params.k * x[0]))).astype(float))
+        self._forms()
+        self._constraints()
+        self._solver_setup(petsc_prefix)
+
+    # -- forms -------------------------------------------------------------------------------
+    def _kinematics(self, u):
+        x = ufl.SpatialCoordinate(self.mesh)
+        R = x[1]
+        g = ufl.grad(u)
+        F_RR, F_RZ, F_ZR, F_ZZ, F_TT = 1 + g[1, 1], g[1, 0], g[0, 1], 1 + g[0, 0], 1 + u[1] / R
+        return R, (F_RR, F_RZ, F_ZR, F_ZZ, F_TT)
+
+    def _psi(self, u, chi, la):
+        """``tr(Fe^T Fe) - 3`` with ``Fa^-1 = diag(la^2, 1/la, 1/la)`` where ``chi = 1``."""
+        _, (F_RR, F_RZ, F_ZR, F_ZZ, F_TT) = self._kinematics(u)
+        a = 1 + chi * (la**4 - 1)  # factor on the R column of F
+        b = 1 + chi * (la**-2 - 1)  # factor on the Z and Theta columns
+        return a * (F_RR**2 + F_ZR**2) + b * (F_RZ**2 + F_ZZ**2 + F_TT**2) - 3
+
+    def _forms(self):
+        u, q = ufl.split(self.w)
+        R, (F_RR, F_RZ, F_ZR, F_ZZ, F_TT) = self._kinematics(u)
+        J = (F_RR * F_ZZ - F_RZ * F_ZR) * F_TT
+        chi, la = self.chi, self.p.lambda_a
+        psi = self._psi(u, chi, la)
+        dx = ufl.Measure("dx", domain=self.mesh, metadata={"quadrature_degree": self.p.quadrature_degree})
+        stiff = 1 + chi * (self.mu - 1)
+        # p = p_base(R; mu) + q: the exact base pressure (eq. 9) plus the P0 unknown q, so that
+        # the reference configuration solves the discrete problem up to quadrature error
+        A = (la**6 - 1) / la**2
+        p1 = chi * (A * ufl.ln(R) + la**4) + (1 - chi) * A * math.log(self.p.rho)
+        p = (1 - chi) + self.mu * p1 + q
+        self.elastic_energy = 0.5 * stiff * psi * R * dx
+        Pi = self.elastic_energy - p * (J - 1) * R * dx
+        v = ufl.TestFunction(self.W)
+        dw = ufl.TrialFunction(self.W)
+        F = ufl.derivative(Pi, self.w, v)
+        self.F_form = fem.form(F)
+        self.J_form = fem.form(ufl.derivative(F, self.w, dw))
+        self.dF_dmu_form = fem.form(ufl.derivative((0.5 * chi * psi - p1 * (J - 1)) * R * dx, self.w, v))
+        self.energy_form = fem.form(self.elastic_energy)
+        self.volume_change_form = fem.form((J - 1) ** 2 * R * dx)
+        du_, _ = ufl.split(dw)
+        v_, _ = ufl.split(v)
+        self.M_form = fem.form(ufl.inner(du_, v_) * R * dx)
+
+    # -- constraints ---------------------------------------------------------------------------
+    def _constraints(self):
+        W, L = self.W, self.p.length
+        comps, dirichlet = [], []
+        for c in range(2):
+            Vc, _ = W.sub(0).sub(c).collapse()
+            wd, vd = fem.locate_dofs_geometrical((W.sub(0).sub(c), Vc), lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], L))
+            coords = Vc.tabulate_dof_coordinates()[vd]
+            comps.append((wd, coords))
+            if c == 1:  # u_R = 0 on the axis
+                dirichlet.append(fem.locate_dofs_geometrical((W.sub(0).sub(1), Vc), lambda x: np.isclose(x[1], 0.0))[0])
+            else:  # u_Z = 0 at the origin (no rigid translation) and at (L/2, 0) (no phase drift of the pattern)
+                dirichlet.append(fem.locate_dofs_geometrical(
+                    (W.sub(0).sub(0), Vc), lambda x: (np.isclose(x[0], 0.0) | np.isclose(x[0], L / 2)) & np.isclose(x[1], 0.0))[0])
+        self.red = PeriodicReduction(W, comps, np.concatenate(dirichlet), L)
+        # outer-surface vertices, for the beading amplitude (mesh vertices, not mid-edge P2 nodes)
+        V1, v1map = W.sub(0).sub(1).collapse()
+        v1map = np.asarray(v1map[0] if len(v1map) == 1 and np.ndim(v1map[0]) else v1map)
+        xv = V1.tabulate_dof_coordinates()
+        R_out = 1.0 + self.p.imperfection * np.cos(self.p.k * xv[:, 0])
+        top = np.flatnonzero(np.isclose(xv[:, 1], R_out, atol=1e-10))
+        verts = self.mesh.geometry.x
+        vkeys = {(round(a, 9), round(b, 9)) for a, b in verts[:, :2]}
+        self._top = np.array([v1map[i] for i in top if (round(xv[i, 0], 9), round(xv[i, 1], 9)) in vkeys], dtype=np.int64)
+        self._top_R = xv[[i for i in top if (round(xv[i, 0], 9), round(xv[i, 1], 9)) in vkeys], 1]
+        n_owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
+        own = self._top < n_owned
+        self._top, self._top_R = self._top[own], self._top_R[own]
+
+    def _solver_setup(self, prefix):
+        self.J = dolfinx.fem.petsc.create_matrix(self.J_form)
+        self.Fvec = dolfinx.fem.petsc.create_vector(self.W)
+        self.dx_full = dolfinx.fem.petsc.create_vector(self.W)
+        self.ksp = PETSc.KSP().create(self.comm)
+        self.ksp.setOptionsPrefix(prefix)
+        opts = PETSc.Options()
+        for key, val in {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps",
+                         "mat_mumps_icntl_14": 200}.items():
+            opts[prefix + key] = val
+        self.ksp.setFromOptions()
+
+    # -- assembly and solve -------------------------------------------------------------------
+    def residual(self):
+        with self.Fvec.localForm() as f:
+            f.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(self.Fvec, self.F_form)
+        self.Fvec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return self.red.reduce_vector(self.Fvec)
+
+    def jacobian(self):
+        self.J.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(self.J, self.J_form)
+        self.J.assemble()
+        return self.red.reduce_matrix(self.J, "J")
+
+    def solve(self, mu: float, atol: float = 1e-9, rtol: float = 1e-12, max_it: int = 25):
+        """Newton's method at ``mu`` from the current state; returns iterations, raises on failure."""
+        self.mu.value = mu
+        r = self.residual()
+        r0 = r.norm()
+        for it in range(1, max_it + 1):
+            A = self.jacobian()
+            self.ksp.setOperators(A)
+            dx_r = self.red.vector()
+            self.ksp.solve(r, dx_r)
+            if self.ksp.getConvergedReason() < 0:
+                raise RuntimeError("linear solver failed")
+            self.red.expand(dx_r, self.dx_full)
+            self.w.x.petsc_vec.axpy(-1.0, self.dx_full)
+            self.w.x.scatter_forward()
+            r = self.residual()
+            rn = r.norm()
+            if not np.isfinite(rn):
+                raise RuntimeError("Newton diverged (non-finite residual)")
+            if rn <= max(atol * max(1.0, mu), rtol * r0):
+                return it
+        raise RuntimeError(f"Newton did not converge in {max_it} iterations (residual {rn:.3e})")
+
+    # -- observables --------------------------------------------------------------------------
+    def delta_r(self) -> float:
+        """``max_Z r(1, Z) - min_Z r(1, Z)`` at the outer-surface mesh vertices."""
+        r = self._top_R + self.w.x.array[self._top]
+        lo = self.comm.allreduce(float(r.min()) if r.size else np.inf, op=MPI.MIN)
+        hi = self.comm.allreduce(float(r.max()) if r.size else -np.inf, op=MPI.MAX)
+        return hi - lo
+
+    def energy(self) -> float:
+        return self.comm.allreduce(fem.assemble_scalar(self.energy_form), op=MPI.SUM)
+
+    def reference_energy(self) -> float:
+        from ..model import reference_energy
+
+        return reference_energy(self.p.rho, self.p.lambda_a, float(self.mu.value), self.p.length)
+
+    # -- continuation interface ---------------------------------------------------------------
+    def observables(self) -> dict:
+        return {"delta_r": self.delta_r(), "energy_ratio": self.energy() / self.reference_energy()}
+
+    def eigenvalues(self):
+        return self.smallest_eigenvalues()
+
+    def get_state(self) -> np.ndarray:
+        return self.w.x.array.copy()
+
+    def set_state(self, x: np.ndarray):
+        self.w.x.array[:] = x
+        self.w.x.scatter_forward()
+
+    def parameter_derivative(self):
+        """``dF/dmu`` reduced (the residual is affine in mu)."""
+        vec = dolfinx.fem.petsc.create_vector(self.W)
+        with vec.localForm() as f:
+            f.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(vec, self.dF_dmu_form)
+        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return self.red.reduce_vector(vec)
+
+    def smallest_eigenvalues(self, n: int = 3, target: float | None = None):
+        """Eigenvalues nearest ``target`` of the Hessian on the incompressible subspace.
+
+        ``[K B^T; B 0] x = sigma [M 0; 0 0] x`` (reduced by the constraints), by
+        SLEPc shift-and-invert with MUMPS; the pressure block makes the
+        infinite eigenvalues invisible to shift-and-invert.  ``M`` is the
+        R-weighted L2 mass of the displacement.  Returns sorted real parts.
+        """
+        from slepc4py import SLEPc
+
+        if target is None:  # below the last smallest eigenvalue, so that negative ones are not lost
+            target = min(-1e-2, 2.0 * getattr(self, "_last_min", 0.0))
+        A = self.jacobian()
+        if not hasattr(self, "_M"):
+            self._M = dolfinx.fem.petsc.assemble_matrix(self.M_form)
+            self._M.assemble()
+        M = self.red.reduce_matrix(self._M, "M")
+        eps = SLEPc.EPS().create(self.comm)
+        eps.setOperators(A, M)
+        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)  # symmetric A, semi-definite M: purified sinvert
+        eps.setPurify(True)
+        eps.setDimensions(n)
+        eps.setTarget(target)
+        eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_REAL)
+        opts = PETSc.Options()
+        for key, val in {"st_type": "sinvert", "st_ksp_type": "preonly", "st_pc_type": "lu",
+                         "st_pc_factor_mat_solver_type": "mumps", "st_mat_mumps_icntl_14": 200}.items():
+            opts["axoneig_" + key] = val
+        eps.setOptionsPrefix("axoneig_")
+        eps.setFromOptions()
+        eps.getST().setShift(target)
+        eps.setTolerances(1e-10, 200)
+        eps.solve()
+        nconv = min(n, eps.getConverged())
+        vals = np.array([eps.getEigenvalue(i).real for i in range(nconv)])
+        order = np.argsort(vals)
+        if nconv:
+            vr = A.createVecRight()
+            eps.getEigenvector(int(order[0]), vr)
+            full = dolfinx.fem.petsc.create_vector(self.W)
+            self.red.expand(vr, full)
+            self._critical = full.array.copy()
+        eps.destroy()
+        if nconv:
+            self._last_min = float(vals[order[0]])
+        return vals[order]
+
+    def critical_mode(self) -> np.ndarray:
+        """The eigenvector of the smallest eigenvalue last computed, scaled to max |u_R| = 1."""
+        v = self._critical
+        V1, m1 = self.W.sub(0).sub(1).collapse()
+        m1 = np.asarray(m1[0] if len(m1) == 1 and np.ndim(m1[0]) else m1)
+        peak = self.comm.allreduce(float(np.max(np.abs(v[m1[m1 < v.size]]))), op=MPI.MAX)
+        out = np.zeros_like(self.w.x.array)
+        out[: v.size] = v / peak
+        return out

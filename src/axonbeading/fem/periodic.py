@@ -1,0 +1,119 @@
+"""Periodic and Dirichlet constraints by a prolongation matrix (works under MPI).
+
+DOLFINx has no periodic constraint of its own.  Here the free unknowns are the
+full degrees of freedom less (a) the slaves on ``Z = L``, each tied to its
+master on ``Z = 0`` with the same ``R`` and component, and (b) the Dirichlet
+dofs (value 0).  A rectangular PETSc matrix ``P`` (full x reduced, one unit
+entry per row, a zero row for a constrained-to-zero dof) maps reduced vectors
+to full ones, so that a Newton step solves
+
+    (P^T J P) du_r = -P^T F,     du = P du_r,
+
+and an eigenproblem uses ``P^T A P`` and ``P^T M P``.  Masters are exchanged by
+one ``allgather`` of the (small) set of dofs on ``Z = 0``; everything else is
+local, so the reduction is the same on any number of processes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from mpi4py import MPI
+from petsc4py import PETSc
+
+__all__ = ["PeriodicReduction"]
+
+
+class PeriodicReduction:
+    """Prolongation ``P`` from the constrained (reduced) space to the full mixed space.
+
+    ``pairs`` is a list of ``(W_sub_dofs, coords)`` per displacement component:
+    local dof indices in the full space (owned and ghost) with their dof
+    coordinates; ``dirichlet`` the local full-space dofs fixed to zero; ``L`` the
+    period in ``x[0]``.
+    """
+
+    def __init__(self, W, components, dirichlet, L: float, tol: float = 1e-8):
+        comm = W.mesh.comm
+        im = W.dofmap.index_map
+        bs = W.dofmap.index_map_bs
+        n_owned = im.size_local * bs
+        n_local = (im.size_local + im.num_ghosts) * bs
+        glob = _local_to_global(im, bs, n_local)
+        is_dir = np.zeros(n_local, dtype=bool)
+        is_dir[np.asarray(dirichlet, dtype=np.int64)] = True
+        is_slave = np.zeros(n_local, dtype=bool)
+        slave_key = {}
+        master_rows = []  # (component, R, global full index, dirichlet)
+        for c, (dofs, coords) in enumerate(components):
+            dofs = np.asarray(dofs, dtype=np.int64)
+            on_left = np.abs(coords[:, 0]) < tol
+            on_right = np.abs(coords[:, 0] - L) < tol
+            for d, y in zip(dofs[on_right], coords[on_right, 1]):
+                is_slave[d] = True
+                slave_key[int(d)] = (c, y)
+            own = dofs < n_owned
+            for d, y in zip(dofs[on_left & own], coords[on_left & own, 1]):
+                master_rows.append((c, y, glob[d], is_dir[d]))
+        # reduced numbering of owned free dofs
+        free = ~is_slave[:n_owned] & ~is_dir[:n_owned]
+        n_red = int(free.sum())
+        offset = comm.exscan(n_red) or 0
+        red = np.full(n_owned, -1, dtype=np.int64)
+        red[free] = offset + np.arange(n_red)
+        # masters: global reduced index, exchanged among all ranks
+        mine = [(c, y, int(red[g - glob[0]]) if not dr else -1) for c, y, g, dr in master_rows]
+        table = [row for part in comm.allgather(mine) for row in part]
+        lookup = {}
+        for c, y, r in table:
+            lookup.setdefault(c, []).append((y, r))
+        lookup = {c: (np.array([a for a, _ in v]), np.array([b for _, b in v])) for c, v in lookup.items()}
+        cols = red.copy()
+        for d in np.flatnonzero(is_slave[:n_owned]):
+            c, y = slave_key[int(d)]
+            ys, rs = lookup[c]
+            j = int(np.argmin(np.abs(ys - y)))
+            if abs(ys[j] - y) > tol:
+                raise RuntimeError(f"no periodic master for a dof at R = {y:g}")
+            cols[d] = rs[j]
+        N_red = comm.allreduce(n_red, op=MPI.SUM)
+        P = PETSc.Mat().createAIJ(((n_owned, im.size_global * bs), (n_red, N_red)), nnz=(1, 1), comm=comm)
+        P.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+        rows = np.flatnonzero(cols >= 0)
+        for i in rows:
+            P.setValue(int(glob[0] + i), int(cols[i]), 1.0)
+        P.assemble()
+        self.P = P
+        self.n_reduced = N_red
+        self.is_slave, self.is_dirichlet = is_slave, is_dir
+        self._PtAP = {}
+
+    def vector(self):
+        """A reduced vector."""
+        return self.P.createVecRight()
+
+    def reduce_vector(self, F, out=None):
+        """``P^T F`` (F a full-space PETSc vector, ghosts already accumulated)."""
+        out = self.vector() if out is None else out
+        self.P.multTranspose(F, out)
+        return out
+
+    def reduce_matrix(self, A, key="J"):
+        """``P^T A P``; the symbolic product is kept per ``key`` and reused."""
+        prev = self._PtAP.get(key)
+        if prev is None:
+            prev = A.PtAP(self.P)
+            self._PtAP[key] = prev
+        else:
+            A.PtAP(self.P, result=prev)
+        return prev
+
+    def expand(self, x_r, out):
+        """``out = P x_r`` into a full-space vector (ghosts updated)."""
+        self.P.mult(x_r, out)
+        out.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        return out
+
+
+def _local_to_global(im, bs, n_local):
+    blocks = im.local_to_global(np.arange(im.size_local + im.num_ghosts, dtype=np.int32))
+    return (np.repeat(blocks * bs, bs) + np.tile(np.arange(bs), len(blocks)))[:n_local]

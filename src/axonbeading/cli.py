@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -40,6 +41,24 @@ def _param(name):
 
     conv.__name__ = name
     return conv
+
+
+def _positive(name, allow_zero=False):
+    def conv(text):
+        try:
+            x = float(text)
+        except ValueError:
+            x = float("nan")
+        if not np.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
+            raise argparse.ArgumentTypeError(f"{name} must be a finite number {'>= 0' if allow_zero else '> 0'}, got {text!r}")
+        return x
+
+    conv.__name__ = name
+    return conv
+
+
+def _nonnegative(name):
+    return _positive(name, allow_zero=True)
 
 
 def _grid(name):
@@ -95,6 +114,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--m", type=_param("m"), default=0)
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    p = sub.add_parser("postbuckle", help="finite-element post-buckling by continuation in mu (Sec. IV)")
+    p.add_argument("--rho", type=_param("rho"), required=True)
+    p.add_argument("--lambda-a", dest="lambda_a", type=_param("lambda_a"), required=True)
+    p.add_argument("--k", type=_param("k"), help="wave number (default: k_cr of the linear analysis)")
+    p.add_argument("--h", type=_positive("h"), default=0.0354, help="maximum cell diameter (default 0.0354)")
+    p.add_argument("--mu-max", dest="mu_max", type=_positive("mu-max"), default=2000.0)
+    p.add_argument("--imperfection", type=_nonnegative("imperfection"), default=2.5e-5)
+    p.add_argument("--ds", type=_positive("ds"), default=0.2, help="largest step in log(mu) (default 0.2)")
+    p.add_argument("--out", type=Path, required=True, help="run folder")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+    p.add_argument("--json", action="store_true")
 
     p = sub.add_parser("figures", help="Fig. 3, the critical mode shapes and the non-axisymmetric modes")
     p.add_argument("--out", type=Path, required=True, help="output folder")
@@ -195,7 +226,42 @@ def cmd_figures(a):
         print(f"wrote {f}")
 
 
-COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "figures": cmd_figures}
+def cmd_postbuckle(a):
+    from mpi4py import MPI
+    from tqdm import tqdm
+
+    from .fem.postbuckle import run_postbuckle
+
+    rank0 = MPI.COMM_WORLD.rank == 0
+    span = math.log(a.mu_max)
+    bars = []
+
+    def progress(row):
+        if not bars:  # created at the first point, so that input errors print one line only
+            bars.append(tqdm(total=1000, unit="", desc="continuation in log(mu)", disable=not rank0, file=sys.stderr,
+                             bar_format="{l_bar}{bar}| {postfix}", mininterval=1.0))
+        bar = bars[0]
+        bar.n = int(1000 * math.log(row["mu"]) / span) if span > 0 else 1000
+        bar.set_postfix_str(f"mu={row['mu']:.5g} dr={row['delta_r']:.4g} eig={row['min_eigenvalue']:.3g}")
+
+    try:
+        summary = run_postbuckle(a.rho, a.lambda_a, a.out, k=a.k, h=a.h, mu_max=a.mu_max, imperfection=a.imperfection,
+                                 resume=a.resume, ds=a.ds, progress=progress)
+    finally:
+        for bar in bars:
+            bar.close()
+    if not rank0:
+        return
+    if a.json:
+        print(json.dumps(summary))
+    else:
+        for key in ("k", "onset_mu", "linear_mu", "relative_difference", "mu_reached", "delta_r_final", "branch_csv"):
+            print(f"{key} = {summary[key]}")
+    if summary["error"]:
+        raise RuntimeError(summary["error"])
+
+
+COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle, "figures": cmd_figures}
 
 
 def main(argv=None) -> int:
@@ -204,7 +270,7 @@ def main(argv=None) -> int:
         COMMANDS[args.command](args)
     except SystemExit as exc:
         return int(exc.code or 0)
-    except (ParameterError, ValueError, FloatingPointError) as exc:
+    except (ParameterError, ValueError, FloatingPointError, RuntimeError) as exc:
         return _fail(str(exc))
     except OSError as exc:
         return _fail(f"{exc.strerror or exc}: {exc.filename}" if exc.filename else str(exc))

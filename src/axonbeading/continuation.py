@@ -32,7 +32,7 @@ import numpy as np
 
 from .io import atomic_write_text, write_csv
 
-__all__ = ["Settings", "ContinuationError", "run_continuation"]
+__all__ = ["Settings", "ContinuationError", "run_continuation", "load_checkpoint"]
 
 
 class ContinuationError(RuntimeError):
@@ -77,7 +77,7 @@ def _save_checkpoint(path: Path, st: State, rank: int):
     os.replace(tmp, path)
 
 
-def _load_checkpoint(path: Path) -> State:
+def load_checkpoint(path: Path) -> State:
     with np.load(path) as d:
         st = State(rows=json.loads(str(d["rows"])), x=d["x"].copy(), s=float(d["s"]), ds=float(d["ds"]),
                    crossings=json.loads(str(d["crossings"])))
@@ -100,7 +100,7 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
     ckpt = run_dir / (f"checkpoint_rank{rank}.npz")
     cfg = settings
     if resume and ckpt.exists():
-        st = _load_checkpoint(ckpt)
+        st = load_checkpoint(ckpt)
         problem.set_state(st.x)
     else:
         st = State(ds=cfg.ds)

@@ -54,6 +54,7 @@ class FEMParams:
     h: float = 0.0354
     imperfection: float = 2.5e-5
     quadrature_degree: int = 4
+    augmentation: float = 10.0  # kappa = augmentation * mu in the augmented Lagrangian
 
     @property
     def length(self) -> float:
@@ -83,6 +84,7 @@ def build_mesh(comm, p: FEMParams):
 
 class AxonFEM:
     """Mixed P2/P0 discretisation with periodic reduction and Newton solver."""
+
 
     def __init__(self, params: FEMParams, comm=MPI.COMM_WORLD, petsc_prefix: str = "axon_"):
         self.p = params
@@ -117,6 +119,7 @@ class AxonFEM:
         return a * (F_RR**2 + F_ZR**2) + b * (F_RZ**2 + F_ZZ**2 + F_TT**2) - 3
 
     def _forms(self):
+        msh = self.mesh
         u, q = ufl.split(self.w)
         R, (F_RR, F_RZ, F_ZR, F_ZZ, F_TT) = self._kinematics(u)
         J = (F_RR * F_ZZ - F_RZ * F_ZR) * F_TT
@@ -130,18 +133,23 @@ class AxonFEM:
         p1 = chi * (A * ufl.ln(R) + la**4) + (1 - chi) * A * math.log(self.p.rho)
         p = (1 - chi) + self.mu * p1 + q
         self.elastic_energy = 0.5 * stiff * psi * R * dx
-        Pi = self.elastic_energy - p * (J - 1) * R * dx
+        # augmented Lagrangian: (kappa/2) (J - 1)^2 with kappa = c mu vanishes on the exact solution
+        # (J = 1 pointwise) and removes the spurious modes that P2/P0 admits when the large pressure
+        # of the compressed axoplasm (p ~ 0.9 mu >> mu_i) meets fields isochoric only cell by cell
+        c = self.p.augmentation
+        Pi = self.elastic_energy + (0.5 * c * self.mu * (J - 1) ** 2 - p * (J - 1)) * R * dx
         v = ufl.TestFunction(self.W)
         dw = ufl.TrialFunction(self.W)
         F = ufl.derivative(Pi, self.w, v)
         self.F_form = fem.form(F)
         self.J_form = fem.form(ufl.derivative(F, self.w, dw))
-        self.dF_dmu_form = fem.form(ufl.derivative((0.5 * chi * psi - p1 * (J - 1)) * R * dx, self.w, v))
+        self.dF_dmu_form = fem.form(ufl.derivative((0.5 * chi * psi + 0.5 * c * (J - 1) ** 2 - p1 * (J - 1)) * R * dx, self.w, v))
         self.energy_form = fem.form(self.elastic_energy)
         self.volume_change_form = fem.form((J - 1) ** 2 * R * dx)
         du_, _ = ufl.split(dw)
         v_, _ = ufl.split(v)
         self.M_form = fem.form(ufl.inner(du_, v_) * R * dx)
+
 
     # -- constraints ---------------------------------------------------------------------------
     def _constraints(self):
@@ -156,7 +164,7 @@ class AxonFEM:
                 dirichlet.append(fem.locate_dofs_geometrical((W.sub(0).sub(1), Vc), lambda x: np.isclose(x[1], 0.0))[0])
             else:  # u_Z = 0 at the origin (no rigid translation) and at (L/2, 0) (no phase drift of the pattern)
                 dirichlet.append(fem.locate_dofs_geometrical(
-                    (W.sub(0).sub(0), Vc), lambda x: (np.isclose(x[0], 0.0) | np.isclose(x[0], L / 2)) & np.isclose(x[1], 0.0))[0])
+                    (W.sub(0).sub(0), Vc), lambda x: np.isclose(x[0], 0.0))[0])
         self.red = PeriodicReduction(W, comps, np.concatenate(dirichlet), L)
         # outer-surface vertices, for the beading amplitude (mesh vertices, not mid-edge P2 nodes)
         V1, v1map = W.sub(0).sub(1).collapse()
@@ -199,10 +207,15 @@ class AxonFEM:
         return self.red.reduce_matrix(self.J, "J")
 
     def solve(self, mu: float, atol: float = 1e-9, rtol: float = 1e-12, max_it: int = 25):
-        """Newton's method at ``mu`` from the current state; returns iterations, raises on failure."""
+        """Newton's method at ``mu`` from the current state, with a backtracking line search on
+        the residual norm; returns the number of iterations, raises ``RuntimeError`` on failure."""
         self.mu.value = mu
         r = self.residual()
-        r0 = r.norm()
+        rn = r0 = r.norm()
+        tol = max(atol * max(1.0, mu), rtol * r0)
+        if rn <= tol:
+            return 0
+        x = self.w.x.petsc_vec
         for it in range(1, max_it + 1):
             A = self.jacobian()
             self.ksp.setOperators(A)
@@ -211,13 +224,19 @@ class AxonFEM:
             if self.ksp.getConvergedReason() < 0:
                 raise RuntimeError("linear solver failed")
             self.red.expand(dx_r, self.dx_full)
-            self.w.x.petsc_vec.axpy(-1.0, self.dx_full)
-            self.w.x.scatter_forward()
-            r = self.residual()
-            rn = r.norm()
-            if not np.isfinite(rn):
-                raise RuntimeError("Newton diverged (non-finite residual)")
-            if rn <= max(atol * max(1.0, mu), rtol * r0):
+            step, x_old = 1.0, x.copy()
+            for _ in range(8):
+                x.waxpy(-step, self.dx_full, x_old)
+                self.w.x.scatter_forward()
+                r = self.residual()
+                rn_new = r.norm()
+                if np.isfinite(rn_new) and rn_new < (1.0 - 1e-4 * step) * rn:
+                    break
+                step *= 0.5
+            else:
+                raise RuntimeError(f"Newton line search failed (residual {rn:.3e})")
+            rn = rn_new
+            if rn <= tol:
                 return it
         raise RuntimeError(f"Newton did not converge in {max_it} iterations (residual {rn:.3e})")
 

@@ -1,0 +1,91 @@
+"""Post-buckling run: continuation of the FEM axon in mu, with a run folder that can resume.
+
+Run folder ``out/``: ``params.json`` (parameters and software versions),
+``branch.csv`` (mu, delta_r, energy_ratio, min_eigenvalue, stable, ...),
+``checkpoint_rank*.npz`` (resume), ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+
+from ..continuation import ContinuationError, Settings, load_checkpoint, run_continuation
+from ..io import write_json
+from ..stability import critical_point, marginal_mu
+from .axon import AxonFEM, FEMParams
+
+__all__ = ["run_postbuckle", "onset_from_branch", "COLUMNS"]
+
+COLUMNS = ["mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "newton_iterations", "step", "eigenvalues"]
+
+
+def onset_from_branch(rows, crossings):
+    """Onset ``mu``: the located zero crossing of the smallest eigenvalue if any (perfect
+    axon), else the minimum of the smallest eigenvalue along the branch (imperfect axon),
+    refined by a parabola in ``log mu`` through the three points around it."""
+    if crossings:
+        return float(crossings[0])
+    ev = np.array([r["min_eigenvalue"] for r in rows], dtype=float)
+    if len(ev) < 3 or not np.isfinite(ev).any():
+        return None
+    i = int(np.nanargmin(ev))
+    if i == 0 or i == len(ev) - 1 or ev[i] > 0.1 * np.nanmax(ev[: i + 1]):
+        return None  # no pronounced dip of the smallest eigenvalue: onset not reached
+    s = np.log([rows[j]["mu"] for j in (i - 1, i, i + 1)])
+    c = np.polyfit(s, ev[i - 1 : i + 2], 2)
+    return float(math.exp(-c[1] / (2 * c[0]))) if c[0] > 0 else float(rows[i]["mu"])
+
+
+def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfection=2.5e-5, resume=False,
+                   ds=0.2, progress=None, comm=None):
+    """Continue from mu = 1 to ``mu_max``; returns the summary dict (also in ``summary.json``)."""
+    from mpi4py import MPI
+
+    comm = comm or MPI.COMM_WORLD
+    out = Path(out)
+    params_file = out / "params.json"
+    if resume and params_file.exists():
+        saved = json.loads(params_file.read_text())["parameters"]
+        mine = {"rho": rho, "lambda_a": lambda_a, "h": h, "imperfection": imperfection, "mu_max": mu_max}
+        diff = [key for key, v in mine.items() if not math.isclose(saved[key], v)]
+        if diff or (k is not None and not math.isclose(saved["k"], k)):
+            raise ValueError(f"--resume with parameters different from the run in {out}: {', '.join(diff or ['k'])}")
+        k = saved["k"]
+    if k is None:
+        cp = critical_point(rho, lambda_a)
+        if cp.k_cr is None:
+            raise ValueError(f"the straight axon is stable for every mu at rho = {rho:g}, lambda_a = {lambda_a:g}: give --k")
+        k = cp.k_cr
+    fem_params = FEMParams(rho, lambda_a, k, h=h, imperfection=imperfection)
+    problem = AxonFEM(fem_params, comm=comm)
+    if comm.rank == 0:
+        versions = {name: version(name) for name in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
+        write_json(params_file, {"parameters": {"rho": rho, "lambda_a": lambda_a, "k": k, "h": h, "imperfection": imperfection,
+                                                "mu_max": mu_max, "length": fem_params.length},
+                                 "dofs": problem.W.dofmap.index_map.size_global, "mpi_processes": comm.size, "versions": versions})
+    settings = Settings(lam_start=1.0, lam_max=mu_max, ds=ds, ds_max=ds, switch_amplitude=5e-2 if imperfection == 0 else 0.0)
+    error = None
+    try:
+        rows, crossings = run_continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=COLUMNS, progress=progress)
+    except ContinuationError as exc:
+        error = str(exc)
+        st = load_checkpoint(out / f"checkpoint_rank{comm.rank}.npz")
+        rows, crossings = st.rows, st.crossings
+    linear = float(marginal_mu([k], rho, lambda_a)[0])
+    onset = onset_from_branch(rows, crossings)
+    summary = {
+        "rho": rho, "lambda_a": lambda_a, "k": k, "h": h, "imperfection": imperfection,
+        "onset_mu": onset, "linear_mu": linear if np.isfinite(linear) else None,
+        "relative_difference": (onset / linear - 1) if onset and np.isfinite(linear) else None,
+        "points": len(rows), "mu_reached": rows[-1]["mu"] if rows else None,
+        "delta_r_final": rows[-1]["delta_r"] if rows else None,
+        "branch_csv": str(out / "branch.csv"), "error": error,
+    }
+    if comm.rank == 0:
+        write_json(out / "summary.json", summary)
+    return summary

@@ -241,8 +241,9 @@ def cmd_postbuckle(a):
             bars.append(tqdm(total=1000, unit="", desc="continuation in log(mu)", disable=not rank0, file=sys.stderr,
                              bar_format="{l_bar}{bar}| {postfix}", mininterval=1.0))
         bar = bars[0]
-        bar.n = int(1000 * math.log(row["mu"]) / span) if span > 0 else 1000
-        bar.set_postfix_str(f"mu={row['mu']:.5g} dr={row['delta_r']:.4g} eig={row['min_eigenvalue']:.3g}")
+        target = int(1000 * math.log(row["mu"]) / span) if span > 0 else 1000
+        bar.set_postfix_str(f"mu={row['mu']:.5g} dr={row['delta_r']:.4g} eig={row['min_eigenvalue']:.3g}", refresh=False)
+        bar.update(max(0, target - bar.n))
 
     try:
         summary = run_postbuckle(a.rho, a.lambda_a, a.out, k=a.k, h=a.h, mu_max=a.mu_max, imperfection=a.imperfection,

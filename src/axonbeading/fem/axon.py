@@ -26,7 +26,9 @@ periodicity over a fixed period.  The residual is affine in ``mu``:
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -166,19 +168,26 @@ class AxonFEM:
                 dirichlet.append(fem.locate_dofs_geometrical(
                     (W.sub(0).sub(0), Vc), lambda x: np.isclose(x[0], 0.0))[0])
         self.red = PeriodicReduction(W, comps, np.concatenate(dirichlet), L)
-        # outer-surface vertices, for the beading amplitude (mesh vertices, not mid-edge P2 nodes)
-        V1, v1map = W.sub(0).sub(1).collapse()
-        v1map = np.asarray(v1map[0] if len(v1map) == 1 and np.ndim(v1map[0]) else v1map)
-        xv = V1.tabulate_dof_coordinates()
-        R_out = 1.0 + self.p.imperfection * np.cos(self.p.k * xv[:, 0])
-        top = np.flatnonzero(np.isclose(xv[:, 1], R_out, atol=1e-10))
-        verts = self.mesh.geometry.x
-        vkeys = {(round(a, 9), round(b, 9)) for a, b in verts[:, :2]}
-        self._top = np.array([v1map[i] for i in top if (round(xv[i, 0], 9), round(xv[i, 1], 9)) in vkeys], dtype=np.int64)
-        self._top_R = xv[[i for i in top if (round(xv[i, 0], 9), round(xv[i, 1], 9)) in vkeys], 1]
+        # vertices on the outer surface and on the interface (mesh vertices, not mid-edge P2 nodes)
+        self._curves = {name: self._vertex_dofs(R0) for name, R0 in (("outer", 1.0), ("interface", self.p.rho))}
+
+    def _vertex_dofs(self, R0):
+        """Owned (u_Z, u_R) dofs and reference (Z, R) of the mesh vertices on ``R = R0 (1 + A cos kZ)``."""
+        W = self.W
         n_owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
-        own = self._top < n_owned
-        self._top, self._top_R = self._top[own], self._top_R[own]
+        verts = {(round(a, 9), round(b, 9)) for a, b in self.mesh.geometry.x[:, :2]}
+        out = []
+        for c in range(2):
+            Vc, m = W.sub(0).sub(c).collapse()
+            m = np.asarray(m[0] if len(m) == 1 and np.ndim(m[0]) else m)
+            xv = Vc.tabulate_dof_coordinates()
+            on = np.isclose(xv[:, 1], R0 * (1.0 + self.p.imperfection * np.cos(self.p.k * xv[:, 0])), atol=1e-10)
+            idx = [i for i in np.flatnonzero(on) if (round(xv[i, 0], 9), round(xv[i, 1], 9)) in verts and m[i] < n_owned]
+            idx = sorted(idx, key=lambda i: xv[i, 0])
+            out.append((m[idx], xv[idx, :2]))
+        (dz, xz), (dr, xr) = out
+        assert np.allclose(xz, xr)
+        return dz, dr, xz
 
     def _solver_setup(self, prefix):
         self.J = dolfinx.fem.petsc.create_matrix(self.J_form)
@@ -241,12 +250,47 @@ class AxonFEM:
         raise RuntimeError(f"Newton did not converge in {max_it} iterations (residual {rn:.3e})")
 
     # -- observables --------------------------------------------------------------------------
+    def curve(self, name: str = "outer"):
+        """Current ``(z, r)`` of the vertices of a reference curve, gathered on every rank, sorted by Z."""
+        dz, dr, X = self._curves[name]
+        a = self.w.x.array
+        local = np.column_stack([X[:, 0], X[:, 0] + a[dz], X[:, 1] + a[dr]])
+        allp = np.concatenate(self.comm.allgather(local))
+        allp = allp[np.argsort(allp[:, 0], kind="stable")]
+        return allp[:, 1:]
+
     def delta_r(self) -> float:
         """``max_Z r(1, Z) - min_Z r(1, Z)`` at the outer-surface mesh vertices."""
-        r = self._top_R + self.w.x.array[self._top]
-        lo = self.comm.allreduce(float(r.min()) if r.size else np.inf, op=MPI.MIN)
-        hi = self.comm.allreduce(float(r.max()) if r.size else -np.inf, op=MPI.MAX)
-        return hi - lo
+        r = self.curve("outer")[:, 1]
+        return float(r.max() - r.min())
+
+    def cortex_thickness(self):
+        """Cortex thickness ``r_outer - r_interface`` at the bulge (max r) and at the neck (min r)."""
+        out, inner = self.curve("outer"), self.curve("interface")
+        t = out[:, 1] - inner[:, 1]
+        return float(t[np.argmax(out[:, 1])]), float(t[np.argmin(out[:, 1])])
+
+    def write_xdmf(self, path):
+        """Displacement (interpolated to P1) and pressure ``q`` of the current state, for ParaView."""
+        from dolfinx.io import XDMFFile
+
+        V1 = fem.functionspace(self.mesh, ("Lagrange", 1, (2,)))
+        u1 = fem.Function(V1, name="displacement (u_Z, u_R)")
+        u1.interpolate(self.w.sub(0).collapse())
+        q = self.w.sub(1).collapse()
+        q.name = "pressure perturbation q"
+        path = Path(path)
+        tmp = path.with_name(f".{path.stem}.tmp.xdmf")
+        with XDMFFile(self.comm, str(tmp), "w") as f:
+            f.write_mesh(self.mesh)
+            f.write_function(u1, float(self.mu.value))
+            f.write_function(q, float(self.mu.value))
+        if self.comm.rank == 0:
+            os.replace(tmp, path)
+            os.replace(tmp.with_suffix(".h5"), path.with_suffix(".h5"))
+            # the .xdmf refers to its .h5 by name
+            text = path.read_text().replace(tmp.with_suffix(".h5").name, path.with_suffix(".h5").name)
+            path.write_text(text)
 
     def energy(self) -> float:
         return self.comm.allreduce(fem.assemble_scalar(self.energy_form), op=MPI.SUM)
@@ -258,7 +302,9 @@ class AxonFEM:
 
     # -- continuation interface ---------------------------------------------------------------
     def observables(self) -> dict:
-        return {"delta_r": self.delta_r(), "energy_ratio": self.energy() / self.reference_energy()}
+        bulge, neck = self.cortex_thickness()
+        return {"delta_r": self.delta_r(), "energy_ratio": self.energy() / self.reference_energy(),
+                "cortex_bulge": bulge, "cortex_neck": neck}
 
     def eigenvalues(self):
         return self.smallest_eigenvalues()

@@ -15,13 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from ..continuation import ContinuationError, Settings, load_checkpoint, run_continuation
-from ..io import write_json
+from ..io import save_npz, write_json
 from ..stability import critical_point, marginal_mu
 from .axon import AxonFEM, FEMParams
 
 __all__ = ["run_postbuckle", "onset_from_branch", "COLUMNS"]
 
-COLUMNS = ["mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "newton_iterations", "step", "eigenvalues"]
+COLUMNS = ["mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "cortex_bulge", "cortex_neck", "newton_iterations", "step",
+           "eigenvalues"]
 
 
 def onset_from_branch(rows, crossings):
@@ -69,9 +70,16 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
                                                 "mu_max": mu_max, "length": fem_params.length},
                                  "dofs": problem.W.dofmap.index_map.size_global, "mpi_processes": comm.size, "versions": versions})
     settings = Settings(lam_start=1.0, lam_max=mu_max, ds=ds, ds_max=ds, switch_amplitude=5e-2 if imperfection == 0 else 0.0)
+    profiles = _Profiles(out / "profiles.npz", comm.rank, resume)
+
+    def on_point(row):
+        profiles.add(row["mu"], problem.curve("outer"), problem.curve("interface"))
+        if progress is not None:
+            progress(row)
+
     error = None
     try:
-        rows, crossings = run_continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=COLUMNS, progress=progress)
+        rows, crossings = run_continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=COLUMNS, progress=on_point)
     except ContinuationError as exc:
         error = str(exc)
         st = load_checkpoint(out / f"checkpoint_rank{comm.rank}.npz")
@@ -86,6 +94,30 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
         "delta_r_final": rows[-1]["delta_r"] if rows else None,
         "branch_csv": str(out / "branch.csv"), "error": error,
     }
+    problem.write_xdmf(out / "final_state.xdmf")
     if comm.rank == 0:
         write_json(out / "summary.json", summary)
     return summary
+
+
+class _Profiles:
+    """Deformed outer surface and interface at every accepted point, in ``profiles.npz``.
+
+    Rows beyond the last checkpointed point (a crash between the two writes) are
+    dropped on resume by matching ``mu`` with the branch."""
+
+    def __init__(self, path: Path, rank: int, resume: bool):
+        self.path, self.rank = path, rank
+        self.mu, self.outer, self.interface = [], [], []
+        if resume and path.exists():
+            with np.load(path) as d:
+                self.mu, self.outer, self.interface = list(d["mu"]), list(d["outer"]), list(d["interface"])
+
+    def add(self, mu, outer, interface):
+        while self.mu and self.mu[-1] >= mu:  # re-done after a resume
+            self.mu.pop(), self.outer.pop(), self.interface.pop()
+        self.mu.append(mu)
+        self.outer.append(outer)
+        self.interface.append(interface)
+        if self.rank == 0:
+            save_npz(self.path, mu=np.array(self.mu), outer=np.array(self.outer), interface=np.array(self.interface))

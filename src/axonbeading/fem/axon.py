@@ -127,7 +127,8 @@ class AxonFEM:
         J = (F_RR * F_ZZ - F_RZ * F_ZR) * F_TT
         chi, la = self.chi, self.p.lambda_a
         psi = self._psi(u, chi, la)
-        dx = ufl.Measure("dx", domain=self.mesh, metadata={"quadrature_degree": self.p.quadrature_degree})
+        meta = {"quadrature_degree": self.p.quadrature_degree} if self.p.quadrature_degree > 0 else {}
+        dx = ufl.Measure("dx", domain=self.mesh, metadata=meta)
         stiff = 1 + chi * (self.mu - 1)
         # p = p_base(R; mu) + q: the exact base pressure (eq. 9) plus the P0 unknown q, so that
         # the reference configuration solves the discrete problem up to quadrature error

@@ -127,6 +127,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     p.add_argument("--json", action="store_true")
 
+    p = sub.add_parser("postbuckle-figures", help="Figs. 5-8 and the animation from postbuckle run folders")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders (e.g. rho = 0.8 and 0.9)")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+
     p = sub.add_parser("figures", help="Fig. 3, the critical mode shapes and the non-axisymmetric modes")
     p.add_argument("--out", type=Path, required=True, help="output folder")
     return parser
@@ -262,7 +266,32 @@ def cmd_postbuckle(a):
         raise RuntimeError(summary["error"])
 
 
-COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle, "figures": cmd_figures}
+def cmd_postbuckle_figures(a):
+    from .io import save_figure
+    from .postbuckling_plots import animate, load_run, plot_amplitude, plot_deformed, plot_energy, plot_revolved
+
+    runs = []
+    for path in a.runs:
+        try:
+            runs.append(load_run(path))
+        except (OSError, KeyError, ValueError) as exc:
+            raise ValueError(f"{path} is not a readable postbuckle run folder ({exc.__class__.__name__}: {exc})") from None
+    files = []
+    for name, fig in (("fig5_amplitude", plot_amplitude(runs)), ("fig6_energy", plot_energy(runs)),
+                      ("fig7_deformed", plot_deformed(runs)), ("fig8_revolved", plot_revolved(runs[-1]))):
+        files += [save_figure(fig, a.out / f"{name}.{ext}") for ext in ("png", "pdf")]
+    for run in runs:
+        files.append(animate(run, a.out / f"animation_rho{run.summary['rho']:g}.gif"))
+    for run in runs:
+        b = run.branch
+        print(f"{run.label}: at mu = {b['mu'][-1]:.5g}, cortex thickness {b['cortex_bulge'][-1]:.4f} at the bulge, "
+              f"{b['cortex_neck'][-1]:.4f} at the neck (reference {1 - run.summary['rho']:.4f})")
+    for f in files:
+        print(f"wrote {f}")
+
+
+COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle,
+            "postbuckle-figures": cmd_postbuckle_figures, "figures": cmd_figures}
 
 
 def main(argv=None) -> int:

@@ -5,7 +5,8 @@ The engine knows nothing of the physics.  A problem provides::
     solve(lam) -> iterations        Newton from the current state; raises on failure
     get_state() / set_state(x)      the local part of the solution vector
     observables() -> dict           scalar functionals of the current state
-    eigenvalues() -> array          smallest eigenvalues of the constrained Hessian (or None)
+    stability() -> (eigs, n_neg)    smallest eigenvalues of the constrained Hessian and the number
+                                    of negative ones (``n_neg`` None if unknown)
 
 The parameter is stepped in ``s = log(lam)`` (``lam`` spans decades), with a
 secant predictor, steps that shrink on Newton failure or on a silent jump
@@ -124,9 +125,8 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
         except RuntimeError:
             ok = False
         if ok and cfg.eigenvalues:
-            ev = problem.eigenvalues()
-            prev_min = st.rows[-1]["min_eigenvalue"]
-            jumped = np.isfinite(prev_min) and prev_min > -cfg.zero_tol and _min_eig(ev) < -cfg.zero_tol
+            stab = problem.stability()
+            jumped = st.rows[-1]["stable"] is True and not _is_stable(stab, cfg)
             if jumped and ds > cfg.ds_min * 1.0001:
                 ok = False  # a sign change over a long step: refine before accepting
         if not ok:
@@ -140,7 +140,7 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
         x_old, s_old, old_min = st.x, st.s, st.rows[-1]["min_eigenvalue"]
         st.x_prev, st.s_prev, st.x, st.s = st.x, st.s, problem.get_state(), s_new
         st.ds = min(cfg.ds_max, ds * cfg.grow) if its <= cfg.easy_iterations else ds
-        row = _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=ds, ev=ev if cfg.eigenvalues else None)
+        row = _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=ds, stab=stab if cfg.eigenvalues else None)
         new_min = row["min_eigenvalue"]
         if cfg.eigenvalues and np.isfinite(old_min) and old_min > cfg.zero_tol and new_min < -cfg.zero_tol:
             lam_c = _locate_crossing(problem, x_old, s_old, old_min, st.x, st.s, new_min, cfg)
@@ -157,13 +157,22 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
     return st.rows, st.crossings
 
 
-def _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=0.0, ev=None):
-    if ev is None and cfg.eigenvalues:
-        ev = problem.eigenvalues()
+def _is_stable(stab, cfg):
+    ev, n_neg = stab
+    if n_neg is not None:
+        return n_neg == 0
+    return bool(len(ev)) and _min_eig(ev) > -cfg.zero_tol
+
+
+def _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=0.0, stab=None):
+    if stab is None and cfg.eigenvalues:
+        stab = problem.stability()
+    ev, n_neg = stab if stab is not None else (None, None)
     lam = math.exp(st.s)
     row = {"mu": lam, **problem.observables(), "newton_iterations": its, "step": ds,
            "min_eigenvalue": _min_eig(ev), "eigenvalues": " ".join(f"{v:.10g}" for v in (ev if ev is not None else [])),
-           "stable": bool(_min_eig(ev) > -cfg.zero_tol) if ev is not None and len(ev) else ""}
+           "negative_eigenvalues": "" if n_neg is None else n_neg,
+           "stable": _is_stable(stab, cfg) if stab is not None else ""}
     st.rows.append(row)
     if rank == 0:
         cols = columns or list(row)
@@ -203,7 +212,7 @@ def _locate_crossing(problem, x0, s0, e0, x1, s1, e1, cfg, max_it: int = 30):
         s = (a * fb - b * fa) / (fb - fa)
         problem.set_state(xa + (x1 - x0) * ((s - s0) / (s1 - s0)))
         problem.solve(math.exp(s))
-        f = _min_eig(problem.eigenvalues())
+        f = _min_eig(problem.stability()[0])
         if abs(b - a) < cfg.locate_tol or f == 0.0:
             return math.exp(s)
         if f > 0:

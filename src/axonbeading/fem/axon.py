@@ -104,6 +104,7 @@ class AxonFEM:
         self._forms()
         self._constraints()
         self._solver_setup(petsc_prefix)
+        self.n_pressure = msh.topology.index_map(msh.topology.dim).size_global
 
     # -- forms -------------------------------------------------------------------------------
     def _kinematics(self, u):
@@ -197,8 +198,9 @@ class AxonFEM:
         self.ksp = PETSc.KSP().create(self.comm)
         self.ksp.setOptionsPrefix(prefix)
         opts = PETSc.Options()
-        for key, val in {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps",
-                         "mat_mumps_icntl_14": 200}.items():
+        # LDL^T (symmetric indefinite) factorisation: its inertia counts the unstable directions
+        for key, val in {"ksp_type": "preonly", "pc_type": "cholesky", "pc_factor_mat_solver_type": "mumps",
+                         "mat_mumps_icntl_14": 200, "mat_mumps_icntl_24": 1}.items():
             opts[prefix + key] = val
         self.ksp.setFromOptions()
 
@@ -214,7 +216,9 @@ class AxonFEM:
         self.J.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(self.J, self.J_form)
         self.J.assemble()
-        return self.red.reduce_matrix(self.J, "J")
+        A = self.red.reduce_matrix(self.J, "J")
+        A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        return A
 
     def solve(self, mu: float, atol: float = 1e-9, rtol: float = 1e-12, max_it: int = 25):
         """Newton's method at ``mu`` from the current state, with a backtracking line search on
@@ -223,12 +227,14 @@ class AxonFEM:
         r = self.residual()
         rn = r0 = r.norm()
         tol = max(atol * max(1.0, mu), rtol * r0)
+        self._factor_stale = True
         if rn <= tol:
             return 0
         x = self.w.x.petsc_vec
         for it in range(1, max_it + 1):
             A = self.jacobian()
             self.ksp.setOperators(A)
+            self._factor_stale = False
             dx_r = self.red.vector()
             self.ksp.solve(r, dx_r)
             if self.ksp.getConvergedReason() < 0:
@@ -307,8 +313,15 @@ class AxonFEM:
         return {"delta_r": self.delta_r(), "energy_ratio": self.energy() / self.reference_energy(),
                 "cortex_bulge": bulge, "cortex_neck": neck}
 
-    def eigenvalues(self):
-        return self.smallest_eigenvalues()
+    def stability(self):
+        """``(smallest eigenvalues, number of negative eigenvalues)`` of the last Newton Jacobian
+        (factorised afresh if Newton took no iteration at this state)."""
+        if getattr(self, "_factor_stale", True):
+            self.ksp.setOperators(self.jacobian())
+            self.ksp.setUp()
+            self._factor_stale = False
+        n_neg = self.negative_eigenvalues()  # before SLEPc, which resets the shared solver when done
+        return self.smallest_eigenvalues(), n_neg
 
     def get_state(self) -> np.ndarray:
         return self.w.x.array.copy()
@@ -326,38 +339,45 @@ class AxonFEM:
         vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         return self.red.reduce_vector(vec)
 
-    def smallest_eigenvalues(self, n: int = 3, target: float | None = None):
-        """Eigenvalues nearest ``target`` of the Hessian on the incompressible subspace.
+    def negative_eigenvalues(self) -> int:
+        """Number of negative eigenvalues of the constrained Hessian at the last factorisation.
 
-        ``[K B^T; B 0] x = sigma [M 0; 0 0] x`` (reduced by the constraints), by
-        SLEPc shift-and-invert with MUMPS; the pressure block makes the
-        infinite eigenvalues invisible to shift-and-invert.  ``M`` is the
-        R-weighted L2 mass of the displacement.  Returns sorted real parts.
+        By Sylvester's law of inertia the saddle-point matrix [K B^T; B 0] has exactly
+        (number of pressure unknowns) more negative eigenvalues than K on ker B; MUMPS's
+        LDL^T factorisation of the Newton Jacobian gives its inertia at no extra cost.
+        """
+        nneg = self.ksp.getPC().getFactorMatrix().getInertia()[0]
+        return int(nneg) - self.n_pressure
+
+    def smallest_eigenvalues(self, n: int = 2, tol: float = 1e-8, ncv: int = 8):
+        """Eigenvalues nearest 0 of the Hessian on the incompressible subspace (sorted).
+
+        ``[K B^T; B 0] x = sigma [M 0; 0 0] x`` (reduced by the constraints), by SLEPc
+        shift-and-invert at 0 with the Newton solver's LDL^T factorisation reused (the
+        Jacobian of the last Newton iterate); the pressure block makes the infinite
+        eigenvalues invisible (purification on).  ``M`` is the R-weighted L2 mass of the
+        displacement.
         """
         from slepc4py import SLEPc
 
-        if target is None:  # below the last smallest eigenvalue, so that negative ones are not lost
-            target = min(-1e-2, 2.0 * getattr(self, "_last_min", 0.0))
-        A = self.jacobian()
         if not hasattr(self, "_M"):
             self._M = dolfinx.fem.petsc.assemble_matrix(self.M_form)
             self._M.assemble()
         M = self.red.reduce_matrix(self._M, "M")
+        A = self.ksp.getOperators()[0]
         eps = SLEPc.EPS().create(self.comm)
         eps.setOperators(A, M)
-        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)  # symmetric A, semi-definite M: purified sinvert
+        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
         eps.setPurify(True)
-        eps.setDimensions(n)
-        eps.setTarget(target)
-        eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_REAL)
-        opts = PETSc.Options()
-        for key, val in {"st_type": "sinvert", "st_ksp_type": "preonly", "st_pc_type": "lu",
-                         "st_pc_factor_mat_solver_type": "mumps", "st_mat_mumps_icntl_14": 200}.items():
-            opts["axoneig_" + key] = val
-        eps.setOptionsPrefix("axoneig_")
-        eps.setFromOptions()
-        eps.getST().setShift(target)
-        eps.setTolerances(1e-10, 200)
+        eps.setDimensions(n, ncv)
+        eps.setTarget(0.0)
+        eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+        st = eps.getST()
+        st.setType(SLEPc.ST.Type.SINVERT)
+        st.setShift(0.0)
+        st.setMatMode(SLEPc.ST.MatMode.INPLACE)
+        st.setKSP(self.ksp)
+        eps.setTolerances(tol, 200)
         eps.solve()
         nconv = min(n, eps.getConverged())
         vals = np.array([eps.getEigenvalue(i).real for i in range(nconv)])
@@ -369,8 +389,6 @@ class AxonFEM:
             self.red.expand(vr, full)
             self._critical = full.array.copy()
         eps.destroy()
-        if nconv:
-            self._last_min = float(vals[order[0]])
         return vals[order]
 
     def critical_mode(self) -> np.ndarray:

@@ -21,7 +21,7 @@ from .axon import AxonFEM, FEMParams
 
 __all__ = ["run_postbuckle", "onset_from_branch", "COLUMNS"]
 
-COLUMNS = ["mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "cortex_bulge", "cortex_neck", "newton_iterations", "step",
+COLUMNS = ["mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "negative_eigenvalues", "cortex_bulge", "cortex_neck", "newton_iterations", "step",
            "eigenvalues"]
 
 

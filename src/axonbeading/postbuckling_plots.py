@@ -1,0 +1,157 @@
+"""Figures of the post-buckling runs (paper Figs. 5-8 and the supplemental animation).
+
+Reads run folders written by ``axonbeading postbuckle`` (``branch.csv``,
+``profiles.npz``, ``summary.json``); needs matplotlib only, not DOLFINx.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["Run", "load_run", "plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "animate"]
+
+AXOPLASM, CORTEX = "#4caf50", "#2f6fb0"
+
+
+@dataclass(frozen=True)
+class Run:
+    path: Path
+    summary: dict
+    branch: dict  # column -> array
+    mu: np.ndarray  # profile parameters
+    outer: np.ndarray  # (points, vertices, 2) current (z, r)
+    interface: np.ndarray
+
+    @property
+    def label(self):
+        return rf"$\rho={self.summary['rho']:g}$"
+
+
+def load_run(path) -> Run:
+    path = Path(path)
+    summary = json.loads((path / "summary.json").read_text())
+    with open(path / "branch.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    branch = {}
+    for key in ("mu", "delta_r", "energy_ratio", "min_eigenvalue", "cortex_bulge", "cortex_neck"):
+        branch[key] = np.array([float(r[key]) if r.get(key) not in (None, "") else np.nan for r in rows])
+    branch["stable"] = np.array([r.get("stable") == "True" for r in rows])
+    with np.load(path / "profiles.npz") as d:
+        mu, outer, interface = d["mu"], d["outer"], d["interface"]
+    return Run(path, summary, branch, mu, outer, interface)
+
+
+def _styles():
+    return iter(["-", "--", ":", "-."])
+
+
+def plot_amplitude(runs):
+    """Fig. 5: beading amplitude Delta r / Ro against mu, linear thresholds as orange circles."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for run, ls in zip(runs, _styles()):
+        b = run.branch
+        ax.plot(b["mu"], b["delta_r"], ls, color="k", label=run.label)
+        unstable = ~b["stable"]
+        if unstable.any():
+            ax.plot(b["mu"][unstable], b["delta_r"][unstable], "x", color="tab:red", ms=3)
+        if run.summary.get("linear_mu"):
+            ax.plot(run.summary["linear_mu"], 0.0, "o", color="tab:orange", ms=6, zorder=5)
+    ax.set_xlabel(r"$\mu = \mu_o/\mu_i$")
+    ax.set_ylabel(r"$\Delta r / R_o$")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def plot_energy(runs):
+    """Fig. 6: energy ratio E_num / E_th against mu."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for run, ls in zip(runs, _styles()):
+        ax.plot(run.branch["mu"], run.branch["energy_ratio"], ls, color="k", label=run.label)
+        if run.summary.get("linear_mu"):
+            ax.plot(run.summary["linear_mu"], 1.0, "o", color="tab:orange", ms=6, zorder=5)
+    ax.set_xlabel(r"$\mu = \mu_o/\mu_i$")
+    ax.set_ylabel(r"$E_{num}/E_{th}$")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def _section(ax, outer, interface, periods=2):
+    """Axial section of the deformed axon: axoplasm and cortex, mirrored about the axis."""
+    L = outer[-1, 0] - outer[0, 0]
+    for n in range(periods):
+        zo, ro = outer[:, 0] + n * L, outer[:, 1]
+        zi, ri = interface[:, 0] + n * L, interface[:, 1]
+        for sgn in (1, -1):
+            ax.fill_between(zi, 0, sgn * ri, color=AXOPLASM, lw=0)
+            ax.fill(np.r_[zo, zi[::-1]], sgn * np.r_[ro, ri[::-1]], color=CORTEX, lw=0)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$z/R_o$")
+    ax.set_ylabel(r"$r/R_o$")
+
+
+def plot_deformed(runs, index=-1, periods=2):
+    """Fig. 7: deformed configurations at the last (or given) point of each run."""
+    fig, axes = plt.subplots(len(runs), 1, figsize=(8, 2.2 * len(runs)), squeeze=False)
+    for ax, run, tag in zip(axes[:, 0], runs, "abcdefgh"):
+        _section(ax, run.outer[index], run.interface[index], periods)
+        ax.set_title(f"({tag}) {run.label}, " + rf"$\mu={run.mu[index]:.4g}$", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_revolved(run, index=-1, periods=4):
+    """Fig. 8: several periods of the outer surface revolved into a 3-D surface."""
+    outer = run.outer[index]
+    L = outer[-1, 0] - outer[0, 0]
+    z = np.concatenate([outer[:-1, 0] + n * L for n in range(periods)] + [outer[-1:, 0] + (periods - 1) * L])
+    r = np.concatenate([outer[:-1, 1]] * periods + [outer[-1:, 1]])
+    th = np.linspace(0, 2 * np.pi, 60)
+    Zg, Tg = np.meshgrid(z, th)
+    Rg = np.meshgrid(r, th)[0]
+    fig = plt.figure(figsize=(12, 3.6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot_surface(Zg, Rg * np.cos(Tg), Rg * np.sin(Tg), cmap="viridis", facecolors=plt.cm.viridis((Rg - r.min()) / np.ptp(r)),
+                    linewidth=0, antialiased=True, shade=True)
+    ax.set_box_aspect((np.ptp(z), 2 * r.max(), 2 * r.max()), zoom=2.4)
+    ax.view_init(elev=18, azim=-80)
+    ax.set_axis_off()
+    ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[index]:.4g}$", fontsize=9)
+    return fig
+
+
+def animate(run, path, periods=2, frames=60, fps=12):
+    """Animated GIF of the post-buckling evolution (the supplemental videos)."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    idx = np.unique(np.linspace(0, len(run.mu) - 1, min(frames, len(run.mu))).astype(int))
+    fig, ax = plt.subplots(figsize=(8, 2.6))
+    rmax = float(np.max(run.outer[:, :, 1])) * 1.05
+    L = run.outer[0, -1, 0] - run.outer[0, 0, 0]
+
+    def draw(i):
+        ax.clear()
+        _section(ax, run.outer[i], run.interface[i], periods)
+        ax.set_ylim(-rmax, rmax)
+        ax.set_xlim(run.outer[i, 0, 0], run.outer[i, 0, 0] + periods * L)
+        ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[i]:.4g}$", fontsize=9)
+
+    anim = FuncAnimation(fig, draw, frames=idx)
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    anim.save(tmp, writer=PillowWriter(fps=fps))
+    tmp.replace(path)
+    plt.close(fig)
+    return path

@@ -77,3 +77,67 @@ def test_resume_reproduces_uninterrupted_run(k_cr, tmp_path):
         assert r1["mu"] == pytest.approx(r2["mu"], rel=1e-14)
         assert r1["delta_r"] == pytest.approx(r2["delta_r"], rel=1e-8, abs=1e-14)
     assert math.isclose(full[-1]["mu"], 300.0)
+
+
+def _cli(*args, mpi=None, **kw):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = str(Path(sys.executable).with_name("axonbeading"))
+    cmd = ([str(Path(sys.executable).with_name("mpirun")), "-n", str(mpi)] if mpi else []) + [exe, *args]
+    return subprocess.run(cmd, capture_output=True, text=True, **kw)
+
+
+def _branch(path):
+    import csv
+
+    with open(path / "branch.csv") as f:
+        return [(float(r["mu"]), float(r["delta_r"]), r["stable"]) for r in csv.DictReader(f)]
+
+
+def test_postbuckle_cli_json_and_bad_input(tmp_path):
+    import json
+
+    p = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.3", "--mu-max", "50", "--out", str(tmp_path / "r"), "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert {"onset_mu", "linear_mu", "k", "branch_csv"} <= set(d)
+    assert d["k"] == pytest.approx(0.6915435833, rel=1e-9) and d["onset_mu"] is None  # mu = 50 is far below onset
+    assert (tmp_path / "r" / "final_state.xdmf").exists() and (tmp_path / "r" / "profiles.npz").exists()
+    bad = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0", "--out", str(tmp_path / "x"))
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "h must be" in bad.stderr
+    bad = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.25", "--mu-max", "50", "--out", str(tmp_path / "r"), "--resume")
+    assert bad.returncode == 2 and "different" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_resume_after_sigkill_and_mpi_give_the_same_branch(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    args = ["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.3", "--mu-max", "420", "--ds", "0.25"]
+    ref = _cli(*args, "--out", str(tmp_path / "ref"))
+    assert ref.returncode == 0, ref.stderr
+    exe = str(Path(sys.executable).with_name("axonbeading"))
+    proc = subprocess.Popen([exe, *args, "--out", str(tmp_path / "killed")], stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
+    csv_file = tmp_path / "killed" / "branch.csv"
+    t0 = time.time()
+    while time.time() - t0 < 120 and (not csv_file.exists() or len(csv_file.read_text().splitlines()) < 12):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    again = _cli(*args, "--out", str(tmp_path / "killed"), "--resume")
+    assert again.returncode == 0, again.stderr
+    a, b = _branch(tmp_path / "ref"), _branch(tmp_path / "killed")
+    assert len(a) == len(b)
+    for (m1, d1, s1), (m2, d2, s2) in zip(a, b):
+        assert m1 == pytest.approx(m2, rel=1e-12) and d1 == pytest.approx(d2, rel=1e-7, abs=1e-12) and s1 == s2
+    par = _cli(*args, "--out", str(tmp_path / "mpi"), mpi=2)
+    assert par.returncode == 0, par.stderr
+    c = _branch(tmp_path / "mpi")
+    assert len(c) == len(a)
+    for (m1, d1, s1), (m2, d2, s2) in zip(a, c):
+        assert m1 == pytest.approx(m2, rel=1e-10) and d1 == pytest.approx(d2, rel=1e-6, abs=1e-10) and s1 == s2

@@ -54,38 +54,32 @@ def _styles():
     return iter(["-", "--", ":", "-."])
 
 
-def plot_amplitude(runs):
-    """Fig. 5: beading amplitude Delta r / Ro against mu, linear thresholds as orange circles."""
+def _branch_plot(runs, key, ylabel, threshold_y):
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for run, ls in zip(runs, _styles()):
         b = run.branch
-        ax.plot(b["mu"], b["delta_r"], ls, color="k", label=run.label)
+        ax.plot(b["mu"], b[key], ls, color="k", label=run.label)
         unstable = ~b["stable"]
         if unstable.any():
-            ax.plot(b["mu"][unstable], b["delta_r"][unstable], "x", color="tab:red", ms=3)
+            ax.plot(b["mu"][unstable], b[key][unstable], "x", color="tab:red", ms=3, label="unstable")
         if run.summary.get("linear_mu"):
-            ax.plot(run.summary["linear_mu"], 0.0, "o", color="tab:orange", ms=6, zorder=5)
+            ax.plot(run.summary["linear_mu"], threshold_y, "o", color="tab:orange", ms=6, zorder=5)
     ax.set_xlabel(r"$\mu = \mu_o/\mu_i$")
-    ax.set_ylabel(r"$\Delta r / R_o$")
+    ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
     return fig
+
+
+def plot_amplitude(runs):
+    """Fig. 5: beading amplitude Delta r / Ro against mu, linear thresholds as orange circles."""
+    return _branch_plot(runs, "delta_r", r"$\Delta r / R_o$", 0.0)
 
 
 def plot_energy(runs):
-    """Fig. 6: energy ratio E_num / E_th against mu."""
-    fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    for run, ls in zip(runs, _styles()):
-        ax.plot(run.branch["mu"], run.branch["energy_ratio"], ls, color="k", label=run.label)
-        if run.summary.get("linear_mu"):
-            ax.plot(run.summary["linear_mu"], 1.0, "o", color="tab:orange", ms=6, zorder=5)
-    ax.set_xlabel(r"$\mu = \mu_o/\mu_i$")
-    ax.set_ylabel(r"$E_{num}/E_{th}$")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    return fig
+    """Fig. 6: energy ratio E_num / E_th against mu, linear thresholds as orange circles."""
+    return _branch_plot(runs, "energy_ratio", r"$E_{num}/E_{th}$", 1.0)
 
 
 def _section(ax, outer, interface, periods=2):
@@ -113,22 +107,29 @@ def plot_deformed(runs, index=-1, periods=2):
 
 
 def plot_revolved(run, index=-1, periods=4):
-    """Fig. 8: several periods of the outer surface revolved into a 3-D surface."""
+    """Fig. 8: several periods of the outer surface revolved about the axis, rendered as a shaded tube.
+
+    The surface ``r(z)`` seen from the side: a point at height ``y`` has the outward normal
+    component ``sqrt(1 - (y/r)^2)`` towards the viewer, used as the Lambertian shade; the
+    colour is the local radius (bulges bright, necks dark).
+    """
     outer = run.outer[index]
     L = outer[-1, 0] - outer[0, 0]
-    z = np.concatenate([outer[:-1, 0] + n * L for n in range(periods)] + [outer[-1:, 0] + (periods - 1) * L])
-    r = np.concatenate([outer[:-1, 1]] * periods + [outer[-1:, 1]])
-    th = np.linspace(0, 2 * np.pi, 60)
-    Zg, Tg = np.meshgrid(z, th)
-    Rg = np.meshgrid(r, th)[0]
-    fig = plt.figure(figsize=(12, 3.6))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot_surface(Zg, Rg * np.cos(Tg), Rg * np.sin(Tg), cmap="viridis", facecolors=plt.cm.viridis((Rg - r.min()) / np.ptp(r)),
-                    linewidth=0, antialiased=True, shade=True)
-    ax.set_box_aspect((np.ptp(z), 2 * r.max(), 2 * r.max()), zoom=2.4)
-    ax.view_init(elev=18, azim=-80)
-    ax.set_axis_off()
-    ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[index]:.4g}$", fontsize=9)
+    zz = np.linspace(outer[0, 0], outer[0, 0] + periods * L, 240 * periods)
+    r = np.interp((zz - outer[0, 0]) % L + outer[0, 0], outer[:, 0], outer[:, 1])
+    rmax = float(r.max())
+    y = np.linspace(-1.05 * rmax, 1.05 * rmax, 400)[:, None]
+    inside = np.abs(y) < r[None, :]
+    shade = np.sqrt(np.clip(1.0 - (y / r[None, :]) ** 2, 0.0, 1.0))
+    colour = plt.cm.viridis((r - r.min()) / max(np.ptp(r), 1e-12))[None, :, :3]
+    img = np.where(inside[..., None], colour * (0.25 + 0.75 * shade[..., None]), 1.0)
+    fig, ax = plt.subplots(figsize=(11, 2.6))
+    ax.imshow(img, extent=(zz[0], zz[-1], y[0, 0], y[-1, 0]), origin="lower", interpolation="bilinear")
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$z/R_o$")
+    ax.set_yticks([])
+    ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[index]:.4g}$, {periods} periods", fontsize=9)
+    fig.tight_layout()
     return fig
 
 

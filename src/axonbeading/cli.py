@@ -122,7 +122,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--h", type=_positive("h"), default=0.0354, help="maximum cell diameter (default 0.0354)")
     p.add_argument("--mu-max", dest="mu_max", type=_positive("mu-max"), default=2000.0)
     p.add_argument("--imperfection", type=_nonnegative("imperfection"), default=2.5e-5)
-    p.add_argument("--ds", type=_positive("ds"), default=0.2, help="largest step in log(mu) (default 0.2)")
+    p.add_argument("--ds", type=_positive("ds"), default=0.2, help="largest step (default 0.2, in log(mu) and displacement norm)")
+    p.add_argument("--method", choices=["arclength", "natural"], default="arclength", help="continuation (default arclength)")
     p.add_argument("--out", type=Path, required=True, help="run folder")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     p.add_argument("--json", action="store_true")
@@ -251,7 +252,7 @@ def cmd_postbuckle(a):
 
     try:
         summary = run_postbuckle(a.rho, a.lambda_a, a.out, k=a.k, h=a.h, mu_max=a.mu_max, imperfection=a.imperfection,
-                                 resume=a.resume, ds=a.ds, progress=progress)
+                                 resume=a.resume, ds=a.ds, method=a.method, progress=progress)
     finally:
         for bar in bars:
             bar.close()

@@ -54,6 +54,7 @@ class Settings:
     eigenvalues: bool = True
     locate_tol: float = 1e-6  # relative, on lam, for the zero crossing of the smallest eigenvalue
     zero_tol: float = 1e-6  # |eigenvalue| below this is neutral (e.g. the phase mode of a periodic pattern)
+    method: str = "natural"  # or "arclength" (pseudo-arclength; needs problem.solve_arclength, state_weights)
     switch_amplitude: float = 0.0  # > 0: at a crossing, step onto the bifurcated branch along the critical mode
     # (requires problem.critical_mode() and an observable 'delta_r')
 
@@ -112,15 +113,23 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
         _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress)
     s_end = math.log(cfg.lam_max)
     while st.s < s_end - 1e-12 and len(st.rows) < cfg.max_points:
-        ds = min(st.ds, s_end - st.s)
+        ds = st.ds
+        arclength = cfg.method == "arclength" and st.x_prev is not None and st.s_prev is not None
+        if not arclength:
+            ds = min(ds, s_end - st.s)
         s_new = st.s + ds
-        if st.x_prev is not None and st.s_prev is not None and st.s != st.s_prev:
-            pred = st.x + (st.x - st.x_prev) * (ds / (st.s - st.s_prev))
-        else:
-            pred = st.x
-        problem.set_state(pred)
         try:
-            its = problem.solve(math.exp(s_new))
+            if arclength:
+                its, s_new = _arclength_step(problem, st, ds)
+                if s_new > s_end:  # overshot the end: land on it by a natural step
+                    its = problem.solve(math.exp(s_end))
+                    s_new = s_end
+            else:
+                if st.x_prev is not None and st.s_prev is not None and st.s != st.s_prev:
+                    problem.set_state(st.x + (st.x - st.x_prev) * (ds / (st.s - st.s_prev)))
+                else:
+                    problem.set_state(st.x)
+                its = problem.solve(math.exp(s_new))
             ok = True
         except RuntimeError:
             ok = False
@@ -155,6 +164,22 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
             problem.set_state(st.x)
             _save_checkpoint(ckpt, st, rank)
     return st.rows, st.crossings
+
+
+def _arclength_step(problem, st, delta):
+    """Secant tangent in the weighted norm, predictor, and the problem's arclength corrector."""
+    w = problem.state_weights()
+    tx, ts = st.x - st.x_prev, st.s - st.s_prev
+    norm = math.sqrt(_allsum(problem, float(np.dot(w * tx, tx))) + ts * ts)
+    tx, ts = tx / norm, ts / norm
+    problem.set_state(st.x + delta * tx)
+    its, s = problem.solve_arclength(st.x, st.s, tx, ts, delta, s_pred=st.s + delta * ts)
+    return its, s
+
+
+def _allsum(problem, value):
+    comm = getattr(problem, "comm", None)
+    return comm.allreduce(value) if comm is not None else value
 
 
 def _is_stable(stab, cfg):

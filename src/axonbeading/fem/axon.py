@@ -256,6 +256,76 @@ class AxonFEM:
                 return it
         raise RuntimeError(f"Newton did not converge in {max_it} iterations (residual {rn:.3e})")
 
+    def state_weights(self) -> np.ndarray:
+        """Weights of the arclength norm: ``1/n_u`` on owned displacement dofs (the norm is the RMS
+        displacement), 0 on pressures and ghosts."""
+        if not hasattr(self, "_weights"):
+            _, m = self.W.sub(0).collapse()
+            m = np.asarray(m[0] if len(m) == 1 and np.ndim(m[0]) else m)
+            w = np.zeros(self.w.x.array.size)
+            w[m] = 1.0
+            w[self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs:] = 0.0
+            self._weights = w / self.comm.allreduce(float(w.sum()))
+        return self._weights
+
+    def solve_arclength(self, x_n, s_n: float, tau_x, tau_s: float, delta: float, s_pred: float | None = None,
+                        atol: float = 1e-9, max_it: int = 25):
+        """Pseudo-arclength corrector from the current state (the predictor) in ``(x, s = log mu)``.
+
+        Solves ``F(x, e^s) = 0`` with ``<w tau_x, x - x_n> + tau_s (s - s_n) = delta`` by Newton on
+        the bordered system, eliminated by two solves with one factorisation:
+        ``J a = F``, ``J b = dF/ds``, ``ds = (t.a - N)/(tau_s - t.b)``, ``dx = -a - b ds``, with
+        ``t = P^T (w tau_x)``.  Returns ``(iterations, s)``; raises ``RuntimeError`` on failure.
+        """
+        comm, w = self.comm, self.state_weights()
+        x = self.w.x.petsc_vec
+        t_full = dolfinx.fem.petsc.create_vector(self.W)
+        t_full.array[:] = (w * tau_x)[: t_full.array.size]
+        t_r = self.red.vector()
+        self.red.P.multTranspose(t_full, t_r)
+        s = s_n + delta * tau_s if s_pred is None else s_pred
+
+        def constraint(s_):
+            local = float(np.dot(w * tau_x, self.w.x.array - x_n))
+            return comm.allreduce(local) + tau_s * (s_ - s_n) - delta
+
+        def merit(s_):
+            self.mu.value = math.exp(s_)
+            r_ = self.residual()
+            n_ = constraint(s_)
+            return r_, n_, math.hypot(r_.norm(), n_)
+
+        r, N, m = merit(s)
+        self._factor_stale = True
+        for it in range(1, max_it + 1):
+            A = self.jacobian()
+            self.ksp.setOperators(A)
+            self._factor_stale = False
+            a_r, b_r = self.red.vector(), self.red.vector()
+            self.ksp.solve(r, a_r)
+            g_s = self.parameter_derivative()
+            g_s.scale(float(self.mu.value))
+            self.ksp.solve(g_s, b_r)
+            ds = (t_r.dot(a_r) - N) / (tau_s - t_r.dot(b_r))
+            dx_r = a_r.copy()
+            dx_r.axpy(ds, b_r)  # dx = -(a + b ds)
+            self.red.expand(dx_r, self.dx_full)
+            step, x_old, s_old = 1.0, x.copy(), s
+            for _ in range(8):
+                x.waxpy(-step, self.dx_full, x_old)
+                self.w.x.scatter_forward()
+                s = s_old + step * ds
+                r_new, N_new, m_new = merit(s)
+                if np.isfinite(m_new) and m_new < (1.0 - 1e-4 * step) * m:
+                    break
+                step *= 0.5
+            else:
+                raise RuntimeError(f"arclength Newton line search failed (residual {m:.3e})")
+            r, N, m = r_new, N_new, m_new
+            if r.norm() <= atol * max(1.0, float(self.mu.value)) and abs(N) <= 1e-9 * max(1.0, abs(delta)):
+                return it, s
+        raise RuntimeError(f"arclength Newton did not converge in {max_it} iterations (residual {m:.3e})")
+
     # -- observables --------------------------------------------------------------------------
     def curve(self, name: str = "outer"):
         """Current ``(z, r)`` of the vertices of a reference curve, gathered on every rank, sorted by Z."""

@@ -43,7 +43,7 @@ def onset_from_branch(rows, crossings):
 
 
 def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfection=2.5e-5, resume=False,
-                   ds=0.2, progress=None, comm=None):
+                   ds=0.2, method="arclength", progress=None, comm=None):
     """Continue from mu = 1 to ``mu_max``; returns the summary dict (also in ``summary.json``)."""
     from mpi4py import MPI
 
@@ -69,7 +69,8 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
         write_json(params_file, {"parameters": {"rho": rho, "lambda_a": lambda_a, "k": k, "h": h, "imperfection": imperfection,
                                                 "mu_max": mu_max, "length": fem_params.length},
                                  "dofs": problem.W.dofmap.index_map.size_global, "mpi_processes": comm.size, "versions": versions})
-    settings = Settings(lam_start=1.0, lam_max=mu_max, ds=ds, ds_max=ds, switch_amplitude=5e-2 if imperfection == 0 else 0.0)
+    settings = Settings(lam_start=1.0, lam_max=mu_max, ds=ds, ds_max=ds, method=method,
+                        switch_amplitude=5e-2 if imperfection == 0 else 0.0)
     profiles = _Profiles(out / "profiles.npz", comm.rank, resume)
 
     def on_point(row):

@@ -52,8 +52,8 @@ def pitchfork(rho, la, h, out):
     lin = float(marginal_mu([k], rho, la)[0])
     prob = AxonFEM(FEMParams(rho, la, k, h=h, imperfection=0.0))
     prob.solve(0.9 * lin)
-    rows, crossings = run_continuation(prob, Settings(lam_start=0.98 * lin, lam_max=1.06 * lin, ds=0.004, ds_max=0.004,
-                                                      switch_amplitude=5e-2), out / f"pitchfork_rho{rho}_h{h}")
+    rows, crossings = run_continuation(prob, Settings(lam_start=0.98 * lin, lam_max=1.06 * lin, ds=0.004, ds_max=0.004, method="arclength",
+                                                      switch_amplitude=2e-2), out / f"pitchfork_rho{rho}_h{h}")
     mu_c = crossings[0]
     pts = np.array([(r["mu"], r["delta_r"]) for r in rows if r["mu"] > mu_c * (1 + 1e-4) and r["delta_r"] > 1e-6])
     x, y = np.log(pts[:, 0] / mu_c - 1), np.log(pts[:, 1])

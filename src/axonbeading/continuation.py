@@ -209,10 +209,24 @@ def _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=0.
 
 
 def _switch_branch(problem, lam_c, cfg, offsets=(0.01, 0.03, 0.1)):
-    """Step from the crossing onto the bifurcated branch: perturb along the critical mode and
-    solve a little beyond ``lam_c``; accept the first solution that did not fall back."""
+    """Step from the crossing onto the bifurcated branch along the critical mode ``phi``.
+
+    With an arclength corrector: the pseudo-arclength step with tangent ``(phi, 0)`` fixes the
+    projection of the new state on ``phi``, so Newton cannot fall back onto the trivial branch.
+    Otherwise: perturb along ``phi`` and solve a little beyond ``lam_c``."""
     x_c = problem.get_state()
     phi = problem.critical_mode()
+    s_c = math.log(lam_c)
+    if hasattr(problem, "solve_arclength"):
+        w = problem.state_weights()
+        tau = phi / math.sqrt(_allsum(problem, float(np.dot(w * phi, phi))))
+        for amp in (cfg.switch_amplitude, 0.5 * cfg.switch_amplitude, 0.25 * cfg.switch_amplitude):
+            problem.set_state(x_c + amp * tau)
+            try:
+                _, s = problem.solve_arclength(x_c, s_c, tau, 0.0, amp, s_pred=s_c)
+                return problem.get_state(), s
+            except RuntimeError:
+                continue
     base = problem.observables()
     for off in offsets:
         lam = lam_c * (1.0 + off)

@@ -462,11 +462,15 @@ class AxonFEM:
         return vals[order]
 
     def critical_mode(self) -> np.ndarray:
-        """The eigenvector of the smallest eigenvalue last computed, scaled to max |u_R| = 1."""
-        v = self._critical
+        """Displacement part of the eigenvector of the smallest eigenvalue last computed, scaled
+        to max |u_R| = 1 (the pressure part is dropped: Newton recovers it)."""
+        v = np.zeros_like(self.w.x.array)
+        v[: self._critical.size] = self._critical
         V1, m1 = self.W.sub(0).sub(1).collapse()
         m1 = np.asarray(m1[0] if len(m1) == 1 and np.ndim(m1[0]) else m1)
-        peak = self.comm.allreduce(float(np.max(np.abs(v[m1[m1 < v.size]]))), op=MPI.MAX)
-        out = np.zeros_like(self.w.x.array)
-        out[: v.size] = v / peak
+        peak = self.comm.allreduce(float(np.max(np.abs(v[m1]))), op=MPI.MAX)
+        _, mu_ = self.W.sub(0).collapse()
+        mu_ = np.asarray(mu_[0] if len(mu_) == 1 and np.ndim(mu_[0]) else mu_)
+        out = np.zeros_like(v)
+        out[mu_] = v[mu_] / peak
         return out

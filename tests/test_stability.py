@@ -160,3 +160,14 @@ def test_pencil_is_affine_in_mu():
     for mu in (3.0, 250.0):
         p = 1 + mu * (0.5**6 - 1) / 0.5**2 * np.log(0.8)
         np.testing.assert_allclose(M0 + mu * M1, 0.8 * (S0 + p * S1) - mu * Zhat @ Om, rtol=1e-12, atol=1e-14)
+
+
+def test_impedance_pole_is_reported_and_marginal_falls_back_to_collocation():
+    """For m = 1 at lambda_a = 0.2 and a thick cortex the Riccati solution blows up inside the cortex."""
+    from axonbeading.stability import ImpedancePoleError
+
+    with pytest.raises(ImpedancePoleError):
+        critical_point(0.7, 0.2, m=1)
+    mu = marginal_mu([0.7], 0.7, 0.2, m=1)
+    assert np.isnan(mu[0])
+    assert collocation.neutral_mus(0.7, 1, 0.7, 0.2).size == 0

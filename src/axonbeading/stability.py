@@ -36,6 +36,7 @@ from .impedance import cortex_impedance
 from .model import check_k, check_lambda_a, check_m, check_rho, pressure_slope
 
 __all__ = [
+    "ImpedancePoleError",
     "pencil",
     "determinant_coefficients",
     "neutral_mus",
@@ -56,10 +57,19 @@ __all__ = [
 _H = 1e-30  # complex-step size
 
 
+class ImpedancePoleError(FloatingPointError):
+    """The Riccati solution blows up inside the cortex (met for m >= 1 at strong contraction)."""
+
+
 def pencil(k, m: int, rho, lambda_a: float):
     """``(M0, M1)`` with ``D(mu) = det(M0 + mu M1)``; ``k`` and ``rho`` broadcast."""
     k, rho = np.broadcast_arrays(np.asarray(k), np.asarray(rho, dtype=float))
-    Zhat = cortex_impedance(k, m, rho, lambda_a)
+    with np.errstate(over="ignore", invalid="ignore"):
+        Zhat = cortex_impedance(k, m, rho, lambda_a)
+    if not np.all(np.isfinite(Zhat)):
+        raise ImpedancePoleError(
+            f"the cortex impedance has a pole inside the cortex (m = {m}, lambda_a = {lambda_a:g}): "
+            "the Riccati method does not apply; use axonbeading.collocation")
     Om, S0, S1, _ = axoplasm_solutions(rho, k, m)
     q = pressure_slope(lambda_a) * np.log(rho)
     r = rho[..., None, None]
@@ -165,13 +175,24 @@ def _marginal(k, m, rho, lambda_a, mu_min, slope=False):
 def marginal_mu(k, rho: float, lambda_a: float, m: int = 0, mu_min: float = 1.0):
     """Marginal stiffness ratio ``mu(k)``: the smallest neutral ``mu > mu_min`` (NaN if none).
 
-    Vectorised over ``k``.  Raises ``FloatingPointError`` if the cortex
-    impedance is singular (a pole of the Riccati solution, met for m >= 1 at
-    strong contraction); use ``collocation.marginal_mu`` there.
+    Vectorised over ``k``.  Where the cortex impedance has a pole (the Riccati
+    solution blows up, met for m >= 1 at strong contraction) the value comes
+    from the Chebyshev collocation method instead.
     """
     k = check_k(k)
     rho, lambda_a, m = check_rho(rho), check_lambda_a(lambda_a), check_m(m)
-    return _marginal(k, m, rho, lambda_a, mu_min)
+    try:
+        return _marginal(k, m, rho, lambda_a, mu_min)
+    except ImpedancePoleError:
+        from . import collocation
+
+        out = np.empty(k.shape)
+        for i, kk in np.ndenumerate(k):
+            try:
+                out[i] = _marginal(np.array([kk]), m, rho, lambda_a, mu_min)[0]
+            except ImpedancePoleError:
+                out[i] = collocation.marginal_mu(float(kk), m, rho, lambda_a, mu_min)
+        return out
 
 
 def marginal_slope(k, rho: float, lambda_a: float, m: int = 0, mu_min: float = 1.0):

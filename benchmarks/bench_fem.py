@@ -19,7 +19,6 @@ import statistics
 import sys
 import time
 
-import numpy as np
 
 from axonbeading.fem.axon import AxonFEM, FEMParams
 from axonbeading.stability import critical_point

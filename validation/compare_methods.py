@@ -8,7 +8,6 @@ Run: .venv/bin/python validation/compare_methods.py   (about a minute)
 
 import math
 
-import numpy as np
 from scipy.optimize import minimize_scalar
 
 from axonbeading import collocation

@@ -1,4 +1,4 @@
-"""Generic natural-parameter continuation with stability, bifurcation location and restarts.
+"""Generic continuation (natural or pseudo-arclength) with stability, bifurcation location and restarts.
 
 The engine knows nothing of the physics.  A problem provides::
 
@@ -8,13 +8,20 @@ The engine knows nothing of the physics.  A problem provides::
     stability() -> (eigs, n_neg)    smallest eigenvalues of the constrained Hessian and the number
                                     of negative ones (``n_neg`` None if unknown)
 
-The parameter is stepped in ``s = log(lam)`` (``lam`` spans decades), with a
-secant predictor, steps that shrink on Newton failure or on a silent jump
-(the smallest eigenvalue changing sign over a step longer than ``ds_min``) and
-grow after easy steps.  A sign change of the smallest eigenvalue between two
-accepted points is located by the secant method on the branch.
+Optionally, for ``method="arclength"``::
 
-Run folder: ``branch.csv`` (one row per accepted point), ``checkpoint.npz`` (the
+    state_weights() -> array        weights of the state norm (e.g. RMS displacement)
+    solve_arclength(x_n, s_n, tau_x, tau_s, delta, s_pred) -> (iterations, s)
+
+The parameter is ``s = log(lam)`` (``lam`` spans decades).  Natural steps use a
+secant predictor; arclength steps the secant tangent in the weighted norm.  Steps
+shrink on Newton failure or on a silent jump (a stable point followed by an unstable
+one over a step longer than ``ds_min``) and grow after easy steps.  A sign change of
+the smallest eigenvalue between two accepted points is located by the Illinois
+method on the branch; with ``switch_amplitude > 0`` the run then steps onto the
+bifurcated branch along ``problem.critical_mode()``.
+
+Run folder: ``branch.csv`` (one row per accepted point), ``checkpoint_rank*.npz`` (the
 last two states, step size and table, written atomically after every point) and
 ``run.json`` (settings).  ``resume=True`` continues from the checkpoint and gives
 the same branch as an uninterrupted run.

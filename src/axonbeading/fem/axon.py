@@ -122,7 +122,6 @@ class AxonFEM:
         return a * (F_RR**2 + F_ZR**2) + b * (F_RZ**2 + F_ZZ**2 + F_TT**2) - 3
 
     def _forms(self):
-        msh = self.mesh
         u, q = ufl.split(self.w)
         R, (F_RR, F_RZ, F_ZR, F_ZZ, F_TT) = self._kinematics(u)
         J = (F_RR * F_ZZ - F_RZ * F_ZR) * F_TT

@@ -61,7 +61,7 @@ def test_non_axisymmetric_modes_are_stable(m, rho, la):
     """No real neutral mu > 0 for m = 1, 2, 3 (Riccati), confirmed by collocation at a few k."""
     k = np.geomspace(0.02, 5.0, 120)
     roots = neutral_mus(k, rho, la, m)
-    assert np.all(np.isfinite(roots) <= True)
+    assert np.all(np.isfinite(roots).sum(axis=-1) >= 1)  # real roots exist, all negative: stable, not NaN
     assert not np.any(roots > 0)
     for kk in (0.1, 0.7, 2.0):
         assert collocation.neutral_mus(kk, m, rho, la).size == 0
@@ -162,12 +162,15 @@ def test_pencil_is_affine_in_mu():
         np.testing.assert_allclose(M0 + mu * M1, 0.8 * (S0 + p * S1) - mu * Zhat @ Om, rtol=1e-12, atol=1e-14)
 
 
-def test_impedance_pole_is_reported_and_marginal_falls_back_to_collocation():
-    """For m = 1 at lambda_a = 0.2 and a thick cortex the Riccati solution blows up inside the cortex."""
-    from axonbeading.stability import ImpedancePoleError
+@pytest.mark.parametrize("k, m, rho, la", [(0.5, 1, 0.6, 0.2), (0.05, 1, 0.7, 0.2), (0.7, 2, 0.7, 0.2), (0.5, 3, 0.5, 0.3)])
+def test_strong_contraction_m_ge_1_is_integrated_and_stable(k, m, rho, la):
+    """The m >= 1 Riccati integration at strong contraction is finite, agrees with a 4x finer one,
+    and its negative neutral mu match collocation's eigenvalues: stable, and not by a NaN."""
+    from axonbeading.impedance import cortex_impedance, default_steps
 
-    with pytest.raises(ImpedancePoleError):
-        critical_point(0.7, 0.2, m=1)
-    mu = marginal_mu([0.7], 0.7, 0.2, m=1)
-    assert np.isnan(mu[0])
-    assert collocation.neutral_mus(0.7, 1, 0.7, 0.2).size == 0
+    Z = cortex_impedance(np.array([k]), m, rho, la)
+    Zf = cortex_impedance(np.array([k]), m, rho, la, steps=4 * default_steps(np.array([k]), m, rho, la))
+    assert np.all(np.isfinite(Z)) and np.allclose(Z, Zf, rtol=1e-8, atol=1e-8 * np.abs(Zf).max())
+    roots = neutral_mus(np.array([k]), rho, la, m)[0]
+    assert np.isfinite(roots).sum() >= 1 and np.all(roots[np.isfinite(roots)] < 0)
+    assert collocation.neutral_mus(k, m, rho, la).size == 0

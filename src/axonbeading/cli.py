@@ -16,6 +16,7 @@ import numpy as np
 from . import __version__
 from .model import ParameterError, check_k, check_lambda_a, check_m, check_rho
 
+MAX_GRID = 10_000
 RANGES = {"rho": "(0, 1)", "lambda_a": "(0, 1]", "k": "> 0", "m": "an integer >= 0"}
 CHECKS = {"rho": check_rho, "lambda_a": check_lambda_a, "k": lambda v: float(check_k(v)), "m": check_m}
 
@@ -71,13 +72,14 @@ def _grid(name):
                 values = [float(parts[0])]
             elif len(parts) == 3:
                 count = int(parts[2])
-                if count < 1:
+                if not 1 <= count <= MAX_GRID:
                     raise ValueError
                 values = np.linspace(float(parts[0]), float(parts[1]), count).tolist()
             else:
                 raise ValueError
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} grid must be start:stop:count (count >= 1) or a number, got {text!r}") from None
+            raise argparse.ArgumentTypeError(
+                f"{name} grid must be start:stop:count (1 <= count <= {MAX_GRID}) or a number, got {text!r}") from None
         try:
             return [CHECKS[name](v) for v in values]
         except ParameterError as exc:
@@ -91,6 +93,8 @@ def _common(p, json_flag=True):
     p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
     p.add_argument("--lambda-a", dest="lambda_a", type=_param("lambda_a"), required=True, help="active stretch in (0, 1]")
     p.add_argument("--m", type=_param("m"), default=0, help="azimuthal number (default 0, axisymmetric)")
+    p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0,
+                   help="marginal mu is the smallest neutral mu above this (default 1)")
     if json_flag:
         p.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
@@ -112,6 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rho", type=_grid("rho"), required=True, help="start:stop:count")
     p.add_argument("--lambda-a", dest="lambda_a", type=_grid("lambda_a"), required=True, help="start:stop:count")
     p.add_argument("--m", type=_param("m"), default=0)
+    p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0)
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
@@ -144,7 +149,7 @@ def _fmt(x, spec=".10g"):
 def cmd_critical(a):
     from .stability import critical_point
 
-    cp = critical_point(a.rho, a.lambda_a, a.m)
+    cp = critical_point(a.rho, a.lambda_a, a.m, a.mu_min)
     if a.json:
         print(json.dumps(cp.to_dict()))
     else:
@@ -160,7 +165,7 @@ def cmd_marginal(a):
     from .plotting import plot_marginal_curves, plot_mode_shape
     from .stability import critical_point, marginal_curve, mode_shape
 
-    curve = marginal_curve(a.rho, a.lambda_a, a.k, a.m)
+    curve = marginal_curve(a.rho, a.lambda_a, a.k, a.m, a.mu_min)
     if a.k is not None:
         if a.json:
             print(json.dumps(curve.to_dict()))
@@ -168,7 +173,7 @@ def cmd_marginal(a):
             for k, mu in zip(curve.k, curve.mu):
                 print(f"k = {k:<10g} mu = {_fmt(mu if np.isfinite(mu) else None)}")
         return
-    cp = critical_point(a.rho, a.lambda_a, a.m)
+    cp = critical_point(a.rho, a.lambda_a, a.m, a.mu_min)
     stem = f"marginal_rho{a.rho:g}_la{a.lambda_a:g}_m{a.m}"
     fig = plot_marginal_curves({rf"$\rho={a.rho:g}$, m = {a.m}": [curve]}, {rf"$\rho={a.rho:g}$, m = {a.m}": [cp]})
     files = [save_figure(fig, a.out / f"{stem}.{ext}") for ext in ("png", "pdf")]
@@ -197,7 +202,7 @@ def cmd_map(a):
 
     total = len(a.rho) * len(a.lambda_a)
     with tqdm(total=total, unit="pt", desc="critical map", disable=a.no_progress, file=sys.stderr) as bar:
-        result = critical_map(a.rho, a.lambda_a, a.m, progress=bar.update)
+        result = critical_map(a.rho, a.lambda_a, a.m, progress=bar.update, mu_min=a.mu_min)
     cols = ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength"]
     files = [write_csv(a.out / "critical_map.csv", result.rows(), cols)]
     fig = plot_critical_map(result)
@@ -296,13 +301,19 @@ COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, 
 
 
 def main(argv=None) -> int:
+    import warnings
+
     try:
         args = build_parser().parse_args(argv)
-        COMMANDS[args.command](args)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)
+            COMMANDS[args.command](args)
     except SystemExit as exc:
         return int(exc.code or 0)
-    except (ParameterError, ValueError, FloatingPointError, RuntimeError) as exc:
-        return _fail(str(exc))
+    except (ParameterError, ValueError, FloatingPointError, RuntimeError, OverflowError) as exc:
+        return _fail(str(exc) or exc.__class__.__name__)
+    except MemoryError:
+        return _fail("out of memory: reduce the grid or the k range")
     except OSError as exc:
         return _fail(f"{exc.strerror or exc}: {exc.filename}" if exc.filename else str(exc))
     except KeyboardInterrupt:

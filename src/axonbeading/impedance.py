@@ -26,7 +26,7 @@ import numpy as np
 
 from .stroh import cortex_moduli, stroh_blocks
 
-__all__ = ["riccati_rhs", "gbs_nodes", "gbs_integrate", "stiffness", "default_steps", "cortex_impedance"]
+__all__ = ["riccati_rhs", "gbs_nodes", "gbs_integrate", "stiffness", "stroh_rate", "default_steps", "StiffnessError", "cortex_impedance"]
 
 
 def riccati_rhs(s, Z, k, lambda_a, m: int):
@@ -128,7 +128,8 @@ def stiffness(k, m: int, rho, lambda_a: float) -> float:
     incremental solutions vary like ``exp(q R)`` with ``q ~ sqrt(m**2 + k**2 R**2)
     lambda_a**-3``.  This sets the step of the explicit integrator.
     """
-    q = (1.0 + np.sqrt(m * m + np.abs(np.asarray(k)) ** 2)) * (1.0 + lambda_a**-3)
+    with np.errstate(over="ignore"):
+        q = (1.0 + np.sqrt(m * m + np.abs(np.asarray(k, dtype=complex)) ** 2)) * (1.0 + float(lambda_a) ** -3.0 if lambda_a > 1e-100 else np.inf)
     return float(np.max(q * np.abs(np.log(rho)))) if np.size(q) else 1.0
 
 
@@ -138,9 +139,44 @@ LEVELS = 5
 STEP_SCALE = 1.0
 
 
+#: Macro steps per unit of the largest real part of the Stroh eigenvalues times |log rho|, for m >= 1:
+#: the m >= 1 Riccati equation needs ~8x more than its eigenvalues suggest for a stable explicit
+#: integration (measured), the m = 0 one less than the estimate above.
+M_STEP_FACTOR = 10.0
+
+#: Largest (number of wave numbers) x (abscissae) tabulated at once (~26 arrays of this size).
+TABLE_BUDGET = 2_000_000
+
+#: Above this many macro steps the parameters are too stiff for this integrator (an error, not a hang).
+MAX_STEPS = 20000
+
+
+def stroh_rate(k, m: int, rho, lambda_a: float) -> float:
+    """Largest |Re| of the Stroh eigenvalues at ``R = rho`` and ``R = 1`` (largest ``k``, ``rho``)."""
+    from .stroh import stroh_matrix
+
+    kmax = float(np.max(np.abs(np.asarray(k)))) if np.size(k) else 1.0
+    rmin = float(np.min(rho))
+    rate = 0.0
+    for R in (rmin, 1.0):
+        N = stroh_matrix(R, kmax, m, *cortex_moduli(R, lambda_a))
+        rate = max(rate, float(np.max(np.abs(np.linalg.eigvals(N).real))))
+    return rate * abs(math.log(rmin))
+
+
 def default_steps(k, m: int, rho, lambda_a: float) -> int:
-    """Number of GBS macro steps for ~1e-13 relative accuracy of the impedance."""
-    return max(2, math.ceil(stiffness(k, m, rho, lambda_a) / STEP_SCALE))
+    """Number of GBS macro steps for ~1e-12 relative accuracy of the impedance."""
+    steps = stiffness(k, m, rho, lambda_a) / STEP_SCALE
+    if m:
+        steps = max(steps, M_STEP_FACTOR * stroh_rate(k, m, rho, lambda_a))
+    if not math.isfinite(steps) or steps > MAX_STEPS:
+        raise StiffnessError(f"the cortex is too stiff for the Riccati integrator at lambda_a = {lambda_a:g}, "
+                             f"k up to {float(np.max(np.abs(k))):g} (more than {MAX_STEPS} steps)")
+    return max(2, math.ceil(steps))
+
+
+class StiffnessError(ValueError):
+    """Parameters (very small lambda_a, very large k) beyond the integrator's budget."""
 
 
 def cortex_impedance(k, m: int, rho, lambda_a: float, steps: int | None = None, levels: int | None = None):
@@ -157,6 +193,11 @@ def cortex_impedance(k, m: int, rho, lambda_a: float, steps: int | None = None, 
     if steps is None:
         steps = default_steps(k, m, rho, lambda_a)
     t = gbs_nodes(0.0, 1.0, steps, levels)
+    if k.size > 1 and k.size * t.size > TABLE_BUDGET:  # bound the memory of the coefficient tables
+        flat_k, flat_r = k.reshape(-1), rho.reshape(-1)
+        n = max(1, TABLE_BUDGET // t.size)
+        parts = [cortex_impedance(flat_k[j:j + n], m, flat_r[j:j + n], lambda_a, steps, levels) for j in range(0, flat_k.size, n)]
+        return np.concatenate(parts).reshape(k.shape + parts[0].shape[1:])
     dtype = np.result_type(k.dtype, float)
     if m == 0:
         rhs = _axisymmetric_rhs(t, k, rho, lambda_a)

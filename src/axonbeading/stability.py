@@ -36,7 +36,8 @@ from .impedance import cortex_impedance
 from .model import check_k, check_lambda_a, check_m, check_rho, pressure_slope
 
 __all__ = [
-    "ImpedancePoleError",
+    "RiccatiError",
+    "BelowMuMinError",
     "pencil",
     "determinant_coefficients",
     "neutral_mus",
@@ -57,8 +58,12 @@ __all__ = [
 _H = 1e-30  # complex-step size
 
 
-class ImpedancePoleError(FloatingPointError):
-    """The Riccati solution blows up inside the cortex (met for m >= 1 at strong contraction)."""
+class BelowMuMinError(ValueError):
+    """A neutral mode exists at 0 < mu <= mu_min: the marginal 'smallest mu > mu_min' would hide it."""
+
+
+class RiccatiError(FloatingPointError):
+    """The integrated cortex impedance is not finite (m >= 1 at strong contraction)."""
 
 
 def pencil(k, m: int, rho, lambda_a: float):
@@ -67,9 +72,9 @@ def pencil(k, m: int, rho, lambda_a: float):
     with np.errstate(over="ignore", invalid="ignore"):
         Zhat = cortex_impedance(k, m, rho, lambda_a)
     if not np.all(np.isfinite(Zhat)):
-        raise ImpedancePoleError(
-            f"the cortex impedance has a pole inside the cortex (m = {m}, lambda_a = {lambda_a:g}): "
-            "the Riccati method does not apply; use axonbeading.collocation")
+        raise RiccatiError(
+            f"the Riccati integration of the cortex impedance blew up (m = {m}, lambda_a = {lambda_a:g}); "
+            "use axonbeading.collocation for these parameters")
     Om, S0, S1, _ = axoplasm_solutions(rho, k, m)
     q = pressure_slope(lambda_a) * np.log(rho)
     r = rho[..., None, None]
@@ -175,22 +180,22 @@ def _marginal(k, m, rho, lambda_a, mu_min, slope=False):
 def marginal_mu(k, rho: float, lambda_a: float, m: int = 0, mu_min: float = 1.0):
     """Marginal stiffness ratio ``mu(k)``: the smallest neutral ``mu > mu_min`` (NaN if none).
 
-    Vectorised over ``k``.  Where the cortex impedance has a pole (the Riccati
-    solution blows up, met for m >= 1 at strong contraction) the value comes
-    from the Chebyshev collocation method instead.
+    Vectorised over ``k``.  Where the Riccati integration fails (non-finite
+    impedance, m >= 1 at strong contraction) the value comes from the
+    Chebyshev collocation method instead.
     """
     k = check_k(k)
     rho, lambda_a, m = check_rho(rho), check_lambda_a(lambda_a), check_m(m)
     try:
         return _marginal(k, m, rho, lambda_a, mu_min)
-    except ImpedancePoleError:
+    except RiccatiError:
         from . import collocation
 
         out = np.empty(k.shape)
         for i, kk in np.ndenumerate(k):
             try:
                 out[i] = _marginal(np.array([kk]), m, rho, lambda_a, mu_min)[0]
-            except ImpedancePoleError:
+            except RiccatiError:
                 out[i] = collocation.marginal_mu(float(kk), m, rho, lambda_a, mu_min)
         return out
 
@@ -268,7 +273,7 @@ def _bracket(kg, mu):
     return np.where(np.isfinite(col[i, np.arange(col.shape[1])]), i, -1)
 
 
-def critical_points(rho, lambda_a: float, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor: float = 1e-3, k_limit: float = 100.0):
+def critical_points(rho, lambda_a: float, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor: float = 1e-3, k_limit: float = 1000.0):
     """Critical points for an array of ``rho`` at one ``lambda_a`` (vectorised).
 
     1. ``mu(k)`` on a coarse geometric grid brackets the minimum (the grid is
@@ -290,13 +295,27 @@ def critical_points(rho, lambda_a: float, m: int = 0, mu_min: float = 1.0, k_gri
     pending = [(np.arange(n), np.array(K_GRID if k_grid is None else k_grid, dtype=float))]
     while pending:
         todo, kg = pending.pop()
-        mu = _marginal(kg[:, None] * np.ones(todo.size), m, rho[None, todo], lambda_a, mu_min)
+        roots = _real_roots(determinant_coefficients(*pencil(kg[:, None] * np.ones(todo.size), m, rho[None, todo], lambda_a)))
+        low = np.where((roots > 0) & (roots <= mu_min), roots, np.inf).min(axis=(0, -1))
+        if np.any(np.isfinite(low)):
+            j = int(np.argmin(low))
+            raise BelowMuMinError(
+                f"a mode is neutral at mu = {low[j]:.4g} <= mu_min = {mu_min:g} (rho = {rho[todo[j]]:g}, "
+                f"lambda_a = {lambda_a:g}): the straight axon is already unstable there; lower mu_min (--mu-min)")
+        mu = _smallest_above(roots, mu_min)
+        mu = np.where(np.isinf(mu), np.nan, mu)
         i = _bracket(kg, mu)
         up = (i == len(kg) - 1) & (kg[-1] < k_limit)
         down = (i == 0) & (kg[0] > k_floor)
         inner = (i > 0) & (i < len(kg) - 1)
         lo[todo[inner]], hi[todo[inner]] = kg[i[inner] - 1], kg[i[inner] + 1]
+        # the grid minimum stands until the refinement improves on it
+        k_cr[todo[inner]] = kg[i[inner]]
+        mu_cr[todo[inner]] = mu[i[inner], np.flatnonzero(inner)]
         edge = (i >= 0) & ~inner & ~up & ~down
+        if np.any(edge & (i == len(kg) - 1)):
+            raise ValueError(f"mu(k) still decreases at k = {kg[-1]:.4g} (k_limit) for lambda_a = {lambda_a:g}: "
+                             "no critical point bracketed")
         k_cr[todo[edge]] = kg[i[edge]]
         mu_cr[todo[edge]] = mu[i[edge], np.flatnonzero(edge)]
         if up.any():
@@ -331,10 +350,13 @@ def critical_points(rho, lambda_a: float, m: int = 0, mu_min: float = 1.0, k_gri
         idx = np.flatnonzero(live)
         mu_n, dmu_n = _marginal(k1[idx], m, rho[act[idx]], lambda_a, mu_min, slope=True)
         step = dmu_n / d2[idx]
-        k_cr[act[idx]] = k1[idx] - step
-        mu_cr[act[idx]] = mu_n - 0.5 * dmu_n * step
-        k1[idx] -= step
-        live[idx] = np.isfinite(step) & (np.abs(step) > 1e-13 * np.abs(k1[idx]))
+        good = np.isfinite(step) & np.isfinite(mu_n)
+        gi = act[idx[good]]
+        better = (mu_n[good] - 0.5 * dmu_n[good] * step[good]) <= mu_cr[gi] * (1 + 1e-9)
+        k_cr[gi[better]] = (k1[idx[good]] - step[good])[better]
+        mu_cr[gi[better]] = (mu_n[good] - 0.5 * dmu_n[good] * step[good])[better]
+        k1[idx[good]] -= step[good]
+        live[idx] = good & (np.abs(np.where(good, step, 0.0)) > 1e-13 * np.abs(k1[idx]))
     return k_cr, mu_cr
 
 
@@ -461,7 +483,7 @@ class CriticalMap:
                 }
 
 
-def critical_map(rho, lambda_a, m: int = 0, progress=None) -> CriticalMap:
+def critical_map(rho, lambda_a, m: int = 0, progress=None, mu_min: float = 1.0) -> CriticalMap:
     """Critical points on the grid ``rho x lambda_a`` (vectorised over ``rho``).
 
     ``progress(n)`` is called after each ``lambda_a`` column with the number of
@@ -473,7 +495,7 @@ def critical_map(rho, lambda_a, m: int = 0, progress=None) -> CriticalMap:
     k_cr = np.full((len(rho), len(lam)), np.nan)
     mu_cr = np.full_like(k_cr, np.nan)
     for j, la in enumerate(lam):
-        k_cr[:, j], mu_cr[:, j] = critical_points(rho, la, m)
+        k_cr[:, j], mu_cr[:, j] = critical_points(rho, la, m, mu_min)
         if progress is not None:
             progress(len(rho))
     return CriticalMap(rho, lam, m, k_cr, mu_cr)

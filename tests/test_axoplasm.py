@@ -39,5 +39,9 @@ def test_printed_axisymmetric_solutions():
 
 @pytest.mark.parametrize("m", [1, 2, 3])
 def test_regular_at_axis(m):
-    Om, _, _, _ = axoplasm_solutions(1e-4, 0.8, m)
-    assert np.all(np.abs(Om) < 1.0)
+    """U, V of solutions 1 and 2 vanish like R**(m-1) on the axis (bounded, smooth); W like R**m."""
+    a, b = axoplasm_solutions(1e-4, 0.8, m)[0], axoplasm_solutions(1e-3, 0.8, m)[0]
+    for row, power in ((0, m - 1), (1, m - 1), (2, m)):
+        for col in (0, 1):
+            if abs(b[row, col]) > 1e-30:
+                assert abs(a[row, col] / b[row, col]) == pytest.approx(10.0 ** -power, rel=1e-3)

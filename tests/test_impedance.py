@@ -36,16 +36,21 @@ def test_gbs_matches_radau_and_mu_scaling(rho, la, m, k):
 
 
 def test_axisymmetric_fast_path_equals_general_rhs():
+    """The written-out m = 0 right-hand side equals N3 - N1^T Z - Z N1 - Z N2 Z from the Stroh blocks."""
+    from axonbeading.impedance import _axisymmetric_rhs
+
     k = np.array([0.4, 1.1])
-    Z = np.array([[[1.0, 0.3], [0.3, 2.0]]] * 2)
-    s = math.log(0.9)
-    general = riccati_rhs(s, Z, k, 0.5, 0)
-    Zfast = cortex_impedance(k, 0, 0.9, 0.5, steps=1)  # exercised; compare the general path with steps
-    Zgen = cortex_impedance(k, 0, 0.9, 0.5, steps=200)
-    assert np.all(np.isfinite(general)) and np.all(np.isfinite(Zfast))
-    # the m = 0 fast path against the general matrix right-hand side integrated by Radau
-    for j, kk in enumerate(k):
-        np.testing.assert_allclose(Zgen[j], radau_impedance(kk, 0, 0.9, 0.5), rtol=1e-10)
+    rho = np.array([0.9, 0.6])
+    t = np.array([0.0, 0.37, 1.0])
+    fast = _axisymmetric_rhs(t, k, rho, 0.5)
+    Y = np.array([[1.0, -2.0], [0.3, 0.7], [2.0, 5.0]])  # (z1, z2, z3) per k
+    Z = np.stack([np.stack([Y[0], Y[1]], -1), np.stack([Y[1], Y[2]], -1)], -2)
+    L = np.log(rho)
+    for j, tj in enumerate(t):
+        general = riccati_rhs(tj * L, Z, k, 0.5, 0) * L[:, None, None]
+        got = fast(j, Y)
+        np.testing.assert_allclose(got, [general[:, 0, 0], general[:, 0, 1], general[:, 1, 1]], rtol=1e-13)
+        np.testing.assert_allclose(general[:, 0, 1], general[:, 1, 0], rtol=1e-13)
 
 
 def test_batch_equals_single():

@@ -134,12 +134,31 @@ def test_map_matches_pointwise():
     assert len(rows) == 4 and set(rows[0]) == {"rho", "lambda_a", "k_cr", "mu_cr", "wavelength"}
 
 
-def test_mode_shape_satisfies_free_surface_and_continuity():
-    ms = mode_shape(0.8, 0.5)
-    assert ms.U[-1] == pytest.approx(1.0)
-    assert abs(ms.U[0]) < 1e-4  # U(0) = 0 on the axis
-    i = np.searchsorted(ms.R, 0.8)
-    assert np.all(np.isfinite(ms.W)) and abs(ms.W[i] - ms.W[i - 1]) < 0.05 * np.abs(ms.W).max()
+@pytest.mark.parametrize("rho, la", [(0.8, 0.5), (0.7, 0.15), (0.3, 0.2)])
+def test_mode_shape_solves_the_stroh_system_and_the_interface(rho, la):
+    """In the cortex eta = [U, W, R S_RR, R S_RZ] of the mode satisfies R eta' = N eta (finite
+    differences of the returned fields); U, W are continuous at rho; U(0) = 0; finite everywhere."""
+    from axonbeading.stroh import cortex_moduli, stroh_matrix
+
+    ms = mode_shape(rho, la, n=2001)
+    assert np.all(np.isfinite(ms.U)) and np.all(np.isfinite(ms.W)) and np.all(np.isfinite(ms.P))
+    assert ms.U[-1] == pytest.approx(1.0) and abs(ms.U[0]) < 1e-4 * np.abs(ms.U).max()
+    R = ms.R
+    cortex = R >= rho
+    Rc, U, W, P = R[cortex], ms.U[cortex], ms.W[cortex], ms.P[cortex]
+    c, _, p = cortex_moduli(Rc, la, ms.mu)
+    dU = np.gradient(U, Rc)
+    S_RR = (c + p) * dU - P
+    S_RZ = c * np.gradient(W, Rc) - p * ms.k * U
+    eta = np.array([U, W, Rc * S_RR, Rc * S_RZ])
+    d_eta = np.gradient(eta, Rc, axis=1)
+    for j in (len(Rc) // 4, len(Rc) // 2, 3 * len(Rc) // 4):
+        N = stroh_matrix(Rc[j], ms.k, 0, *cortex_moduli(Rc[j], la, ms.mu))
+        resid = Rc[j] * d_eta[:, j] - N @ eta[:, j]
+        assert np.abs(resid).max() < 1e-3 * np.abs(N @ eta[:, j]).max() + 1e-6 * np.abs(eta).max()
+    assert abs(S_RR[-1]) < 1e-3 * np.abs(S_RR).max() + 1e-8  # free outer surface
+    i = np.searchsorted(R, rho)
+    assert abs(ms.W[i] - ms.W[i - 1]) < 0.02 * np.abs(ms.W).max()
 
 
 def test_bad_parameters_raise():

@@ -409,13 +409,16 @@ class ModeShape:
 def mode_shape(rho: float, lambda_a: float, k: float | None = None, mu: float | None = None, m: int = 0, n: int = 201) -> ModeShape:
     """The neutral mode at ``(k, mu)`` (default: the critical point).
 
-    In the axoplasm ``U = Omega c`` with ``c`` the null vector of
-    ``M0 + mu M1``; in the cortex the Stroh system is integrated outwards from
-    ``eta(rho) = [Omega c, rho Sigma c]``.
+    In the axoplasm ``U = Omega c`` with ``c`` the null vector of ``M0 + mu M1``.
+    In the cortex the displacement follows from the impedance, not from the
+    Stroh system (whose fast growing solutions would swamp it at strong
+    contraction): ``R U' = (N1 + N2 Z) U`` from ``U(rho) = Omega c``, with
+    ``Z = mu Zhat`` from the Riccati equation (dense, Radau) and ``R S = Z U``.
     """
     from scipy.integrate import solve_ivp
 
-    from .stroh import cortex_moduli, stroh_matrix
+    from .impedance import riccati_rhs
+    from .stroh import cortex_moduli, stroh_blocks
 
     rho, lambda_a, m = check_rho(rho), check_lambda_a(lambda_a), check_m(m)
     if k is None or mu is None:
@@ -424,32 +427,30 @@ def mode_shape(rho: float, lambda_a: float, k: float | None = None, mu: float | 
             raise ValueError("no unstable mode: the straight axon is stable for every mu")
         k, mu = cp.k_cr, cp.mu_cr
     M0, M1 = pencil(np.array([k]), m, rho, lambda_a)
-    M = (M0 + mu * M1)[0]
-    c = np.linalg.svd(M)[2][-1]
+    c = np.linalg.svd((M0 + mu * M1)[0])[2][-1]
+    nn = 2 if m == 0 else 3
+    # Zhat(s), s = log R, from R = 1 to rho, dense
+    ric = solve_ivp(lambda s, z: riccati_rhs(s, z.reshape(nn, nn), k, lambda_a, m).ravel(), (0.0, math.log(rho)),
+                    np.zeros(nn * nn), method="Radau", rtol=1e-11, atol=1e-12, dense_output=True)
+    Zhat = lambda R: ric.sol(math.log(R)).reshape(nn, nn)  # noqa: E731
+
+    def rhs(R, u):
+        N1, N2, _ = stroh_blocks(R, k, m, *cortex_moduli(R, lambda_a))
+        return (N1 + N2 @ Zhat(R)) @ u / R
+
     nc = max(3, int(n * rho))
     Rc = np.linspace(1e-6 * rho, rho, nc)
-    Om, S0, S1, Pc = axoplasm_solutions(Rc, k, m)
-    uc = Om @ c
-    Pcore = Pc @ c
-    p1 = 1.0 + mu * pressure_slope(lambda_a) * math.log(rho)
-    eta0 = np.concatenate([uc[-1], rho * ((S0[-1] + p1 * S1[-1]) @ c)])
-    nn = len(eta0) // 2
-
-    def rhs(R, eta):
-        return stroh_matrix(R, k, m, *cortex_moduli(R, lambda_a, mu)) @ eta / R
-
+    Om, _, _, Pc = axoplasm_solutions(Rc, k, m)
+    uc, Pcore = Om @ c, Pc @ c
     Ro = np.linspace(rho, 1.0, max(3, n - nc))
-    sol = solve_ivp(rhs, (rho, 1.0), eta0, method="Radau", t_eval=Ro, rtol=1e-11, atol=1e-14)
-    uo, to = sol.y[:nn].T, sol.y[nn:].T
+    uo = solve_ivp(rhs, (rho, 1.0), uc[-1], method="Radau", t_eval=Ro, rtol=1e-11, atol=1e-14).y.T
+    S_RR = np.array([mu * (Zhat(R) @ u)[0] / R for R, u in zip(Ro, uo)])
     cc, _, pp = cortex_moduli(Ro, lambda_a, mu)
     if m == 0:
-        Uo, Vo, Wo, S_RR = uo[:, 0], 0 * Ro, uo[:, 1], to[:, 0] / Ro
-        Uc, Vc, Wc = uc[:, 0], 0 * Rc, uc[:, 1]
+        (Uo, Wo), Vo, (Uc, Wc), Vc = uo.T, 0 * Ro, uc.T, 0 * Rc
     else:
-        Uo, Vo, Wo, S_RR = uo[:, 0], uo[:, 1], uo[:, 2], to[:, 0] / Ro
-        Uc, Vc, Wc = uc[:, 0], uc[:, 1], uc[:, 2]
-    dU = -(Uo + m * Vo) / Ro - k * Wo
-    Po = (cc + pp) * dU - S_RR
+        (Uo, Vo, Wo), (Uc, Vc, Wc) = uo.T, uc.T
+    Po = (cc + pp) * (-(Uo + m * Vo) / Ro - k * Wo) - S_RR
     R = np.concatenate([Rc, Ro[1:]])
     scale = 1.0 / Uo[-1] if Uo[-1] != 0 else 1.0
     cat = lambda a, b: scale * np.concatenate([a, b[1:]])  # noqa: E731

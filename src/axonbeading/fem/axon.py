@@ -87,6 +87,9 @@ def build_mesh(comm, p: FEMParams):
 class AxonFEM:
     """Mixed P2/P0 discretisation with periodic reduction and Newton solver."""
 
+    #: chord (frozen-Jacobian) iterations go on while the residual falls by at least this factor
+    chord_rate = 0.3
+
 
     def __init__(self, params: FEMParams, comm=MPI.COMM_WORLD, petsc_prefix: str = "axon_"):
         self.p = params
@@ -296,10 +299,11 @@ class AxonFEM:
 
         r, N, m = merit(s)
         self._factor_stale = True
+        refactor = True
         for it in range(1, max_it + 1):
-            A = self.jacobian()
-            self.ksp.setOperators(A)
-            self._factor_stale = False
+            if refactor:  # chord iterations: refactorise only when convergence slows down
+                self.ksp.setOperators(self.jacobian())
+                self._factor_stale = False
             a_r, b_r = self.red.vector(), self.red.vector()
             self.ksp.solve(r, a_r)
             g_s = self.parameter_derivative()
@@ -319,10 +323,17 @@ class AxonFEM:
                     break
                 step *= 0.5
             else:
+                if not refactor:  # a stale factorisation: retry this iteration with a fresh one
+                    x_old.copy(x)
+                    self.w.x.scatter_forward()
+                    s = s_old
+                    refactor = True
+                    continue
                 raise RuntimeError(f"arclength Newton line search failed (residual {m:.3e})")
+            refactor = m_new > self.chord_rate * m or step < 1.0
             r, N, m = r_new, N_new, m_new
             if r.norm() <= atol * max(1.0, float(self.mu.value)) and abs(N) <= 1e-9 * max(1.0, abs(delta)):
-                return it, s
+                return it, s  # stability() uses the step's last factorisation (an iterate of this point)
         raise RuntimeError(f"arclength Newton did not converge in {max_it} iterations (residual {m:.3e})")
 
     # -- observables --------------------------------------------------------------------------

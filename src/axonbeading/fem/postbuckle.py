@@ -69,7 +69,7 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
         write_json(params_file, {"parameters": {"rho": rho, "lambda_a": lambda_a, "k": k, "h": h, "imperfection": imperfection,
                                                 "mu_max": mu_max, "length": fem_params.length},
                                  "dofs": problem.W.dofmap.index_map.size_global, "mpi_processes": comm.size, "versions": versions})
-    settings = Settings(lam_start=1.0, lam_max=mu_max, ds=ds, ds_max=ds, method=method,
+    settings = Settings(lam_start=1.0, lam_max=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5,
                         switch_amplitude=2e-2 if imperfection == 0 else 0.0)
     profiles = _Profiles(out / "profiles.npz", comm.rank, resume)
 

@@ -26,9 +26,9 @@ COLUMNS = ["mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "negativ
 
 
 def onset_from_branch(rows, crossings):
-    """Onset ``mu``: the located zero crossing of the smallest eigenvalue if any (perfect
-    axon), else the minimum of the smallest eigenvalue along the branch (imperfect axon),
-    refined by a parabola in ``log mu`` through the three points around it."""
+    """Onset ``mu`` from a branch: the located zero crossing of the smallest eigenvalue if any
+    (perfect axon), else the minimum of the smallest eigenvalue along the branch (imperfect
+    axon; biased by the imperfection, ~0.5 % here), refined by a parabola in ``log mu``."""
     if crossings:
         return float(crossings[0])
     ev = np.array([r["min_eigenvalue"] for r in rows], dtype=float)
@@ -87,9 +87,14 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
         rows, crossings = st.rows, st.crossings
     linear = float(marginal_mu([k], rho, lambda_a)[0])
     onset = onset_from_branch(rows, crossings)
+    onset_dip = None
+    if imperfection > 0 and np.isfinite(linear) and mu_max >= 1.05 * linear:
+        # the imperfection rounds the bifurcation: locate it on the perfect axon, same mesh and k
+        onset_dip = onset
+        onset = perfect_onset(fem_params, linear, out / "onset_check", comm, resume)
     summary = {
         "rho": rho, "lambda_a": lambda_a, "k": k, "h": h, "imperfection": imperfection,
-        "onset_mu": onset, "linear_mu": linear if np.isfinite(linear) else None,
+        "onset_mu": onset, "onset_mu_imperfect_branch": onset_dip, "linear_mu": linear if np.isfinite(linear) else None,
         "relative_difference": (onset / linear - 1) if onset and np.isfinite(linear) else None,
         "points": len(rows), "mu_reached": rows[-1]["mu"] if rows else None,
         "delta_r_final": rows[-1]["delta_r"] if rows else None,
@@ -99,6 +104,18 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
     if comm.rank == 0:
         write_json(out / "summary.json", summary)
     return summary
+
+
+def perfect_onset(fem_params, linear, out, comm, resume=False):
+    """Zero crossing of the smallest eigenvalue on the straight branch of the perfect axon,
+    searched in [0.95, 1.05] x the linear threshold (None if not found there)."""
+    from dataclasses import replace
+
+    check = AxonFEM(replace(fem_params, imperfection=0.0), comm=comm)
+    check.solve(0.9 * linear)
+    _, crossings = run_continuation(check, Settings(lam_start=0.95 * linear, lam_max=1.05 * linear, ds=0.01, ds_max=0.01),
+                                    out, resume=resume, rank=comm.rank, columns=COLUMNS)
+    return float(crossings[0]) if crossings else None
 
 
 class _Profiles:

@@ -8,7 +8,7 @@ import pytest
 pytest.importorskip("dolfinx_solver")
 
 from axonbeading.continuation import Settings, run_continuation  # noqa: E402
-from axonbeading.fem.axon import AxonFEM, FEMParams  # noqa: E402
+from axonbeading.fem.axon import AxonFEM, FEMParams, collapse  # noqa: E402
 from axonbeading.stability import critical_point, marginal_mu  # noqa: E402
 
 RHO, LA = 0.8, 0.5
@@ -39,8 +39,7 @@ def test_periodic_prolongation(perfect):
     red.expand(x_r, full)
     W, L = perfect.W, perfect.p.length
     for c in range(2):
-        Vc, m = W.sub(0).sub(c).collapse()
-        m = np.asarray(m[0] if len(m) == 1 and np.ndim(m[0]) else m)
+        Vc, m = collapse(W.sub(0).sub(c))
         xy = Vc.tabulate_dof_coordinates()
         left = {round(y, 8): m[i] for i, (z, y, _) in enumerate(xy) if abs(z) < 1e-9}
         right = {round(y, 8): m[i] for i, (z, y, _) in enumerate(xy) if abs(z - L) < 1e-9}

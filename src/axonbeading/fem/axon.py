@@ -63,6 +63,12 @@ class FEMParams:
         return 2.0 * math.pi / self.k
 
 
+def collapse(sub):
+    """``(V, dofs)``: the collapsed subspace and its dofs in the parent space, as an index array."""
+    V, m = sub.collapse()
+    return V, np.asarray(m[0] if len(m) == 1 and np.ndim(m[0]) else m)
+
+
 def build_mesh(comm, p: FEMParams):
     """Structured triangles, a grid line on ``R = rho``, cell diameter ``<= h``.
 
@@ -182,8 +188,7 @@ class AxonFEM:
         verts = {(round(a, 9), round(b, 9)) for a, b in self.mesh.geometry.x[:, :2]}
         out = []
         for c in range(2):
-            Vc, m = W.sub(0).sub(c).collapse()
-            m = np.asarray(m[0] if len(m) == 1 and np.ndim(m[0]) else m)
+            Vc, m = collapse(W.sub(0).sub(c))
             xv = Vc.tabulate_dof_coordinates()
             on = np.isclose(xv[:, 1], R0 * (1.0 + self.p.imperfection * np.cos(self.p.k * xv[:, 0])), atol=1e-10)
             idx = [i for i in np.flatnonzero(on) if (round(xv[i, 0], 9), round(xv[i, 1], 9)) in verts and m[i] < n_owned]
@@ -262,8 +267,7 @@ class AxonFEM:
         """Weights of the arclength norm: ``1/n_u`` on owned displacement dofs (the norm is the RMS
         displacement), 0 on pressures and ghosts."""
         if not hasattr(self, "_weights"):
-            _, m = self.W.sub(0).collapse()
-            m = np.asarray(m[0] if len(m) == 1 and np.ndim(m[0]) else m)
+            _, m = collapse(self.W.sub(0))
             w = np.zeros(self.w.x.array.size)
             w[m] = 1.0
             w[self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs:] = 0.0
@@ -476,11 +480,9 @@ class AxonFEM:
         to max |u_R| = 1 (the pressure part is dropped: Newton recovers it)."""
         v = np.zeros_like(self.w.x.array)
         v[: self._critical.size] = self._critical
-        V1, m1 = self.W.sub(0).sub(1).collapse()
-        m1 = np.asarray(m1[0] if len(m1) == 1 and np.ndim(m1[0]) else m1)
+        _, m1 = collapse(self.W.sub(0).sub(1))
         peak = self.comm.allreduce(float(np.max(np.abs(v[m1]))), op=MPI.MAX)
-        _, mu_ = self.W.sub(0).collapse()
-        mu_ = np.asarray(mu_[0] if len(mu_) == 1 and np.ndim(mu_[0]) else mu_)
+        _, mu_ = collapse(self.W.sub(0))
         out = np.zeros_like(v)
         out[mu_] = v[mu_] / peak
         return out

@@ -10,6 +10,7 @@ from axonbeading.axoplasm import axoplasm_solutions
 from axonbeading.impedance import cortex_impedance
 from axonbeading.model import ParameterError
 from axonbeading.stability import (
+    printed_marginal_mu,
     _real_roots,
     critical_map,
     critical_point,
@@ -100,6 +101,13 @@ def test_printed_criterion_differs():
     printed = _real_roots(determinant_coefficients(S0 + S1, q * S1 - Zhat @ Om))[0]
     printed = printed[printed > 1]
     assert printed.size == 0 or abs(printed[0] / cp.mu_cr - 1) > 0.05
+    # the library's helper is the same misprinted criterion, built from the pencil
+    assert printed_marginal_mu(k, rho, la)[0] == pytest.approx(printed[0], rel=1e-10)
+    # its minimum over k: k ~ 1.01, mu ~ 117 instead of (0.6915, 361.49)
+    kk = np.linspace(0.5, 1.6, 221)
+    mp = printed_marginal_mu(kk, rho, la)
+    assert kk[np.nanargmin(mp)] == pytest.approx(1.01, abs=0.02)
+    assert np.nanmin(mp) == pytest.approx(117, rel=0.02)
 
 
 def test_slope_by_complex_step_matches_finite_differences():

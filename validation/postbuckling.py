@@ -16,11 +16,10 @@ import csv
 import math
 from pathlib import Path
 
-import numpy as np
 
 from axonbeading.continuation import Settings, run_continuation
 from axonbeading.fem.axon import AxonFEM, FEMParams
-from axonbeading.fem.postbuckle import run_postbuckle
+from axonbeading.fem.postbuckle import pitchfork_fit, run_postbuckle
 from axonbeading.stability import critical_point, marginal_mu
 
 
@@ -48,19 +47,10 @@ def onset_table(rho, la, hs, out):
 
 
 def pitchfork(rho, la, h, out):
-    k = critical_point(rho, la).k_cr
-    lin = float(marginal_mu([k], rho, la)[0])
-    prob = AxonFEM(FEMParams(rho, la, k, h=h, imperfection=0.0))
-    prob.solve(0.9 * lin)
-    rows, crossings = run_continuation(prob, Settings(lam_start=0.98 * lin, lam_max=1.06 * lin, ds=0.004, ds_max=0.004, method="arclength",
-                                                      switch_amplitude=2e-2), out / f"pitchfork_rho{rho}_h{h}")
-    mu_c = crossings[0]
-    pts = np.array([(r["mu"], r["delta_r"]) for r in rows if r["mu"] > mu_c * (1 + 1e-4) and r["delta_r"] > 1e-6])
-    x, y = np.log(pts[:, 0] / mu_c - 1), np.log(pts[:, 1])
-    beta, _ = np.polyfit(x, y, 1)
-    print(f"\n### Pitchfork, rho = {rho}, h = {h}: mu_c = {mu_c:.6f}; Delta r ~ (mu - mu_c)^beta over "
-          f"{len(pts)} points with mu/mu_c - 1 in [{np.exp(x.min()):.1e}, {np.exp(x.max()):.1e}]: beta = {beta:.4f}")
-    return beta
+    r = pitchfork_fit(rho, la, h, out / f"pitchfork_rho{rho}_h{h}")
+    print(f"\n### Pitchfork, rho = {rho}, h = {h}: mu_c = {r['mu_c']:.6f}; Delta r ~ (mu - mu_c)^beta over "
+          f"{r['points']} points with mu/mu_c - 1 in [{r['range'][0]:.1e}, {r['range'][1]:.1e}]: beta = {r['beta']:.4f}")
+    return r["beta"]
 
 
 def convergence(rho, la, hs, mu_max, out):

@@ -129,6 +129,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--imperfection", type=_nonnegative("imperfection"), default=2.5e-5)
     p.add_argument("--ds", type=_positive("ds"), default=0.2, help="largest step (default 0.2, in log(mu) and displacement norm)")
     p.add_argument("--method", choices=["arclength", "natural"], default="arclength", help="continuation (default arclength)")
+    p.add_argument("--save-at", dest="save_at", type=_positive("save-at"), nargs="+", default=[], metavar="MU",
+                   help="also write the fields to state_mu<MU>.xdmf when the branch reaches these mu")
     p.add_argument("--out", type=Path, required=True, help="run folder")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     p.add_argument("--json", action="store_true")
@@ -139,6 +141,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("figures", help="Fig. 3, the critical mode shapes and the non-axisymmetric modes")
     p.add_argument("--out", type=Path, required=True, help="output folder")
+
+    p = sub.add_parser("reproduce", help="every figure and table of the paper and a report checking its statements")
+    p.add_argument("--out", type=Path, required=True, help="output folder (an interrupted run continues in it)")
+    p.add_argument("--quick", action="store_true", help="coarse mesh and grids: a few minutes")
+
+    p = sub.add_parser("units", help="bead spacing, critical moduli and stability of an axon in physical units")
+    p.add_argument("--radius", required=True, help="outer radius Ro with a unit, e.g. 400nm or 0.4um")
+    p.add_argument("--cortex", required=True, help="cortex thickness with a unit, e.g. 80nm")
+    p.add_argument("--lambda-a", dest="lambda_a", type=_param("lambda_a"), required=True, help="active stretch in (0, 1]")
+    p.add_argument("--mu-axoplasm", dest="mu_axoplasm", help="axoplasm shear modulus mu_i with a unit, e.g. 10Pa")
+    p.add_argument("--mu-cortex", dest="mu_cortex", help="cortex shear modulus mu_o with a unit, e.g. 5kPa")
+    p.add_argument("--mu-ratio", dest="mu_ratio", type=_positive("mu-ratio"), help="mu_o/mu_i instead of one of the moduli")
+    p.add_argument("--json", action="store_true")
     return parser
 
 
@@ -257,7 +272,8 @@ def cmd_postbuckle(a):
 
     try:
         summary = run_postbuckle(a.rho, a.lambda_a, a.out, k=a.k, h=a.h, mu_max=a.mu_max, imperfection=a.imperfection,
-                                 resume=a.resume, ds=a.ds, method=a.method, progress=progress)
+                                 resume=a.resume, ds=a.ds, method=a.method, progress=progress,
+                                 save_at=a.save_at)
     finally:
         for bar in bars:
             bar.close()
@@ -273,8 +289,7 @@ def cmd_postbuckle(a):
 
 
 def cmd_postbuckle_figures(a):
-    from .io import save_figure
-    from .postbuckling_plots import animate, load_run, plot_amplitude, plot_deformed, plot_energy, plot_revolved
+    from .postbuckling_plots import load_run, write_figures
 
     runs = []
     for path in a.runs:
@@ -282,12 +297,7 @@ def cmd_postbuckle_figures(a):
             runs.append(load_run(path))
         except (OSError, KeyError, ValueError) as exc:
             raise ValueError(f"{path} is not a readable postbuckle run folder ({exc.__class__.__name__}: {exc})") from None
-    files = []
-    for name, fig in (("fig5_amplitude", plot_amplitude(runs)), ("fig6_energy", plot_energy(runs)),
-                      ("fig7_deformed", plot_deformed(runs)), ("fig8_revolved", plot_revolved(runs[-1]))):
-        files += [save_figure(fig, a.out / f"{name}.{ext}") for ext in ("png", "pdf")]
-    for run in runs:
-        files.append(animate(run, a.out / f"animation_rho{run.summary['rho']:g}.gif"))
+    files = write_figures(runs, a.out)
     for run in runs:
         b = run.branch
         print(f"{run.label}: at mu = {b['mu'][-1]:.5g}, cortex thickness {b['cortex_bulge'][-1]:.4f} at the bulge, "
@@ -296,8 +306,57 @@ def cmd_postbuckle_figures(a):
         print(f"wrote {f}")
 
 
+def cmd_reproduce(a):
+    from tqdm import tqdm
+
+    from .reproduce import FULL, QUICK, expected_duration, reproduce
+
+    plan = QUICK if a.quick else FULL
+    print(f"axonbeading reproduce ({plan.name}): expected duration {expected_duration(plan)}; "
+          f"output in {a.out} (run again to continue an interrupted reproduction)", flush=True)
+
+    def bar(name, total):
+        if total is None:  # a continuation: progress in log(mu) and the current point
+            b = tqdm(total=1000, desc=name, file=sys.stderr, bar_format="{l_bar}{bar}| {elapsed} {postfix}", mininterval=1.0)
+
+            def tick(row):
+                b.set_postfix_str(f"mu={row['mu']:.5g} dr={row['delta_r']:.4g}", refresh=False)
+                b.update(max(0, int(1000 * math.log(row["mu"]) / math.log(plan.mu_max)) - b.n))
+        else:
+            b = tqdm(total=total, desc=name, file=sys.stderr, bar_format="{l_bar}{bar}| {elapsed}")
+
+            def tick(*_):
+                b.update(1)
+        tick.close = b.close
+        return tick
+
+    reproduce(a.out, plan, log=lambda text: tqdm.write(text, file=sys.stdout), bar=bar)
+    print(f"report: {a.out / 'report.md'} and {a.out / 'report.html'}")
+
+
+def cmd_units(a):
+    from .units import predict
+
+    r = predict(a.radius, a.cortex, a.lambda_a, mu_axoplasm=a.mu_axoplasm, mu_cortex=a.mu_cortex, mu_ratio=a.mu_ratio)
+    if a.json:
+        print(json.dumps(r.to_dict()))
+        return
+    print(f"radius {r.radius_um:g} um, cortex {r.cortex_thickness_nm:g} nm: rho = {r.rho:.6g}, lambda_a = {r.lambda_a:g}")
+    if r.k_cr is None:
+        print("the straight axon is stable for every stiffness ratio: no beads")
+        return
+    print(f"k_cr = {r.k_cr:.8g}, mu_cr = {r.mu_cr:.8g} (beads form when mu_o/mu_i exceeds mu_cr)")
+    print(f"bead spacing = {r.bead_spacing_um:.6g} um")
+    if r.critical_axoplasm_modulus_Pa is not None:
+        print(f"critical axoplasm modulus = {r.critical_axoplasm_modulus_Pa:.6g} Pa (beads form below it)")
+    if r.critical_cortex_modulus_Pa is not None:
+        print(f"critical cortex modulus = {r.critical_cortex_modulus_Pa:.6g} Pa (beads form above it)")
+    if r.stable is not None:
+        print(f"mu = {r.mu:.6g}: {'stable (straight)' if r.stable else 'unstable: beads'}")
+
+
 COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle,
-            "postbuckle-figures": cmd_postbuckle_figures, "figures": cmd_figures}
+            "postbuckle-figures": cmd_postbuckle_figures, "figures": cmd_figures, "reproduce": cmd_reproduce, "units": cmd_units}
 
 
 def main(argv=None) -> int:

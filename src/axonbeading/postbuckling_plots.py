@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["Run", "load_run", "plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "animate"]
+__all__ = ["Run", "load_run", "plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "animate", "write_figures"]
 
 AXOPLASM, CORTEX = "#4caf50", "#2f6fb0"
 
@@ -156,3 +156,18 @@ def animate(run, path, periods=2, frames=60, fps=12):
     tmp.replace(path)
     plt.close(fig)
     return path
+
+
+def write_figures(runs, out) -> list[Path]:
+    """Figs. 5-8 (PNG and PDF) and one GIF animation per run into ``out``; returns the paths."""
+    from .io import save_figure
+
+    out = Path(out)
+    files = []
+    for name, fig in (("fig5_amplitude", plot_amplitude(runs)), ("fig6_energy", plot_energy(runs)),
+                      ("fig7_deformed", plot_deformed(runs)), ("fig8_revolved", plot_revolved(runs[-1]))):
+        files += [save_figure(fig, out / f"{name}.{ext}") for ext in ("png", "pdf")]
+        plt.close(fig)
+    for run in runs:
+        files.append(animate(run, out / f"animation_rho{run.summary['rho']:g}.gif"))
+    return files

@@ -43,6 +43,7 @@ __all__ = [
     "neutral_mus",
     "marginal_mu",
     "marginal_slope",
+    "printed_marginal_mu",
     "MarginalCurve",
     "marginal_curve",
     "CriticalPoint",
@@ -198,6 +199,18 @@ def marginal_mu(k, rho: float, lambda_a: float, m: int = 0, mu_min: float = 1.0)
             except RiccatiError:
                 out[i] = collocation.marginal_mu(float(kk), m, rho, lambda_a, mu_min)
         return out
+
+
+def printed_marginal_mu(k, rho: float, lambda_a: float, mu_min: float = 1.0):
+    """``mu(k)`` from eq. (A12) *as printed*, ``det(Sigma - Z Omega) = 0`` (m = 0): the misprint
+    that drops ``rho``, kept only to show its effect (``reproduce`` reports it)."""
+    k = check_k(k)
+    rho, lambda_a = check_rho(rho), check_lambda_a(lambda_a)
+    M0, M1 = pencil(k, 0, rho, lambda_a)  # rho (S0 + S1), rho q S1 - Zhat Omega
+    S1 = axoplasm_solutions(rho, k, 0)[2]
+    q = pressure_slope(lambda_a) * np.log(rho)
+    mu = _smallest_above(_real_roots(determinant_coefficients(M0 / rho, M1 + (1 - rho) * q * S1)), mu_min)
+    return np.where(np.isinf(mu), np.nan, mu)
 
 
 def marginal_slope(k, rho: float, lambda_a: float, m: int = 0, mu_min: float = 1.0):

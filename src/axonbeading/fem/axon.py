@@ -90,6 +90,16 @@ def build_mesh(comm, p: FEMParams):
     return msh
 
 
+class _FactorisedInverse:
+    """PETSc python preconditioner applying ``A^-1`` with an already factorised direct solver."""
+
+    def __init__(self, ksp):
+        self.ksp = ksp
+
+    def apply(self, pc, x, y):
+        self.ksp.solve(x, y)
+
+
 class AxonFEM:
     """Mixed P2/P0 discretisation with periodic reduction and Newton solver."""
 
@@ -275,7 +285,7 @@ class AxonFEM:
         return self._weights
 
     def solve_arclength(self, x_n, s_n: float, tau_x, tau_s: float, delta: float, s_pred: float | None = None,
-                        atol: float = 1e-9, max_it: int = 25):
+                        atol: float = 1e-9, max_it: int = 15):
         """Pseudo-arclength corrector from the current state (the predictor) in ``(x, s = log mu)``.
 
         Solves ``F(x, e^s) = 0`` with ``<w tau_x, x - x_n> + tau_s (s - s_n) = delta`` by Newton on
@@ -404,7 +414,7 @@ class AxonFEM:
             self.ksp.setOperators(self.jacobian())
             self.ksp.setUp()
             self._factor_stale = False
-        n_neg = self.negative_eigenvalues()  # before SLEPc, which resets the shared solver when done
+        n_neg = self.negative_eigenvalues()
         return self.smallest_eigenvalues(), n_neg
 
     def get_state(self) -> np.ndarray:
@@ -438,16 +448,19 @@ class AxonFEM:
 
         ``[K B^T; B 0] x = sigma [M 0; 0 0] x`` (reduced by the constraints), by SLEPc
         shift-and-invert at 0 with the Newton solver's LDL^T factorisation reused (the
-        Jacobian of the last Newton iterate); the pressure block makes the infinite
+        Jacobian of the last Newton iterate) through a shell preconditioner, so that SLEPc
+        never resets the Newton solver (that would discard MUMPS's symbolic analysis and
+        triple the cost of the next factorisation).  The pressure block makes the infinite
         eigenvalues invisible (purification on).  ``M`` is the R-weighted L2 mass of the
         displacement.
         """
         from slepc4py import SLEPc
 
-        if not hasattr(self, "_M"):
-            self._M = dolfinx.fem.petsc.assemble_matrix(self.M_form)
-            self._M.assemble()
-        M = self.red.reduce_matrix(self._M, "M")
+        if not hasattr(self, "_M"):  # constant: assembled and reduced once
+            M_full = dolfinx.fem.petsc.assemble_matrix(self.M_form)
+            M_full.assemble()
+            self._M = self.red.reduce_matrix(M_full, "M")
+        M = self._M
         A = self.ksp.getOperators()[0]
         eps = SLEPc.EPS().create(self.comm)
         eps.setOperators(A, M)
@@ -459,8 +472,13 @@ class AxonFEM:
         st = eps.getST()
         st.setType(SLEPc.ST.Type.SINVERT)
         st.setShift(0.0)
-        st.setMatMode(SLEPc.ST.MatMode.INPLACE)
-        st.setKSP(self.ksp)
+        st.setMatMode(SLEPc.ST.MatMode.SHELL)
+        ksp = PETSc.KSP().create(self.comm)
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("python")
+        pc.setPythonContext(_FactorisedInverse(self.ksp))
+        st.setKSP(ksp)
         eps.setTolerances(tol, 200)
         eps.solve()
         nconv = min(n, eps.getConverged())
@@ -473,6 +491,7 @@ class AxonFEM:
             self.red.expand(vr, full)
             self._critical = full.array.copy()
         eps.destroy()
+        ksp.destroy()
         return vals[order]
 
     def critical_mode(self) -> np.ndarray:

@@ -19,7 +19,7 @@ from ..io import save_npz, write_json
 from ..stability import critical_point, marginal_mu
 from .axon import AxonFEM, FEMParams
 
-__all__ = ["run_postbuckle", "onset_from_branch", "COLUMNS"]
+__all__ = ["run_postbuckle", "onset_from_branch", "pitchfork_fit", "COLUMNS"]
 
 COLUMNS = ["mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "negative_eigenvalues", "cortex_bulge", "cortex_neck", "newton_iterations", "step",
            "eigenvalues"]
@@ -43,8 +43,12 @@ def onset_from_branch(rows, crossings):
 
 
 def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfection=2.5e-5, resume=False,
-                   ds=0.2, method="arclength", progress=None, comm=None):
-    """Continue from mu = 1 to ``mu_max``; returns the summary dict (also in ``summary.json``)."""
+                   ds=0.2, method="arclength", progress=None, comm=None, save_at=()):
+    """Continue from mu = 1 to ``mu_max``; returns the summary dict (also in ``summary.json``).
+
+    ``save_at``: values of mu at which the fields are written to ``state_mu<value>.xdmf`` (at the
+    first accepted point at or beyond each value); the final state is always in ``final_state.xdmf``.
+    """
     from mpi4py import MPI
 
     comm = comm or MPI.COMM_WORLD
@@ -73,8 +77,12 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
                         switch_amplitude=2e-2 if imperfection == 0 else 0.0)
     profiles = _Profiles(out / "profiles.npz", comm.rank, resume)
 
+    pending = sorted(float(v) for v in save_at)
+
     def on_point(row):
         profiles.add(row["mu"], problem.curve("outer"), problem.curve("interface"))
+        while pending and row["mu"] >= pending[0] * (1 - 1e-9):
+            problem.write_xdmf(out / f"state_mu{pending.pop(0):g}.xdmf")
         if progress is not None:
             progress(row)
 
@@ -116,6 +124,36 @@ def perfect_onset(fem_params, linear, out, comm, resume=False):
     _, crossings = run_continuation(check, Settings(lam_start=0.95 * linear, lam_max=1.05 * linear, ds=0.01, ds_max=0.01),
                                     out, resume=resume, rank=comm.rank, columns=COLUMNS)
     return float(crossings[0]) if crossings else None
+
+
+def pitchfork_fit(rho, lambda_a, h, out, k=None, window=(1e-4, 0.06), comm=None):
+    """Exponent ``beta`` of ``Delta r ~ (mu - mu_c)^beta`` on the bifurcated branch of the perfect axon.
+
+    Straight branch from 0.98 x the linear threshold, zero crossing of the smallest eigenvalue
+    (``mu_c``), branch switching along the critical mode, pseudo-arclength continuation to
+    1.06 x; least-squares fit of ``log Delta r`` on ``log(mu/mu_c - 1)`` over ``window``.
+    Returns ``{mu_c, linear_mu, beta, points, range}``.
+    """
+    from mpi4py import MPI
+
+    comm = comm or MPI.COMM_WORLD
+    k = critical_point(rho, lambda_a).k_cr if k is None else k
+    lin = float(marginal_mu([k], rho, lambda_a)[0])
+    prob = AxonFEM(FEMParams(rho, lambda_a, k, h=h, imperfection=0.0), comm=comm)
+    prob.solve(0.9 * lin)
+    rows, crossings = run_continuation(prob, Settings(lam_start=0.98 * lin, lam_max=1.06 * lin, ds=0.004, ds_max=0.004,
+                                                      method="arclength", switch_amplitude=2e-2), out, rank=comm.rank, columns=COLUMNS)
+    if not crossings:
+        raise ContinuationError(f"no zero crossing of the smallest eigenvalue in [0.98, 1.06] x {lin:.6g}")
+    mu_c = crossings[0]
+    pts = np.array([(r["mu"], r["delta_r"]) for r in rows
+                    if window[0] < r["mu"] / mu_c - 1 < window[1] and r["delta_r"] > 1e-6])
+    if len(pts) < 3:
+        raise ContinuationError(f"only {len(pts)} points of the bifurcated branch in the fit window")
+    x, y = np.log(pts[:, 0] / mu_c - 1), np.log(pts[:, 1])
+    beta = float(np.polyfit(x, y, 1)[0])
+    return {"rho": rho, "lambda_a": lambda_a, "h": h, "k": k, "mu_c": mu_c, "linear_mu": lin, "beta": beta,
+            "points": int(len(pts)), "range": [float(np.exp(x.min())), float(np.exp(x.max()))]}
 
 
 class _Profiles:

@@ -1,0 +1,214 @@
+"""The reproduction report: each quantitative statement of the paper beside the computed value.
+
+``checks(results)`` turns the results of ``reproduce`` into rows ``(statement, paper, computed,
+verdict)``; ``write_report`` writes ``report.md`` and a self-contained ``report.html`` (figures
+inline as data URIs) with the tables, the figures, the errors found in the printed formulas, the
+parameters, the software versions and the run times.
+"""
+
+from __future__ import annotations
+
+import base64
+import re
+from dataclasses import asdict, dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+from .io import atomic_write_text
+
+__all__ = ["Check", "checks", "write_report"]
+
+
+@dataclass(frozen=True)
+class Check:
+    statement: str
+    paper: str
+    computed: str
+    holds: bool | None  # None: not computed in this plan
+
+    @property
+    def verdict(self) -> str:
+        return {True: "holds", False: "does not hold", None: "not checked"}[self.holds]
+
+
+def _f(x, spec=".4g"):
+    return "n/a" if x is None else format(x, spec)
+
+
+def checks(results: dict) -> list[Check]:
+    """The paper's statements checked against ``results`` (the dict returned by ``reproduce``)."""
+    from .reproduce import DATAR_WAVELENGTH, PAPER_K_RANGE, PAPER_WAVELENGTH_RANGE
+
+    lin, cmap, azi = results["linear"], results["map"], results["azimuthal"]
+    cps = lin["critical_points"]
+    ks = [c["k_cr"] for c in cps]
+    wl = [c["wavelength"] for c in cps]
+    out = [
+        Check("k_cr of the figures' parameters (rho = 0.8, 0.9; lambda_a = 0.2 ... 0.6)",
+              f"in [{PAPER_K_RANGE[0]}, {PAPER_K_RANGE[1]}]", f"[{min(ks):.4f}, {max(ks):.4f}]; "
+              f"whole map (rho {cmap['rho'][0]:g} ... {cmap['rho'][-1]:g}): [{cmap['k_cr_range'][0]:.4f}, {cmap['k_cr_range'][1]:.4f}]",
+              PAPER_K_RANGE[0] <= min(ks) and max(ks) <= PAPER_K_RANGE[1]),
+        Check("wavelength 2 pi / k_cr of the figures' parameters", f"{PAPER_WAVELENGTH_RANGE[0]} ... {PAPER_WAVELENGTH_RANGE[1]} Ro",
+              f"{min(wl):.3f} ... {max(wl):.3f} Ro; whole map {cmap['wavelength_range'][0]:.3f} ... {cmap['wavelength_range'][1]:.3f} Ro",
+              PAPER_WAVELENGTH_RANGE[0] <= min(wl) and max(wl) <= PAPER_WAVELENGTH_RANGE[1]),
+    ]
+    by_rho = {}
+    for c in cps:
+        by_rho.setdefault(c["rho"], []).append(c["mu_cr"])
+    mono_fig = all(all(a < b for a, b in zip(v, v[1:])) for v in by_rho.values())
+    out.append(Check("mu_cr falls as lambda_a falls (stronger contraction)", "yes",
+                     f"monotone on the figures' parameters: {mono_fig}; on the {cmap['points']}-point map: "
+                     f"{cmap['mu_cr_increasing_with_lambda_a']}", mono_fig and cmap["mu_cr_increasing_with_lambda_a"]))
+    dev = cmap["k_cr_line_deviation"]
+    out.append(Check("k_cr depends (about) linearly on rho", "\"appears to depend linearly\"",
+                     f"k_cr(rho) within {_f(None if dev is None else 100 * dev, '.2g')} % of its least-squares line at every lambda_a",
+                     None if dev is None else dev < 0.025))
+    ratio = min(s["mu_k0.02"] / s["mu_cr"] for s in lin["small_k"])
+    out.append(Check("finite critical wavelength (the elastic Rayleigh-Plateau instability has an infinite one)",
+                     "finite k_cr", f"0 < k_cr for every unstable point; mu(k = 0.02) / mu_cr >= {ratio:.3g}: the marginal "
+                     "curve rises again at long waves", ratio > 1 and min(ks) > 0))
+    lo, hi = DATAR_WAVELENGTH[0] - DATAR_WAVELENGTH[1], DATAR_WAVELENGTH[0] + DATAR_WAVELENGTH[1]
+    pts = cmap["datar_points"]
+    lam_in = sorted({la for _, la in pts})
+    out.append(Check("agreement with Datar et al. 2019 (PC12 neurites)", f"{DATAR_WAVELENGTH[0]} +- {DATAR_WAVELENGTH[1]} Ro",
+                     f"{len(pts)} of {cmap['points']} map points predict a wavelength in [{lo:.3f}, {hi:.3f}] Ro"
+                     + (f" (lambda_a = {', '.join(f'{v:.3g}' for v in lam_in)})" if lam_in else ""), bool(pts)))
+    worst = max(r["largest_neutral_mu"] for r in azi["rows"])
+    out.append(Check("non-axisymmetric modes (m = 1, 2, 3) are stable", "stable",
+                     f"largest real neutral mu over k, rho, lambda_a: {worst:.3g} (no positive threshold)", azi["stable"]))
+    out.append(Check("no beading without active contraction (lambda_a = 1)", "(implied)",
+                     "stable for every mu" if lin["lambda_a_1_stable"] else "unstable", lin["lambda_a_1_stable"]))
+    fem = [results.get(f"postbuckle_rho{rho:g}") for rho in (0.8, 0.9)]
+    if all(fem):
+        rel = [f["summary"]["relative_difference"] for f in fem]
+        out.append(Check("FEM thresholds match the linear analysis", "\"perfect match\"",
+                         "; ".join(f"rho = {f['summary']['rho']:g}: {f['summary']['onset_mu']:.6g} vs {f['summary']['linear_mu']:.6g} "
+                                   f"({r:+.1e})" for f, r in zip(fem, rel)), all(abs(r) < 5e-3 for r in rel)))
+        out.append(Check("below onset the FEM state is the straight base state", "E_num/E_th = 1",
+                         "max abs(E_num/E_th - 1) below 0.9 mu_cr on the imperfect mesh (amplitude 2.5e-5): "
+                         + ", ".join(_f(f["energy_error_below_onset"], ".1e") for f in fem)
+                         + " (the perfect axon gives 1 to 1e-9, tested)",
+                         all(f["energy_error_below_onset"] is not None and f["energy_error_below_onset"] < 1e-6 for f in fem)))
+        d8, d9 = (f["final"]["delta_r"] for f in fem)
+        out.append(Check("Delta r/Ro grows faster for the larger rho despite its higher threshold", "rho = 0.9 above rho = 0.8",
+                         f"Delta r/Ro at mu = {fem[0]['final']['mu']:.4g}: {d8:.4f} (rho = 0.8), {d9:.4f} (rho = 0.9)", d9 > d8))
+        out.append(Check("the cortex is thinner at the bulges, thicker at the necks", "yes",
+                         "; ".join(f"rho = {f['summary']['rho']:g}: {f['final']['cortex_bulge']:.4f} at the bulge, {f['final']['cortex_neck']:.4f} "
+                                   f"at the neck (reference {1 - f['summary']['rho']:.2f})" for f in fem),
+                         all(f["final"]["cortex_bulge"] < 1 - f["summary"]["rho"] < f["final"]["cortex_neck"] for f in fem)))
+        out.append(Check("every computed state is stable (supercritical branch)", "(implied)",
+                         ", ".join(f"rho = {f['summary']['rho']:g}: {'all stable' if f['stable_all'] else 'some unstable'}" for f in fem),
+                         all(f["stable_all"] for f in fem)))
+    pf = results.get("pitchfork")
+    if pf:
+        out.append(Check("supercritical pitchfork: Delta r ~ (mu - mu_c)^(1/2)", "continuous growth at onset",
+                         f"fitted exponent {pf['beta']:.4f} over {pf['points']} points, mu/mu_c - 1 in "
+                         f"[{pf['range'][0]:.1e}, {pf['range'][1]:.1e}] (perfect axon, h = {pf['h']:g})", abs(pf["beta"] - 0.5) < 0.05))
+    return out
+
+
+def _table(rows, header):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _markdown(out: Path, plan, results, timings, versions) -> str:
+    cs = checks(results)
+    n_hold = sum(c.holds is True for c in cs)
+    lin = results["linear"]
+    md = [f"# Reproduction of Riccobelli, Phys. Rev. E (2021): axonal beading as an elastic instability",
+          "",
+          f"Plan **{plan.name}**, generated {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC by axonbeading "
+          f"{versions.get('axonbeading', '?')}; total run time {sum(timings.values()) / 60:.1f} min. "
+          f"{n_hold} of {len(cs)} statements hold" + (", the others are discussed below." if n_hold < len(cs) else "."),
+          "",
+          "Lengths are in units of the outer radius Ro, moduli in units of the axoplasm modulus mu_i; mu = mu_o/mu_i.",
+          "",
+          "## The paper's statements",
+          "",
+          _table([(c.statement, c.paper, c.computed, f"**{c.verdict}**") for c in cs], ["statement", "paper", "computed", "verdict"]),
+          "",
+          "## Linear stability (Figs. 3, 4)",
+          "",
+          "Critical points (minimum of the marginal curve; Riccati integration of the cortex impedance, "
+          "checked against Chebyshev collocation in the test suite):",
+          "",
+          _table([(f"{c['rho']:g}", f"{c['lambda_a']:g}", f"{c['k_cr']:.10f}", f"{c['mu_cr']:.10g}", f"{c['wavelength']:.6f}")
+                  for c in lin["critical_points"]], ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength (Ro)"]),
+          "",
+          "![Fig. 3](figures/fig3_marginal_curves.png)",
+          "",
+          f"![Fig. 4](figures/fig4_critical_map.png)",
+          "",
+          "Critical modes (displacement and pressure increments) and the non-axisymmetric check:",
+          "",
+          "![mode](figures/mode_rho0.8_la0.5.png)",
+          "",
+          "![azimuthal](figures/azimuthal_rho0.8_la0.5.png)",
+          ""]
+    fem = [results.get(f"postbuckle_rho{rho:g}") for rho in (0.8, 0.9)]
+    if all(fem):
+        md += ["## Post-buckling by finite elements (Figs. 5 - 8)", "",
+               f"DOLFINx, P2 displacement / P0 pressure, structured mesh h = {plan.h:g}, imperfection 2.5e-5, one "
+               "wavelength 2 pi/k_cr, periodic in Z, pseudo-arclength continuation in log mu; stability of every state from "
+               "the inertia of the LDL^T factorisation and the smallest eigenvalues (SLEPc). The onset is the zero crossing "
+               "of the smallest eigenvalue of the perfect axon on the same mesh.", "",
+               _table([(f"{f['summary']['rho']:g}", f["dofs"], f["summary"]["points"], f"{f['summary']['onset_mu']:.6f}",
+                        f"{f['summary']['linear_mu']:.6f}", f"{f['summary']['relative_difference']:+.2e}", f"{f['final']['delta_r']:.6f}",
+                        f"{f['final']['energy_ratio']:.6f}", f"{timings[f'postbuckle_rho{f['summary']['rho']:g}'] / 60:.1f} min")
+                       for f in fem],
+                      ["rho", "dofs", "points", "onset mu (FEM)", "linear mu(k)", "relative difference", "Delta r/Ro at mu_max",
+                       "E_num/E_th at mu_max", "run time"]), "",
+               "![Fig. 5](figures/fig5_amplitude.png)", "", "![Fig. 6](figures/fig6_energy.png)", "",
+               "![Fig. 7](figures/fig7_deformed.png)", "", "![Fig. 8](figures/fig8_revolved.png)", "",
+               "Animation of the post-buckling evolution (the supplemental videos): "
+               "![animation](figures/animation_rho0.9.gif)", "",
+               "Run folders (branch.csv, profiles.npz, XDMF fields for ParaView, checkpoints): "
+               + ", ".join(f"`{f['run_dir']}`" for f in fem) + ".", ""]
+    pr = lin["printed_a12"]
+    md += ["## Errors in the printed formulas, and what was used instead", "",
+           "* **Eq. (A12)** (with A11): the printed bifurcation condition det(Sigma - Z Omega) = 0 drops a factor rho. With the "
+           "impedance defined by R S = Z U (eq. A5), continuity of displacement and traction at R = rho gives "
+           "det(rho Sigma - Z Omega) = 0, which is used here. The printed condition would put the critical point of "
+           f"rho = 0.8, lambda_a = 0.5 at k = {pr['k']:.3f}, mu = {pr['mu']:.4g} instead of "
+           f"k = {next(c['k_cr'] for c in lin['critical_points'] if c['rho'] == 0.8 and c['lambda_a'] == 0.5):.4f}, "
+           f"mu = {next(c['mu_cr'] for c in lin['critical_points'] if c['rho'] == 0.8 and c['lambda_a'] == 0.5):.6g}.",
+           "* The printed N1, N2, N3 (A3), the base-state constants after eq. (9) and the Bessel solutions (14) are correct "
+           "(checked symbolically and numerically in the tests).",
+           "* Not a typo but a deviation from the paper's FEM formulation: an augmented-Lagrangian term (10 mu/2)(J - 1)^2, "
+           "zero on every exact solution, removes spurious negative modes of P2/P0 after onset; and the pressure is split "
+           "as the exact base pressure plus a P0 unknown, so that the straight axon is a discrete solution.", ""]
+    md += ["## Parameters", "", "```", "\n".join(f"{k} = {v}" for k, v in asdict(plan).items()), "```", "",
+           "## Software and run times", "",
+           _table(sorted(versions.items()), ["software", "version"]), "",
+           _table([(k, f"{v:.1f} s") for k, v in timings.items()] + [("total", f"{sum(timings.values()):.1f} s")], ["step", "run time"]),
+           "", "Tables behind the figures: `tables/*.csv`; per-step results: `data/*.json`.", ""]
+    return "\n".join(md)
+
+
+def _html(md_text: str, out: Path) -> str:
+    import markdown
+
+    body = markdown.markdown(md_text, extensions=["tables", "fenced_code"])
+
+    def inline(m):
+        path = out / m.group(1)
+        if not path.exists():
+            return m.group(0)
+        mime = "image/gif" if path.suffix == ".gif" else "image/png"
+        return f'src="data:{mime};base64,{base64.b64encode(path.read_bytes()).decode()}"'
+
+    body = re.sub(r'src="([^"]+\.(?:png|gif))"', inline, body)
+    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}"
+             "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;font-size:90%}"
+             "img{max-width:100%}code,pre{background:#f4f4f4}")
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>axonbeading reproduction</title>"
+            f"<style>{style}</style></head><body>\n{body}\n</body></html>\n")
+
+
+def write_report(out, plan, results, timings, versions) -> list[Path]:
+    """``report.md`` and the self-contained ``report.html`` in ``out``."""
+    out = Path(out)
+    text = _markdown(out, plan, results, timings, versions)
+    return [atomic_write_text(out / "report.md", text), atomic_write_text(out / "report.html", _html(text, out))]

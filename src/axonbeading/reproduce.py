@@ -1,0 +1,268 @@
+"""Reproduce the paper in one call: every figure with data (Figs. 3-8), the animation, the
+tables behind them and a report that checks the paper's statements (``report``).
+
+The work is a list of steps; each writes its tables and figures into the output folder and
+its results to ``data/<step>.json``.  A finished step is not redone, an interrupted
+post-buckling run resumes from its checkpoint: calling ``reproduce`` again on the same
+folder continues where it stopped.  ``QUICK`` is a reduced plan (coarse mesh, coarser
+grids) that runs in a few minutes; ``FULL`` uses the paper's mesh.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+import time
+from dataclasses import asdict, dataclass
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+import numpy as np
+
+from .io import save_figure, write_csv, write_json
+from .stability import critical_map, critical_point, marginal_curve, marginal_mu, mode_shape, neutral_mus, printed_marginal_mu
+
+__all__ = ["Plan", "QUICK", "FULL", "reproduce", "software_versions"]
+
+FIG_RHOS = (0.8, 0.9)
+FIG_LAMBDAS = (0.2, 0.3, 0.4, 0.5, 0.6)
+LAMBDA_FEM = 0.5
+PAPER_K_RANGE = (0.5, 0.76)
+PAPER_WAVELENGTH_RANGE = (8.37, 12.56)
+DATAR_WAVELENGTH = (11.7761, 0.7060)  # PC12 neurites, Datar et al. 2019, in units of Ro
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a reproduction computes; ``expected_minutes`` is measured on a 2-core machine."""
+
+    name: str
+    h: float  # FEM mesh of the post-buckling runs
+    pitchfork_h: float  # FEM mesh of the perfect-axon pitchfork fit
+    map_rho: tuple  # (start, stop, count) for Fig. 4
+    map_lambda_a: tuple
+    curve_points: int  # k samples per marginal curve (Fig. 3)
+    azimuthal_points: int  # k samples per non-axisymmetric check
+    mu_max: float = 2000.0
+    save_at: tuple = (1000.0, 2000.0)
+    expected_minutes: float = 0.0
+
+
+QUICK = Plan("quick", h=0.1, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
+             azimuthal_points=40, expected_minutes=4)
+FULL = Plan("full", h=0.0354, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
+            azimuthal_points=150, expected_minutes=16)
+
+
+def software_versions() -> dict:
+    out = {"python": platform.python_version(), "platform": platform.platform()}
+    for name in ("axonbeading", "numpy", "scipy", "matplotlib", "pint", "dolfinx-solver-real", "fenics-dolfinx", "fenics-ufl"):
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            pass
+    try:
+        import dolfinx_solver  # noqa: F401
+        from petsc4py import PETSc
+        from slepc4py import SLEPc
+
+        out["PETSc"] = ".".join(map(str, PETSc.Sys.getVersion()))
+        out["SLEPc"] = ".".join(map(str, SLEPc.Sys.getVersion()))
+    except ImportError:
+        pass
+    return out
+
+
+def _close(fig):
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+def _figure(fig, out, stem):
+    files = [save_figure(fig, out / "figures" / f"{stem}.{ext}") for ext in ("png", "pdf")]
+    _close(fig)
+    return [str(f.relative_to(out)) for f in files]
+
+
+# -- steps ---------------------------------------------------------------------------------------
+def step_linear(plan: Plan, out: Path, progress) -> dict:
+    """Fig. 3 (marginal curves), critical points, mode shapes, the printed eq. (A12), lambda_a = 1."""
+    from .plotting import plot_marginal_curves, plot_mode_shape
+
+    k = np.linspace(0.01, 2.0, plan.curve_points)
+    panels, crit, rows, curves = {}, {}, [], []
+    for rho in FIG_RHOS:
+        title = rf"$\rho={rho:g}$"
+        panels[title] = [marginal_curve(rho, la, k) for la in FIG_LAMBDAS]
+        crit[title] = [critical_point(rho, la) for la in FIG_LAMBDAS]
+        for cp in crit[title]:
+            rows.append(cp.to_dict())
+        for c in panels[title]:
+            curves += [{"rho": rho, "lambda_a": c.lambda_a, "k": float(kk), "mu": float(m)} for kk, m in zip(c.k, c.mu)]
+        progress()
+    write_csv(out / "tables" / "critical_points.csv", rows, ["rho", "lambda_a", "m", "k_cr", "mu_cr", "wavelength"])
+    write_csv(out / "tables" / "marginal_curves.csv", curves, ["rho", "lambda_a", "k", "mu"])
+    files = _figure(plot_marginal_curves(panels, crit), out, "fig3_marginal_curves")
+    for rho in FIG_RHOS:
+        files += _figure(plot_mode_shape(mode_shape(rho, LAMBDA_FEM)), out, f"mode_rho{rho:g}_la{LAMBDA_FEM:g}")
+    # finite critical wavelength: mu(k) rises again as k -> 0 (no long-wave instability)
+    small_k = [{"rho": r["rho"], "lambda_a": r["lambda_a"], "mu_k0.02": float(marginal_mu([0.02], r["rho"], r["lambda_a"])[0]),
+                "mu_cr": r["mu_cr"]} for r in rows]
+    # eq. (A12) as printed (drops rho) against the derived condition, rho = 0.8, lambda_a = 0.5
+    kk = np.linspace(0.3, 2.0, 341)
+    mp = printed_marginal_mu(kk, 0.8, LAMBDA_FEM)
+    i = int(np.nanargmin(mp))
+    printed = {"k": float(kk[i]), "mu": float(mp[i])}
+    progress()
+    return {"critical_points": rows, "small_k": small_k, "printed_a12": printed,
+            "lambda_a_1_stable": critical_point(0.8, 1.0).k_cr is None and critical_point(0.9, 1.0).k_cr is None,
+            "files": files}
+
+
+def step_map(plan: Plan, out: Path, progress) -> dict:
+    """Fig. 4: k_cr and mu_cr over (rho, lambda_a); linearity of k_cr in rho."""
+    from .plotting import plot_critical_map
+
+    rho = np.linspace(*plan.map_rho[:2], int(plan.map_rho[2]))
+    lam = np.linspace(*plan.map_lambda_a[:2], int(plan.map_lambda_a[2]))
+    cm = critical_map(rho, lam)
+    write_csv(out / "tables" / "critical_map.csv", cm.rows(), ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength"])
+    files = _figure(plot_critical_map(cm), out, "fig4_critical_map")
+    dev = []  # largest relative distance of k_cr(rho) from its least-squares line, per lambda_a
+    for j in range(len(lam)):
+        ok = np.isfinite(cm.k_cr[:, j])
+        if ok.sum() >= 3:
+            c = np.polyfit(rho[ok], cm.k_cr[ok, j], 1)
+            dev.append(float(np.max(np.abs(cm.k_cr[ok, j] / np.polyval(c, rho[ok]) - 1))))
+    mono = bool(np.all(np.diff(cm.mu_cr, axis=1)[np.isfinite(np.diff(cm.mu_cr, axis=1))] > 0))
+    in_datar = [(float(r), float(la)) for (i, r) in enumerate(rho) for (j, la) in enumerate(lam)
+                if abs(cm.wavelength[i, j] - DATAR_WAVELENGTH[0]) <= DATAR_WAVELENGTH[1]]
+    progress()
+    return {"rho": rho.tolist(), "lambda_a": lam.tolist(), "k_cr_range": [float(np.nanmin(cm.k_cr)), float(np.nanmax(cm.k_cr))],
+            "wavelength_range": [float(np.nanmin(cm.wavelength)), float(np.nanmax(cm.wavelength))],
+            "mu_cr_increasing_with_lambda_a": mono, "k_cr_line_deviation": max(dev) if dev else None,
+            "datar_points": in_datar, "points": int(cm.k_cr.size), "files": files}
+
+
+def step_azimuthal(plan: Plan, out: Path, progress) -> dict:
+    """Non-axisymmetric modes m = 1, 2, 3: the largest real neutral mu over k, for the figures' parameters."""
+    from .plotting import plot_azimuthal
+
+    k = np.linspace(0.02, 3.0, plan.azimuthal_points)
+    rows = []
+    for rho in FIG_RHOS:
+        for la in FIG_LAMBDAS:
+            for m in (1, 2, 3):
+                roots = neutral_mus(k, rho, la, m)
+                rows.append({"rho": rho, "lambda_a": la, "m": m, "largest_neutral_mu": float(np.nanmax(roots)),
+                             "k_samples": len(k)})
+        progress()
+    write_csv(out / "tables" / "azimuthal.csv", rows, ["rho", "lambda_a", "m", "largest_neutral_mu", "k_samples"])
+    roots = {m: neutral_mus(k, 0.8, LAMBDA_FEM, m) for m in (0, 1, 2, 3)}
+    files = _figure(plot_azimuthal(k, roots, 0.8, LAMBDA_FEM), out, f"azimuthal_rho0.8_la{LAMBDA_FEM:g}")
+    return {"rows": rows, "stable": all(r["largest_neutral_mu"] <= 0 for r in rows), "files": files}
+
+
+def step_postbuckle(plan: Plan, out: Path, progress, rho: float) -> dict:
+    """One FEM continuation mu = 1 -> mu_max at k_cr (resumes an interrupted run)."""
+    from .fem.postbuckle import run_postbuckle
+
+    run_dir = out / "runs" / f"rho{rho:g}"
+    resume = (run_dir / "checkpoint_rank0.npz").exists()
+    summary = run_postbuckle(rho, LAMBDA_FEM, run_dir, h=plan.h, mu_max=plan.mu_max, resume=resume,
+                             save_at=plan.save_at, progress=lambda row: progress(row))
+    if summary["error"]:
+        raise RuntimeError(summary["error"])
+    branch = _read_branch(run_dir / "branch.csv")
+    below = branch["mu"] < 0.9 * summary["linear_mu"]
+    final = {key: float(branch[key][-1]) for key in ("mu", "delta_r", "energy_ratio", "cortex_bulge", "cortex_neck")}
+    return {"summary": summary, "final": final, "stable_all": bool(np.all(branch["stable"])),
+            "energy_error_below_onset": float(np.max(np.abs(branch["energy_ratio"][below] - 1))) if below.any() else None,
+            "dofs": json.loads((run_dir / "params.json").read_text())["dofs"],
+            "run_dir": str(run_dir.relative_to(out))}
+
+
+def _read_branch(path):
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    cols = {key: np.array([float(r[key]) if r[key] not in ("",) else np.nan for r in rows])
+            for key in ("mu", "delta_r", "energy_ratio", "cortex_bulge", "cortex_neck", "min_eigenvalue")}
+    cols["stable"] = np.array([r["stable"] == "True" for r in rows])
+    return cols
+
+
+def step_pitchfork(plan: Plan, out: Path, progress) -> dict:
+    """Supercritical pitchfork: exponent of Delta r ~ (mu - mu_c)^beta (perfect axon, branch switching)."""
+    from .fem.postbuckle import pitchfork_fit
+
+    res = pitchfork_fit(0.8, LAMBDA_FEM, plan.pitchfork_h, out / "runs" / "pitchfork_rho0.8")
+    progress()
+    return res
+
+
+def step_figures(plan: Plan, out: Path, progress) -> dict:
+    """Figs. 5-8 and the animations from the two post-buckling runs."""
+    from .postbuckling_plots import load_run, write_figures
+
+    runs = [load_run(out / "runs" / f"rho{rho:g}") for rho in FIG_RHOS]
+    files = write_figures(runs, out / "figures")
+    progress()
+    return {"files": [str(Path(f).relative_to(out)) for f in files]}
+
+
+def _steps(plan):
+    steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2)]
+    steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in FIG_RHOS]
+    steps += [("pitchfork", step_pitchfork, 1), ("figures", step_figures, 1)]
+    return steps
+
+
+def reproduce(out, plan: Plan = QUICK, log=print, bar=None) -> dict:
+    """Run (or continue) every step of ``plan`` into ``out`` and write ``report.md`` / ``report.html``.
+
+    ``log(text)`` receives one line per step; ``bar(name, total)`` returns a progress
+    callback (``None``: silent).  Returns ``{step: results}``.
+    """
+    from .report import write_report
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plan_file = out / "data" / "plan.json"
+    if plan_file.exists():
+        saved = json.loads(plan_file.read_text())
+        if saved != json.loads(json.dumps(asdict(plan))):
+            raise ValueError(f"{out} holds a '{saved.get('name')}' reproduction with other settings; use another --out")
+    else:
+        write_json(plan_file, asdict(plan))
+    results, timings = {}, {}
+    for name, func, total in _steps(plan):
+        cache = out / "data" / f"{name}.json"
+        if cache.exists():
+            saved = json.loads(cache.read_text())
+            results[name], timings[name] = saved["results"], saved["seconds"]
+            log(f"{name}: done before ({saved['seconds']:.1f} s), kept")
+            continue
+        t = time.perf_counter()
+        tick = bar(name, total) if bar else (lambda *a: None)
+        try:
+            results[name] = func(plan, out, tick)
+        finally:
+            getattr(tick, "close", lambda: None)()
+        timings[name] = time.perf_counter() - t
+        write_json(cache, {"results": results[name], "seconds": timings[name]})
+        log(f"{name}: {timings[name]:.1f} s")
+    files = write_report(out, plan, results, timings, software_versions())
+    log(f"wrote {', '.join(str(f) for f in files)}")
+    return results
+
+
+def expected_duration(plan: Plan) -> str:
+    return f"about {plan.expected_minutes:g} min on a 2-core machine" + (" (the FEM runs on the paper's mesh dominate)" if plan.name == "full" else "")
+
+
+def fmt(x, spec=".6g"):
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)

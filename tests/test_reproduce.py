@@ -1,0 +1,61 @@
+"""``reproduce`` on a tiny plan: every step, the report, continuation of an interrupted run."""
+
+import json
+from dataclasses import replace
+
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+from axonbeading.cli import main  # noqa: E402
+from axonbeading.report import checks  # noqa: E402
+from axonbeading.reproduce import QUICK, reproduce  # noqa: E402
+
+TINY = replace(QUICK, name="tiny", h=0.15, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3), map_lambda_a=(0.4, 0.6, 3), curve_points=40,
+               azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,))
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    return out, reproduce(out, TINY, log=lambda *_: None)
+
+
+def test_every_step_and_the_report(tiny):
+    out, res = tiny
+    for f in ("report.md", "report.html", "tables/critical_points.csv", "tables/critical_map.csv", "figures/fig3_marginal_curves.png",
+              "figures/fig4_critical_map.png", "figures/fig5_amplitude.png", "figures/fig6_energy.png", "figures/fig7_deformed.png",
+              "figures/fig8_revolved.png", "figures/animation_rho0.9.gif", "runs/rho0.8/state_mu1000.xdmf"):
+        assert (out / f).stat().st_size > 0, f
+    cp = {(c["rho"], c["lambda_a"]): c for c in res["linear"]["critical_points"]}
+    assert cp[(0.8, 0.5)]["mu_cr"] == pytest.approx(361.4875317, rel=1e-9)
+    assert res["linear"]["printed_a12"]["mu"] == pytest.approx(117, rel=0.02)
+    fem = res["postbuckle_rho0.9"]["summary"]
+    assert abs(fem["relative_difference"]) < 5e-3  # coarse mesh: FEM onset near the linear threshold
+    assert 0.45 < res["postbuckle_rho0.9"]["final"]["delta_r"] < 0.55
+    assert 0.45 < res["pitchfork"]["beta"] < 0.55
+    verdicts = {c.statement: c.holds for c in checks(res)}
+    assert len(verdicts) == 14 and all(v is True for v in verdicts.values()), verdicts
+    md = (out / "report.md").read_text()
+    assert "det(rho Sigma - Z Omega)" in md and "| 0.8 | 0.5 | 0.6915435833 |" in md
+    html = (out / "report.html").read_text()
+    assert html.count("data:image/png;base64") >= 8 and "<table>" in html
+
+
+def test_a_second_call_continues(tiny):
+    out, res = tiny
+    (out / "data" / "map.json").unlink()
+    lines = []
+    again = reproduce(out, TINY, log=lines.append)
+    assert any(line.startswith("map: ") and "kept" not in line for line in lines)
+    assert sum("kept" in line for line in lines) == 6
+    assert again["postbuckle_rho0.8"] == json.loads(json.dumps(res["postbuckle_rho0.8"]))
+
+
+def test_other_plan_in_the_same_folder_is_an_error(tiny, capsys):
+    out, _ = tiny
+    with pytest.raises(ValueError, match="tiny"):
+        reproduce(out, replace(TINY, h=0.12), log=lambda *_: None)
+    assert main(["reproduce", "--quick", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "other settings" in err[-1]

@@ -16,7 +16,7 @@ $(VENV)/.installed: pyproject.toml
 	@touch $@
 
 demo: setup
-	$(VENV)/bin/axonbeading marginal --rho 0.8 --lambda-a 0.5 --out results
+	$(VENV)/bin/axonbeading reproduce --quick --out results
 
 test: setup
 	$(VENV)/bin/python -m pytest -q

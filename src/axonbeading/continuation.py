@@ -71,6 +71,8 @@ class State:
     rows: list = field(default_factory=list)
     x_prev: np.ndarray | None = None
     s_prev: float | None = None
+    x_prev2: np.ndarray | None = None  # the point before x_prev (quadratic predictor)
+    s_prev2: float | None = None
     x: np.ndarray | None = None
     s: float | None = None
     ds: float = 0.0
@@ -82,6 +84,7 @@ def _save_checkpoint(path: Path, st: State, rank: int):
     os.close(fd)
     np.savez(tmp, x=st.x, s=st.s, ds=st.ds,
              x_prev=st.x if st.x_prev is None else st.x_prev, s_prev=np.nan if st.s_prev is None else st.s_prev,
+             x_prev2=st.x if st.x_prev2 is None else st.x_prev2, s_prev2=np.nan if st.s_prev2 is None else st.s_prev2,
              rows=json.dumps(st.rows), crossings=json.dumps(st.crossings))
     os.replace(tmp, path)
 
@@ -92,6 +95,8 @@ def load_checkpoint(path: Path) -> State:
                    crossings=json.loads(str(d["crossings"])))
         if np.isfinite(d["s_prev"]):
             st.x_prev, st.s_prev = d["x_prev"].copy(), float(d["s_prev"])
+        if "s_prev2" in d and np.isfinite(d["s_prev2"]):
+            st.x_prev2, st.s_prev2 = d["x_prev2"].copy(), float(d["s_prev2"])
     return st
 
 
@@ -154,6 +159,7 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
             problem.set_state(st.x)
             continue
         x_old, s_old, old_min = st.x, st.s, st.rows[-1]["min_eigenvalue"]
+        st.x_prev2, st.s_prev2 = st.x_prev, st.s_prev
         st.x_prev, st.s_prev, st.x, st.s = st.x, st.s, problem.get_state(), s_new
         st.ds = min(cfg.ds_max, ds * cfg.grow) if its <= cfg.easy_iterations else ds
         row = _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=ds, stab=stab if cfg.eigenvalues else None)
@@ -166,6 +172,7 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
                 x_c = problem.get_state()
                 st.x, st.s = _switch_branch(problem, lam_c, cfg)
                 st.x_prev, st.s_prev = x_c, math.log(lam_c)
+                st.x_prev2 = st.s_prev2 = None  # a corner: no quadratic predictor across it
                 st.ds = cfg.ds
                 _accept(problem, st, cfg, 0, run_dir, ckpt, rank, columns, progress, ds=st.s - st.s_prev)
             problem.set_state(st.x)
@@ -174,13 +181,39 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
 
 
 def _arclength_step(problem, st, delta):
-    """Secant tangent in the weighted norm, predictor, and the problem's arclength corrector."""
+    """Predictor and the problem's arclength corrector.
+
+    With two previous points the predictor is the quadratic through the last three points,
+    parametrised by their chord lengths in the weighted norm, evaluated a distance ``delta``
+    beyond the last one, and the tangent is its derivative there; otherwise the secant."""
     w = problem.state_weights()
-    tx, ts = st.x - st.x_prev, st.s - st.s_prev
+
+    def dist(xa, sa, xb, sb):
+        d = xb - xa
+        return math.sqrt(_allsum(problem, float(np.dot(w * d, d))) + (sb - sa) ** 2)
+
+    a2 = dist(st.x_prev, st.s_prev, st.x, st.s)
+    if st.x_prev2 is not None and st.s_prev2 is not None:
+        a1 = dist(st.x_prev2, st.s_prev2, st.x_prev, st.s_prev)
+        t0, t1, t2, t = 0.0, a1, a1 + a2, a1 + a2 + delta
+        L = ((t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2)), (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2)),
+             (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1)))
+        dL = ((2 * t2 - t1 - t2) / ((t0 - t1) * (t0 - t2)), (2 * t2 - t0 - t2) / ((t1 - t0) * (t1 - t2)),
+              (2 * t2 - t0 - t1) / ((t2 - t0) * (t2 - t1)))
+        pts = ((st.x_prev2, st.s_prev2), (st.x_prev, st.s_prev), (st.x, st.s))
+        x_pred = sum(c * x for c, (x, _) in zip(L, pts))
+        s_pred = sum(c * s_ for c, (_, s_) in zip(L, pts))
+        tx = sum(c * x for c, (x, _) in zip(dL, pts))
+        ts = sum(c * s_ for c, (_, s_) in zip(dL, pts))
+    else:
+        tx, ts = st.x - st.x_prev, st.s - st.s_prev
+        x_pred = s_pred = None
     norm = math.sqrt(_allsum(problem, float(np.dot(w * tx, tx))) + ts * ts)
     tx, ts = tx / norm, ts / norm
-    problem.set_state(st.x + delta * tx)
-    its, s = problem.solve_arclength(st.x, st.s, tx, ts, delta, s_pred=st.s + delta * ts)
+    if x_pred is None:
+        x_pred, s_pred = st.x + delta * tx, st.s + delta * ts
+    problem.set_state(x_pred)
+    its, s = problem.solve_arclength(st.x, st.s, tx, ts, delta, s_pred=s_pred)
     return its, s
 
 

@@ -176,7 +176,7 @@ def _markdown(out: Path, plan, results, timings, versions) -> str:
            f"mu = {next(c['mu_cr'] for c in lin['critical_points'] if c['rho'] == 0.8 and c['lambda_a'] == 0.5):.6g}.",
            "* The printed N1, N2, N3 (A3), the base-state constants after eq. (9) and the Bessel solutions (14) are correct "
            "(checked symbolically and numerically in the tests).",
-           "* Not a typo but a deviation from the paper's FEM formulation: an augmented-Lagrangian term (10 mu/2)(J - 1)^2, "
+           "* Not a typo but a deviation from the paper's FEM formulation: an augmented-Lagrangian term (mu/2)(J - 1)^2, "
            "zero on every exact solution, removes spurious negative modes of P2/P0 after onset; and the pressure is split "
            "as the exact base pressure plus a P0 unknown, so that the straight axon is a discrete solution.", ""]
     md += ["## Parameters", "", "```", "\n".join(f"{k} = {v}" for k, v in asdict(plan).items()), "```", "",

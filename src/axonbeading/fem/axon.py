@@ -56,7 +56,7 @@ class FEMParams:
     h: float = 0.0354
     imperfection: float = 2.5e-5
     quadrature_degree: int = 4
-    augmentation: float = 10.0  # kappa = augmentation * mu in the augmented Lagrangian
+    augmentation: float = 1.0  # kappa = augmentation * mu in the augmented Lagrangian (see _forms)
 
     @property
     def length(self) -> float:
@@ -157,7 +157,10 @@ class AxonFEM:
         self.elastic_energy = 0.5 * stiff * psi * R * dx
         # augmented Lagrangian: (kappa/2) (J - 1)^2 with kappa = c mu vanishes on the exact solution
         # (J = 1 pointwise) and removes the spurious modes that P2/P0 admits when the large pressure
-        # of the compressed axoplasm (p ~ 0.9 mu >> mu_i) meets fields isochoric only cell by cell
+        # of the compressed axoplasm (p ~ 0.9 mu >> mu_i) meets fields isochoric only cell by cell.
+        # c = 0 gives up to 54 negative eigenvalues after onset (h = 0.1); c = 0.5 ... 10 none. Larger c
+        # stiffens the discrete problem: c = 1 converges in fewer, larger steps than c = 10, with
+        # Delta r(2000) nearer the fine-mesh value (benchmarks/bench_continuation.py, issue 3 note)
         c = self.p.augmentation
         Pi = self.elastic_energy + (0.5 * c * self.mu * (J - 1) ** 2 - p * (J - 1)) * R * dx
         v = ufl.TestFunction(self.W)

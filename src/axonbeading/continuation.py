@@ -14,7 +14,8 @@ Optionally, for ``method="arclength"``::
     solve_arclength(x_n, s_n, tau_x, tau_s, delta, s_pred) -> (iterations, s)
 
 The parameter is ``s = log(lam)`` (``lam`` spans decades).  Natural steps use a
-secant predictor; arclength steps the secant tangent in the weighted norm.  Steps
+secant predictor; arclength steps the quadratic through the last three points (the secant
+after a start or a branch switch), parametrised by chord length in the weighted norm.  Steps
 shrink on Newton failure or on a silent jump (a stable point followed by an unstable
 one over a step longer than ``ds_min``) and grow after easy steps.  A sign change of
 the smallest eigenvalue between two accepted points is located by the Illinois

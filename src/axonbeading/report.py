@@ -113,11 +113,11 @@ def _table(rows, header):
     return "\n".join(lines)
 
 
-def _markdown(out: Path, plan, results, timings, versions) -> str:
+def _markdown(plan, results, timings, versions) -> str:
     cs = checks(results)
     n_hold = sum(c.holds is True for c in cs)
     lin = results["linear"]
-    md = [f"# Reproduction of Riccobelli, Phys. Rev. E (2021): axonal beading as an elastic instability",
+    md = ["# Reproduction of Riccobelli, Phys. Rev. E (2021): axonal beading as an elastic instability",
           "",
           f"Plan **{plan.name}**, generated {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC by axonbeading "
           f"{versions.get('axonbeading', '?')}; total run time {sum(timings.values()) / 60:.1f} min. "
@@ -139,7 +139,7 @@ def _markdown(out: Path, plan, results, timings, versions) -> str:
           "",
           "![Fig. 3](figures/fig3_marginal_curves.png)",
           "",
-          f"![Fig. 4](figures/fig4_critical_map.png)",
+          "![Fig. 4](figures/fig4_critical_map.png)",
           "",
           "Critical modes (displacement and pressure increments) and the non-axisymmetric check:",
           "",
@@ -210,5 +210,5 @@ def _html(md_text: str, out: Path) -> str:
 def write_report(out, plan, results, timings, versions) -> list[Path]:
     """``report.md`` and the self-contained ``report.html`` in ``out``."""
     out = Path(out)
-    text = _markdown(out, plan, results, timings, versions)
+    text = _markdown(plan, results, timings, versions)
     return [atomic_write_text(out / "report.md", text), atomic_write_text(out / "report.html", _html(text, out))]

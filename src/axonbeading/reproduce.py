@@ -11,7 +11,6 @@ grids) that runs in a few minutes; ``FULL`` uses the paper's mesh.
 from __future__ import annotations
 
 import json
-import math
 import platform
 import time
 from dataclasses import asdict, dataclass
@@ -50,9 +49,9 @@ class Plan:
 
 
 QUICK = Plan("quick", h=0.1, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
-             azimuthal_points=40, expected_minutes=4)
+             azimuthal_points=40, expected_minutes=3)
 FULL = Plan("full", h=0.0354, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
-            azimuthal_points=150, expected_minutes=16)
+            azimuthal_points=150, expected_minutes=10)
 
 
 def software_versions() -> dict:
@@ -232,12 +231,14 @@ def reproduce(out, plan: Plan = QUICK, log=print, bar=None) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     plan_file = out / "data" / "plan.json"
+    settings = {k: v for k, v in json.loads(json.dumps(asdict(plan))).items() if k != "expected_minutes"}
     if plan_file.exists():
         saved = json.loads(plan_file.read_text())
-        if saved != json.loads(json.dumps(asdict(plan))):
+        saved.pop("expected_minutes", None)
+        if saved != settings:
             raise ValueError(f"{out} holds a '{saved.get('name')}' reproduction with other settings; use another --out")
     else:
-        write_json(plan_file, asdict(plan))
+        write_json(plan_file, settings)
     results, timings = {}, {}
     for name, func, total in _steps(plan):
         cache = out / "data" / f"{name}.json"
@@ -263,6 +264,3 @@ def reproduce(out, plan: Plan = QUICK, log=print, bar=None) -> dict:
 def expected_duration(plan: Plan) -> str:
     return f"about {plan.expected_minutes:g} min on a 2-core machine" + (" (the FEM runs on the paper's mesh dominate)" if plan.name == "full" else "")
 
-
-def fmt(x, spec=".6g"):
-    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)

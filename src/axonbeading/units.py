@@ -19,8 +19,8 @@ The threshold is the smallest neutral ``mu`` above 0 (a cortex softer than the a
 from __future__ import annotations
 
 import math
-from tokenize import TokenError  # pint's parser may raise it on malformed strings
 from dataclasses import asdict, dataclass
+from tokenize import TokenError  # pint's parser may raise it on malformed strings
 
 import pint
 

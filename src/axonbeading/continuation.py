@@ -194,8 +194,8 @@ def _arclength_step(problem, st, delta):
         return math.sqrt(_allsum(problem, float(np.dot(w * d, d))) + (sb - sa) ** 2)
 
     a2 = dist(st.x_prev, st.s_prev, st.x, st.s)
-    if st.x_prev2 is not None and st.s_prev2 is not None:
-        a1 = dist(st.x_prev2, st.s_prev2, st.x_prev, st.s_prev)
+    a1 = 0.0 if st.x_prev2 is None or st.s_prev2 is None else dist(st.x_prev2, st.s_prev2, st.x_prev, st.s_prev)
+    if a1 > 0 and a2 > 0:
         t0, t1, t2, t = 0.0, a1, a1 + a2, a1 + a2 + delta
         L = ((t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2)), (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2)),
              (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1)))

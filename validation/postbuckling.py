@@ -5,7 +5,7 @@
 2. Supercritical pitchfork: after branch switching, fit Delta r ~ (mu - mu_c)^beta just past onset.
 3. Mesh convergence: Delta r / Ro at mu = mu_max for h and h/2 (imperfect axon, as in the paper).
 
-Run: .venv/bin/python validation/postbuckling.py [--quick] [--out DIR]   (full: about an hour on 2 cores)
+Run: .venv/bin/python validation/postbuckling.py [--quick] [--out DIR]   (full: about 35 min)
 Prints markdown tables; run folders are kept in DIR (default validation_runs/).
 """
 

@@ -49,7 +49,7 @@ class Plan:
 
 
 QUICK = Plan("quick", h=0.1, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
-             azimuthal_points=40, expected_minutes=3)
+             azimuthal_points=40, expected_minutes=2)
 FULL = Plan("full", h=0.0354, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, expected_minutes=10)
 

@@ -98,9 +98,14 @@ def _branch(path):
 def test_postbuckle_cli_json_and_bad_input(tmp_path):
     import json
 
-    p = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.3", "--mu-max", "50", "--out", str(tmp_path / "r"), "--json")
+    p = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.3", "--mu-max", "50", "--save-at", "20", "--out", str(tmp_path / "r"),
+             "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
+    import re
+
+    saved = float(re.search(r'Time Value="([^"]+)"', (tmp_path / "r" / "state_mu20.xdmf").read_text()).group(1))
+    assert 20 <= saved < 20 * math.exp(0.2) * 1.0001  # the first point at or beyond mu = 20 (steps <= 0.2 in log mu)
     assert {"onset_mu", "linear_mu", "k", "branch_csv"} <= set(d)
     assert d["k"] == pytest.approx(0.6915435833, rel=1e-9) and d["onset_mu"] is None  # mu = 50 is far below onset
     assert (tmp_path / "r" / "final_state.xdmf").exists() and (tmp_path / "r" / "profiles.npz").exists()

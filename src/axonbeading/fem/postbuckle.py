@@ -78,6 +78,10 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
     profiles = _Profiles(out / "profiles.npz", comm.rank, resume)
 
     pending = sorted(float(v) for v in save_at)
+    ckpt = out / f"checkpoint_rank{comm.rank}.npz"
+    if resume and ckpt.exists() and pending:  # fields already written before the interruption
+        done = load_checkpoint(ckpt).rows
+        pending = [v for v in pending if not done or v > done[-1]["mu"] * (1 + 1e-9)]
 
     def on_point(row):
         profiles.add(row["mu"], problem.curve("outer"), problem.curve("interface"))

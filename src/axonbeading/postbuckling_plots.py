@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["Run", "load_run", "plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "animate", "write_figures"]
+__all__ = ["Run", "read_branch", "load_run", "plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "animate", "write_figures"]
 
 AXOPLASM, CORTEX = "#4caf50", "#2f6fb0"
 
@@ -36,18 +36,23 @@ class Run:
         return rf"$\rho={self.summary['rho']:g}$"
 
 
-def load_run(path) -> Run:
-    path = Path(path)
-    summary = json.loads((path / "summary.json").read_text())
-    with open(path / "branch.csv", newline="") as f:
+def read_branch(path) -> dict:
+    """``branch.csv`` as column arrays (``mu``, ``delta_r``, ..., ``stable`` boolean; empty cells NaN)."""
+    with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     branch = {}
     for key in ("mu", "delta_r", "energy_ratio", "min_eigenvalue", "cortex_bulge", "cortex_neck"):
         branch[key] = np.array([float(r[key]) if r.get(key) not in (None, "") else np.nan for r in rows])
     branch["stable"] = np.array([r.get("stable") == "True" for r in rows])
+    return branch
+
+
+def load_run(path) -> Run:
+    path = Path(path)
+    summary = json.loads((path / "summary.json").read_text())
     with np.load(path / "profiles.npz") as d:
         mu, outer, interface = d["mu"], d["outer"], d["interface"]
-    return Run(path, summary, branch, mu, outer, interface)
+    return Run(path, summary, read_branch(path / "branch.csv"), mu, outer, interface)
 
 
 def _styles():

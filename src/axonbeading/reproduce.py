@@ -73,15 +73,11 @@ def software_versions() -> dict:
     return out
 
 
-def _close(fig):
+def _figure(fig, out, stem):
     import matplotlib.pyplot as plt
 
-    plt.close(fig)
-
-
-def _figure(fig, out, stem):
     files = [save_figure(fig, out / "figures" / f"{stem}.{ext}") for ext in ("png", "pdf")]
-    _close(fig)
+    plt.close(fig)
     return [str(f.relative_to(out)) for f in files]
 
 
@@ -150,48 +146,39 @@ def step_azimuthal(plan: Plan, out: Path, progress) -> dict:
     from .plotting import plot_azimuthal
 
     k = np.linspace(0.02, 3.0, plan.azimuthal_points)
-    rows = []
+    rows, figure_roots = [], {0: neutral_mus(k, 0.8, LAMBDA_FEM, 0)}
     for rho in FIG_RHOS:
         for la in FIG_LAMBDAS:
             for m in (1, 2, 3):
                 roots = neutral_mus(k, rho, la, m)
+                if (rho, la) == (0.8, LAMBDA_FEM):
+                    figure_roots[m] = roots
                 rows.append({"rho": rho, "lambda_a": la, "m": m, "largest_neutral_mu": float(np.nanmax(roots)),
                              "k_samples": len(k)})
         progress()
     write_csv(out / "tables" / "azimuthal.csv", rows, ["rho", "lambda_a", "m", "largest_neutral_mu", "k_samples"])
-    roots = {m: neutral_mus(k, 0.8, LAMBDA_FEM, m) for m in (0, 1, 2, 3)}
-    files = _figure(plot_azimuthal(k, roots, 0.8, LAMBDA_FEM), out, f"azimuthal_rho0.8_la{LAMBDA_FEM:g}")
+    files = _figure(plot_azimuthal(k, figure_roots, 0.8, LAMBDA_FEM), out, f"azimuthal_rho0.8_la{LAMBDA_FEM:g}")
     return {"rows": rows, "stable": all(r["largest_neutral_mu"] <= 0 for r in rows), "files": files}
 
 
 def step_postbuckle(plan: Plan, out: Path, progress, rho: float) -> dict:
     """One FEM continuation mu = 1 -> mu_max at k_cr (resumes an interrupted run)."""
     from .fem.postbuckle import run_postbuckle
+    from .postbuckling_plots import read_branch
 
     run_dir = out / "runs" / f"rho{rho:g}"
     resume = (run_dir / "checkpoint_rank0.npz").exists()
     summary = run_postbuckle(rho, LAMBDA_FEM, run_dir, h=plan.h, mu_max=plan.mu_max, resume=resume,
-                             save_at=plan.save_at, progress=lambda row: progress(row))
+                             save_at=plan.save_at, progress=progress)
     if summary["error"]:
         raise RuntimeError(summary["error"])
-    branch = _read_branch(run_dir / "branch.csv")
+    branch = read_branch(run_dir / "branch.csv")
     below = branch["mu"] < 0.9 * summary["linear_mu"]
     final = {key: float(branch[key][-1]) for key in ("mu", "delta_r", "energy_ratio", "cortex_bulge", "cortex_neck")}
     return {"summary": summary, "final": final, "stable_all": bool(np.all(branch["stable"])),
             "energy_error_below_onset": float(np.max(np.abs(branch["energy_ratio"][below] - 1))) if below.any() else None,
             "dofs": json.loads((run_dir / "params.json").read_text())["dofs"],
             "run_dir": str(run_dir.relative_to(out))}
-
-
-def _read_branch(path):
-    import csv
-
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    cols = {key: np.array([float(r[key]) if r[key] not in ("",) else np.nan for r in rows])
-            for key in ("mu", "delta_r", "energy_ratio", "cortex_bulge", "cortex_neck", "min_eigenvalue")}
-    cols["stable"] = np.array([r["stable"] == "True" for r in rows])
-    return cols
 
 
 def step_pitchfork(plan: Plan, out: Path, progress) -> dict:

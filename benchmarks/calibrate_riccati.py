@@ -2,7 +2,7 @@
 
 For each (LEVELS, STEP_SCALE) of the Gragg-Bulirsch-Stoer integrator, the worst
 relative error of mu(k) over a set of (rho, lambda_a, k), against a reference
-with 8 levels and 16x smaller steps, and the number of right-hand-side
+with 8 levels and steps 0.025 of the default scale, and the number of right-hand-side
 evaluations per unit of stiffness.  Run: .venv/bin/python benchmarks/calibrate_riccati.py
 """
 
@@ -32,11 +32,12 @@ def worst_error(ref):
 
 def main():
     imp.LEVELS, imp.STEP_SCALE = 8, 0.025
+    imp.MAX_STEPS = 10**6  # the reference needs more steps than the production cap
     ref = {c: _marginal(K, 0, c[0], c[1], 1.0) for c in CASES}
     print(f"{'levels':>6} {'scale':>6} {'evals/stiffness':>16} {'worst rel. error':>17}")
     for levels, scale in itertools.product((3, 4, 5, 6), (0.3, 0.6, 1.0, 1.5, 2.0)):
         imp.LEVELS, imp.STEP_SCALE = levels, scale
-        evals = (1 + levels * (levels + 1)) / scale
+        evals = len(imp.gbs_nodes(0.0, 1.0, 1, levels)) / scale  # right-hand sides per macro step
         print(f"{levels:>6} {scale:>6} {evals:>16.0f} {worst_error(ref):>17.2e}", flush=True)
 
 

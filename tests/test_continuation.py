@@ -99,3 +99,28 @@ def test_imperfect_branch_has_no_crossing_and_is_stable(tmp_path):
     last = rows[-1]  # x1^3 + (1 - lam/lam_c) x1 = eps on the upper (stable) branch
     x1 = last["delta_r"]
     assert (1 - last["mu"] / LAM_C) * x1 + x1**3 == pytest.approx(1e-3, abs=1e-12)
+
+
+class _Interrupt(Exception):
+    pass
+
+
+def test_resume_after_an_interruption_while_locating_the_crossing(tmp_path):
+    cfg = Settings(lam_start=1.0, lam_max=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05, locate_tol=1e-12)
+    ref_rows, ref_crossings = run_continuation(Pitchfork(), cfg, tmp_path / "ref")
+
+    class Killed(Pitchfork):
+        calls = 0
+
+        def solve(self, lam, max_it=30):  # arclength steps use solve_arclength; solve() starts the run and locates
+            Killed.calls += 1
+            if Killed.calls == 3:
+                raise _Interrupt
+            return super().solve(lam, max_it)
+
+    with pytest.raises(_Interrupt):
+        run_continuation(Killed(), cfg, tmp_path / "killed")
+    rows, crossings = run_continuation(Pitchfork(), cfg, tmp_path / "killed", resume=True)
+    assert crossings == pytest.approx(ref_crossings, rel=1e-12) and len(crossings) == 1
+    assert len(rows) == len(ref_rows)
+    assert rows[-1]["delta_r"] == pytest.approx(ref_rows[-1]["delta_r"], rel=1e-10)  # on the bifurcated branch

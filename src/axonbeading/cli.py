@@ -251,24 +251,34 @@ def cmd_figures(a):
         print(f"wrote {f}")
 
 
+def _continuation_bar(desc, mu_max, disable=False):
+    """A tqdm bar over log(mu) from 0 to log(mu_max); ``bar.tick(row)`` shows a branch point."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=1000, desc=desc, disable=disable, file=sys.stderr, bar_format="{l_bar}{bar}| {elapsed} {postfix}",
+               mininterval=1.0)
+    span = math.log(mu_max)
+
+    def tick(row):
+        bar.set_postfix_str(f"mu={row['mu']:.5g} dr={row['delta_r']:.4g} eig={row['min_eigenvalue']:.3g}", refresh=False)
+        bar.update(max(0, (int(1000 * math.log(row["mu"]) / span) if span > 0 else 1000) - bar.n))
+
+    bar.tick = tick
+    return bar
+
+
 def cmd_postbuckle(a):
     from mpi4py import MPI
-    from tqdm import tqdm
 
     from .fem.postbuckle import run_postbuckle
 
     rank0 = MPI.COMM_WORLD.rank == 0
-    span = math.log(a.mu_max)
     bars = []
 
     def progress(row):
         if not bars:  # created at the first point, so that input errors print one line only
-            bars.append(tqdm(total=1000, unit="", desc="continuation in log(mu)", disable=not rank0, file=sys.stderr,
-                             bar_format="{l_bar}{bar}| {postfix}", mininterval=1.0))
-        bar = bars[0]
-        target = int(1000 * math.log(row["mu"]) / span) if span > 0 else 1000
-        bar.set_postfix_str(f"mu={row['mu']:.5g} dr={row['delta_r']:.4g} eig={row['min_eigenvalue']:.3g}", refresh=False)
-        bar.update(max(0, target - bar.n))
+            bars.append(_continuation_bar("continuation in log(mu)", a.mu_max, disable=not rank0))
+        bars[0].tick(row)
 
     try:
         summary = run_postbuckle(a.rho, a.lambda_a, a.out, k=a.k, h=a.h, mu_max=a.mu_max, imperfection=a.imperfection,
@@ -317,11 +327,8 @@ def cmd_reproduce(a):
 
     def bar(name, total):
         if total is None:  # a continuation: progress in log(mu) and the current point
-            b = tqdm(total=1000, desc=name, file=sys.stderr, bar_format="{l_bar}{bar}| {elapsed} {postfix}", mininterval=1.0)
-
-            def tick(row):
-                b.set_postfix_str(f"mu={row['mu']:.5g} dr={row['delta_r']:.4g}", refresh=False)
-                b.update(max(0, int(1000 * math.log(row["mu"]) / math.log(plan.mu_max)) - b.n))
+            b = _continuation_bar(name, plan.mu_max)
+            tick = b.tick
         else:
             b = tqdm(total=total, desc=name, file=sys.stderr, bar_format="{l_bar}{bar}| {elapsed}")
 

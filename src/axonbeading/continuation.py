@@ -23,7 +23,8 @@ method on the branch; with ``switch_amplitude > 0`` the run then steps onto the
 bifurcated branch along ``problem.critical_mode()``.
 
 Run folder: ``branch.csv`` (one row per accepted point), ``checkpoint_rank*.npz`` (the
-last two states, step size and table, written atomically after every point) and
+last three states, step size and table, written atomically after every point, once a
+crossing on it is located and switched) and
 ``run.json`` (settings).  ``resume=True`` continues from the checkpoint and gives
 the same branch as an uninterrupted run.
 """
@@ -32,14 +33,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .io import atomic_write_text, write_csv
+from .io import save_npz, write_csv, write_json
 
 __all__ = ["Settings", "ContinuationError", "run_continuation", "load_checkpoint"]
 
@@ -80,14 +79,11 @@ class State:
     crossings: list = field(default_factory=list)
 
 
-def _save_checkpoint(path: Path, st: State, rank: int):
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-    os.close(fd)
-    np.savez(tmp, x=st.x, s=st.s, ds=st.ds,
+def _save_checkpoint(path: Path, st: State):
+    save_npz(path, x=st.x, s=st.s, ds=st.ds,
              x_prev=st.x if st.x_prev is None else st.x_prev, s_prev=np.nan if st.s_prev is None else st.s_prev,
              x_prev2=st.x if st.x_prev2 is None else st.x_prev2, s_prev2=np.nan if st.s_prev2 is None else st.s_prev2,
              rows=json.dumps(st.rows), crossings=json.dumps(st.crossings))
-    os.replace(tmp, path)
 
 
 def load_checkpoint(path: Path) -> State:
@@ -120,10 +116,11 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
     else:
         st = State(ds=cfg.ds)
         if rank == 0:
-            atomic_write_text(run_dir / "run.json", json.dumps({"settings": asdict(cfg)}, indent=2) + "\n")
+            write_json(run_dir / "run.json", {"settings": asdict(cfg)})
         its = problem.solve(cfg.lam_start)
         st.x, st.s = problem.get_state(), math.log(cfg.lam_start)
-        _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress)
+        _accept(problem, st, cfg, its, run_dir, rank, columns, progress)
+        _save_checkpoint(ckpt, st)
     s_end = math.log(cfg.lam_max)
     while st.s < s_end - 1e-12 and len(st.rows) < cfg.max_points:
         ds = st.ds
@@ -163,9 +160,11 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
         st.x_prev2, st.s_prev2 = st.x_prev, st.s_prev
         st.x_prev, st.s_prev, st.x, st.s = st.x, st.s, problem.get_state(), s_new
         st.ds = min(cfg.ds_max, ds * cfg.grow) if its <= cfg.easy_iterations else ds
-        row = _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=ds, stab=stab if cfg.eigenvalues else None)
+        row = _accept(problem, st, cfg, its, run_dir, rank, columns, progress, ds=ds, stab=stab if cfg.eigenvalues else None)
         new_min = row["min_eigenvalue"]
         if cfg.eigenvalues and np.isfinite(old_min) and old_min > cfg.zero_tol and new_min < -cfg.zero_tol:
+            # the checkpoint is written only once the crossing is handled: an interrupted location
+            # (or switch) is redone on resume instead of being skipped
             lam_c = _locate_crossing(problem, x_old, s_old, old_min, st.x, st.s, new_min, cfg)
             st.crossings.append(lam_c)
             if cfg.switch_amplitude > 0:
@@ -175,9 +174,9 @@ def run_continuation(problem, settings: Settings, run_dir, resume: bool = False,
                 st.x_prev, st.s_prev = x_c, math.log(lam_c)
                 st.x_prev2 = st.s_prev2 = None  # a corner: no quadratic predictor across it
                 st.ds = cfg.ds
-                _accept(problem, st, cfg, 0, run_dir, ckpt, rank, columns, progress, ds=st.s - st.s_prev)
+                _accept(problem, st, cfg, 0, run_dir, rank, columns, progress, ds=st.s - st.s_prev)
             problem.set_state(st.x)
-            _save_checkpoint(ckpt, st, rank)
+        _save_checkpoint(ckpt, st)
     return st.rows, st.crossings
 
 
@@ -230,7 +229,7 @@ def _is_stable(stab, cfg):
     return bool(len(ev)) and _min_eig(ev) > -cfg.zero_tol
 
 
-def _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=0.0, stab=None):
+def _accept(problem, st, cfg, its, run_dir, rank, columns, progress, ds=0.0, stab=None):
     if stab is None and cfg.eigenvalues:
         stab = problem.stability()
     ev, n_neg = stab if stab is not None else (None, None)
@@ -243,8 +242,7 @@ def _accept(problem, st, cfg, its, run_dir, ckpt, rank, columns, progress, ds=0.
     if rank == 0:
         cols = columns or list(row)
         write_csv(run_dir / "branch.csv", ({c: r.get(c, "") for c in cols} for r in st.rows), cols)
-    _save_checkpoint(ckpt, st, rank)
-    if progress is not None:
+    if progress is not None:  # before the checkpoint: outputs of progress may run one point ahead of it
         progress(row)
     return row
 

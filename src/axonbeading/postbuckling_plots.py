@@ -154,13 +154,13 @@ def animate(run, path, periods=2, frames=60, fps=12):
         ax.set_xlim(run.outer[i, 0, 0], run.outer[i, 0, 0] + periods * L)
         ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[i]:.4g}$", fontsize=9)
 
+    from .io import atomic_path
+
     anim = FuncAnimation(fig, draw, frames=idx)
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    anim.save(tmp, writer=PillowWriter(fps=fps))
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        anim.save(tmp, writer=PillowWriter(fps=fps))
     plt.close(fig)
-    return path
+    return Path(path)
 
 
 def write_figures(runs, out) -> list[Path]:

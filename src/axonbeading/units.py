@@ -24,7 +24,7 @@ from tokenize import TokenError  # pint's parser may raise it on malformed strin
 
 import pint
 
-from .model import ParameterError, check_lambda_a
+from .model import ParameterError, check_lambda_a, check_mu
 from .stability import critical_point
 
 __all__ = ["ureg", "quantity", "BeadingPrediction", "predict"]
@@ -90,14 +90,7 @@ def predict(radius, cortex_thickness, lambda_a, mu_axoplasm=None, mu_cortex=None
     lambda_a = check_lambda_a(lambda_a)
     mu_i = None if mu_axoplasm is None else quantity(mu_axoplasm, "pressure", "axoplasm modulus")
     mu_o = None if mu_cortex is None else quantity(mu_cortex, "pressure", "cortex modulus")
-    mu = None
-    if mu_ratio is not None:
-        try:
-            mu = float(mu_ratio)
-        except (TypeError, ValueError):
-            raise ParameterError(f"mu ratio must be a number, got {mu_ratio!r}") from None
-        if not math.isfinite(mu) or mu <= 0:
-            raise ParameterError(f"mu ratio must be positive and finite, got {mu_ratio!r}")
+    mu = None if mu_ratio is None else check_mu(mu_ratio)
     if mu_i is not None and mu_o is not None:
         from_moduli = float((mu_o / mu_i).to("dimensionless").magnitude)
         if mu is not None and not math.isclose(mu, from_moduli, rel_tol=1e-6):
@@ -109,14 +102,11 @@ def predict(radius, cortex_thickness, lambda_a, mu_axoplasm=None, mu_cortex=None
         elif mu_o is not None:
             mu_i = mu_o / mu
     cp = critical_point(rho, lambda_a, mu_min=0.0)
-    Ro_um = float(Ro.to("um").magnitude)
-    if cp.k_cr is None:
-        return BeadingPrediction(Ro_um, float(t.to("nm").magnitude), rho, lambda_a, None, None, None, mu, None, None,
-                                 None if mu is None else True)
+    Ro_um, mu_cr = float(Ro.to("um").magnitude), cp.mu_cr  # mu_cr None: stable for every mu
     return BeadingPrediction(
         radius_um=Ro_um, cortex_thickness_nm=float(t.to("nm").magnitude), rho=rho, lambda_a=lambda_a,
-        k_cr=cp.k_cr, mu_cr=cp.mu_cr, bead_spacing_um=2 * math.pi * Ro_um / cp.k_cr, mu=mu,
-        critical_axoplasm_modulus_Pa=None if mu_o is None else float((mu_o / cp.mu_cr).to("Pa").magnitude),
-        critical_cortex_modulus_Pa=None if mu_i is None else float((mu_i * cp.mu_cr).to("Pa").magnitude),
-        stable=None if mu is None else bool(mu < cp.mu_cr),
+        k_cr=cp.k_cr, mu_cr=mu_cr, bead_spacing_um=None if mu_cr is None else 2 * math.pi * Ro_um / cp.k_cr, mu=mu,
+        critical_axoplasm_modulus_Pa=None if mu_o is None or mu_cr is None else float((mu_o / mu_cr).to("Pa").magnitude),
+        critical_cortex_modulus_Pa=None if mu_i is None or mu_cr is None else float((mu_i * mu_cr).to("Pa").magnitude),
+        stable=None if mu is None else bool(mu_cr is None or mu < mu_cr),
     )

@@ -14,12 +14,13 @@ in the axoplasm), the Lagrangian per radian is::
 whose first variation is the residual and second the Jacobian (UFL
 derivatives).  The pressure is ``p = p_base(R; mu) + q`` with the exact base
 pressure of eq. (9) and ``q`` the P0 unknown, so that the straight axon is a
-discrete solution (no O(h^2) drift of the base state).  Constraints: ``u_R = 0`` on the axis, ``u_Z(0, 0) = 0``
-(no rigid translation), ``u_Z(L/2, 0) = 0`` (pins the phase of the pattern:
-the periodic problem is invariant under axial shifts of the beads, whose zero
-mode would make the Jacobian singular on the bifurcated branch; the
-constraint holds on the symmetric branch), periodicity in Z; the total length is fixed by
-periodicity over a fixed period.  The residual is affine in ``mu``:
+discrete solution (no O(h^2) drift of the base state).  Constraints: ``u_R = 0`` on the axis,
+``u_Z = 0`` on the cross-section ``Z = 0`` (and so ``Z = L``), periodicity in Z; the total length is
+fixed by periodicity over a fixed period.  The ``u_Z`` constraint removes the rigid translation
+and the phase of the pattern (the periodic problem is invariant under axial shifts of the
+beads, whose zero mode would make the Jacobian singular on the bifurcated branch): it restricts
+the problem to deformations mirror-symmetric about ``Z = 0``, as the beading branch is, so the
+stability counts only such modes (an antisymmetric mode, e.g. ``sin 2kZ``, would not be seen).  The residual is affine in ``mu``:
 ``F = F_0 + mu F_1``, so ``dF/dmu = F_1``.
 """
 
@@ -41,6 +42,7 @@ from dolfinx import fem, mesh
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from ..io import atomic_write_text
 from .periodic import PeriodicReduction
 
 __all__ = ["AxonFEM", "FEMParams"]
@@ -79,7 +81,7 @@ def build_mesh(comm, p: FEMParams):
     d = p.h / math.sqrt(2.0)
     n_in = max(1, math.ceil(p.rho / d))
     n_out = max(1, math.ceil((1.0 - p.rho) / d))
-    nz = 2 * max(1, math.ceil(p.length / d / 2))  # even: a vertex at Z = L/2 on the axis
+    nz = 2 * max(1, math.ceil(p.length / d / 2))  # even: a vertex at Z = L/2
     ny = n_in + n_out
     msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([p.length, 1.0])], [nz, ny], mesh.CellType.triangle,
                                 diagonal=mesh.DiagonalType.right)
@@ -187,7 +189,7 @@ class AxonFEM:
             comps.append((wd, coords))
             if c == 1:  # u_R = 0 on the axis
                 dirichlet.append(fem.locate_dofs_geometrical((W.sub(0).sub(1), Vc), lambda x: np.isclose(x[1], 0.0))[0])
-            else:  # u_Z = 0 at the origin (no rigid translation) and at (L/2, 0) (no phase drift of the pattern)
+            else:  # u_Z = 0 on the cross-section Z = 0: no rigid translation, no phase drift (module docstring)
                 dirichlet.append(fem.locate_dofs_geometrical(
                     (W.sub(0).sub(0), Vc), lambda x: np.isclose(x[0], 0.0))[0])
         self.red = PeriodicReduction(W, comps, np.concatenate(dirichlet), L)
@@ -389,12 +391,11 @@ class AxonFEM:
             f.write_mesh(self.mesh)
             f.write_function(u1, float(self.mu.value))
             f.write_function(q, float(self.mu.value))
-        if self.comm.rank == 0:
-            os.replace(tmp, path)
+        if self.comm.rank == 0:  # the .h5 first, then the .xdmf that refers to it by name
+            text = tmp.read_text().replace(tmp.with_suffix(".h5").name, path.with_suffix(".h5").name)
             os.replace(tmp.with_suffix(".h5"), path.with_suffix(".h5"))
-            # the .xdmf refers to its .h5 by name
-            text = path.read_text().replace(tmp.with_suffix(".h5").name, path.with_suffix(".h5").name)
-            path.write_text(text)
+            atomic_write_text(path, text)
+            tmp.unlink()
 
     def energy(self) -> float:
         return self.comm.allreduce(fem.assemble_scalar(self.energy_form), op=MPI.SUM)

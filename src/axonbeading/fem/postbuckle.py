@@ -75,13 +75,11 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
                                  "dofs": problem.W.dofmap.index_map.size_global, "mpi_processes": comm.size, "versions": versions})
     settings = Settings(lam_start=1.0, lam_max=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5,
                         switch_amplitude=2e-2 if imperfection == 0 else 0.0)
-    profiles = _Profiles(out / "profiles.npz", comm.rank, resume)
-
-    pending = sorted(float(v) for v in save_at)
     ckpt = out / f"checkpoint_rank{comm.rank}.npz"
-    if resume and ckpt.exists() and pending:  # fields already written before the interruption
-        done = load_checkpoint(ckpt).rows
-        pending = [v for v in pending if not done or v > done[-1]["mu"] * (1 + 1e-9)]
+    done = load_checkpoint(ckpt).rows if resume and ckpt.exists() else []  # the points a resume keeps
+    profiles = _Profiles(out / "profiles.npz", comm.rank, keep=len(done))
+    # fields at mu up to the last kept point were written before the interruption
+    pending = [v for v in sorted(float(v) for v in save_at) if not done or v > done[-1]["mu"] * (1 + 1e-9)]
 
     def on_point(row):
         profiles.add(row["mu"], problem.curve("outer"), problem.curve("interface"))
@@ -95,7 +93,7 @@ def run_postbuckle(rho, lambda_a, out, k=None, h=0.0354, mu_max=2000.0, imperfec
         rows, crossings = run_continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=COLUMNS, progress=on_point)
     except ContinuationError as exc:
         error = str(exc)
-        st = load_checkpoint(out / f"checkpoint_rank{comm.rank}.npz")
+        st = load_checkpoint(ckpt)
         rows, crossings = st.rows, st.crossings
     linear = float(marginal_mu([k], rho, lambda_a)[0])
     onset = onset_from_branch(rows, crossings)
@@ -163,19 +161,17 @@ def pitchfork_fit(rho, lambda_a, h, out, k=None, window=(1e-4, 0.06), comm=None)
 class _Profiles:
     """Deformed outer surface and interface at every accepted point, in ``profiles.npz``.
 
-    Rows beyond the last checkpointed point (a crash between the two writes) are
-    dropped on resume by matching ``mu`` with the branch."""
+    Written before the point's checkpoint, so after a crash it may hold one point more than
+    the checkpoint: a resume keeps the first ``keep`` (the checkpointed points)."""
 
-    def __init__(self, path: Path, rank: int, resume: bool):
+    def __init__(self, path: Path, rank: int, keep: int = 0):
         self.path, self.rank = path, rank
         self.mu, self.outer, self.interface = [], [], []
-        if resume and path.exists():
+        if keep and path.exists():
             with np.load(path) as d:
-                self.mu, self.outer, self.interface = list(d["mu"]), list(d["outer"]), list(d["interface"])
+                self.mu, self.outer, self.interface = list(d["mu"][:keep]), list(d["outer"][:keep]), list(d["interface"][:keep])
 
     def add(self, mu, outer, interface):
-        while self.mu and self.mu[-1] >= mu:  # re-done after a resume
-            self.mu.pop(), self.outer.pop(), self.interface.pop()
         self.mu.append(mu)
         self.outer.append(outer)
         self.interface.append(interface)

@@ -20,8 +20,13 @@ import sys
 import time
 
 
-from axonbeading.fem.axon import AxonFEM, FEMParams
-from axonbeading.stability import critical_point
+from axonbeading import Axon
+from axonbeading.continuation import NewtonSettings
+from axonbeading.continuation.newton import Correctors
+from axonbeading.fem.forms import Discretisation
+from axonbeading.fem.geometry import Domain
+from axonbeading.fem.problem import AxonProblem
+from axonbeading.linear import critical_point
 
 
 def newton_iteration_times(problem, fresh: bool, n: int = 5):
@@ -32,11 +37,11 @@ def newton_iteration_times(problem, fresh: bool, n: int = 5):
         t0 = time.perf_counter()
         if fresh:
             problem.red._PtAP.clear()
-        A = problem.jacobian()
+        A = problem.jacobian(300.0)
         t1 = time.perf_counter()
-        r = problem.residual()
+        r = problem.residual(300.0)
         t2 = time.perf_counter()
-        ksp = problem.ksp
+        ksp = problem.solver.ksp
         if fresh:
             ksp = PETSc.KSP().create(problem.comm)
             ksp.setType("preonly")
@@ -60,16 +65,16 @@ def peak_rss_mb():
 
 def main():
     h = float(sys.argv[1]) if len(sys.argv) > 1 else 0.0354
-    k = critical_point(0.9, 0.5).k_cr
+    axon = Axon(0.9, 0.5)
+    domain = Domain.cell(critical_point(axon).mode)
     out = []
     for name, qd, fresh in (("axonbeading", 4, False), ("baseline (default quadrature, fresh factorisation)", None, True)):
-        p = FEMParams(0.9, 0.5, k, h=h, quadrature_degree=qd if qd else -1)
         t = time.perf_counter()
-        prob = AxonFEM(p)
+        prob = AxonProblem(axon, domain, Discretisation(h=h, quadrature_degree=qd if qd else -1))
         setup = time.perf_counter() - t
-        prob.solve(300.0)
+        Correctors(prob, prob.parameter, NewtonSettings()).natural(300.0)
         times = newton_iteration_times(prob, fresh)
-        out.append((name, prob.W.dofmap.index_map.size_global, setup, *times))
+        out.append((name, prob.dofs, setup, *times))
     print("| set-up | dofs | build (s) | Jacobian + P^T J P | residual | MUMPS solve | Newton iteration |")
     print("|---|---|---|---|---|---|---|")
     for name, dofs, setup, tj, tr, ts, tt in out:

@@ -23,24 +23,28 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from axonbeading.axoplasm import axoplasm_solutions
-from axonbeading.model import C1
-from axonbeading.stability import critical_map, critical_point, marginal_curve
-from axonbeading.stroh import cortex_moduli, stroh_blocks
+from axonbeading import Axon, Mode
+from axonbeading.basestate import BaseState
+from axonbeading.linear import critical_map, critical_point, marginal_curve
+from axonbeading.linear.axoplasm import axoplasm_solutions
+from axonbeading.linear.stroh import stroh_blocks
 
 RHO, LA = 0.8, 0.5
+AXON = Axon(RHO, LA)
 
 
 def baseline_det(k, mu, rho=RHO, la=LA):
+    state = BaseState.of(Axon(rho, la), mu=mu)
+
     def f(s, y):
         Z = y.reshape(2, 2)
         R = math.exp(s)
-        N1, N2, N3 = stroh_blocks(R, k, 0, *cortex_moduli(R, la, mu))
+        N1, N2, N3 = stroh_blocks(R, k, 0, state.cortex_moduli(R))
         return (N3 - N1.T @ Z - Z @ N1 - Z @ N2 @ Z).ravel()
 
     Z = solve_ivp(f, (0.0, math.log(rho)), np.zeros(4), method="Radau", rtol=1e-11, atol=1e-11 * mu).y[:, -1].reshape(2, 2)
     Om, S0, S1, _ = axoplasm_solutions(rho, k, 0)
-    return np.linalg.det(rho * (S0 + C1(rho, la, mu) * S1) - Z @ Om)
+    return np.linalg.det(rho * (S0 + state.axoplasm_pressure() * S1) - Z @ Om)
 
 
 def baseline_marginal(k, mu_max=1e5):
@@ -71,12 +75,12 @@ def median_time(fn, repeat):
 def main():
     rows = []
     # one critical point
-    t_fast, cp = median_time(lambda: critical_point(RHO, LA), 21)
+    t_fast, cp = median_time(lambda: critical_point(AXON), 21)
     t_base, (kb, mub) = median_time(baseline_critical, 1)
     rows.append(("critical point (rho=0.8, lambda_a=0.5)", t_fast, t_base, "measured", abs(cp.mu_cr / mub - 1), 0.020))
     # a 200-point marginal curve
     k = np.linspace(0.05, 0.95, 200)
-    t_fast, curve = median_time(lambda: marginal_curve(RHO, LA, k), 21)
+    t_fast, curve = median_time(lambda: marginal_curve(AXON, Mode(k)), 21)
     sub = k[::20]
     t_sub, mu_b = median_time(lambda: [baseline_marginal(x) for x in sub], 1)
     err = float(np.max(np.abs(curve.mu[::20] / np.array(mu_b) - 1)))

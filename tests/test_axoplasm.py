@@ -4,17 +4,17 @@ import numpy as np
 import pytest
 from scipy.special import iv
 
-from axonbeading.axoplasm import axoplasm_solutions
-from axonbeading.model import C1
-from axonbeading.stroh import stroh_matrix
+from axonbeading import Axon
+from axonbeading.basestate import BaseState
+from axonbeading.linear.axoplasm import axoplasm_solutions
+from axonbeading.linear.stroh import stroh_matrix
 
 
 @pytest.mark.parametrize("m", [0, 1, 2, 3])
 @pytest.mark.parametrize("k", [0.3, 1.7])
 def test_solutions_satisfy_core_stroh_system(m, k):
     """eta = [Omega c, R (Sigma0 + p Sigma1) c] solves R eta' = N eta with c = d = 1, p = C1."""
-    rho, la, mu = 0.8, 0.5, 200.0
-    p = C1(rho, la, mu)
+    p = BaseState.of(Axon(0.8, 0.5, mu=200.0)).axoplasm_pressure()
 
     def eta(R):
         Om, S0, S1, _ = axoplasm_solutions(R, k, m)
@@ -23,7 +23,7 @@ def test_solutions_satisfy_core_stroh_system(m, k):
     for R in (0.2, 0.55, 0.79):
         h = 1e-5
         d_eta = (eta(R + h) - eta(R - h)) / (2 * h)
-        N = stroh_matrix(R, k, m, 1.0, 1.0, p)
+        N = stroh_matrix(R, k, m, (1.0, 1.0, 1.0, p))
         np.testing.assert_allclose(R * d_eta, N @ eta(R), rtol=1e-7, atol=1e-8 * np.abs(eta(R)).max())
 
 

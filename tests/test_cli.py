@@ -53,11 +53,22 @@ def test_map_csv(capsys, tmp_path):
     code, out, err = run(capsys, "map", "--rho", "0.8:0.9:2", "--lambda-a", "0.4:0.5:2", "--out", str(tmp_path))
     assert code == 0
     rows = list(csv.DictReader(open(tmp_path / "critical_map.csv")))
-    assert [list(r) for r in rows][0] == ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength"]
+    assert [list(r) for r in rows][0] == ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength", "status"]
+    assert {r["status"] for r in rows} == {"ok"}
     assert len(rows) == 4
     r = [r for r in rows if float(r["rho"]) == 0.8 and float(r["lambda_a"]) == 0.5][0]
     assert float(r["mu_cr"]) == pytest.approx(361.487531664, rel=1e-9)
     assert (tmp_path / "fig4_critical_map.png").exists() and (tmp_path / "fig4_critical_map.pdf").exists()
+
+
+def test_map_keeps_going_past_a_point_neutral_below_mu_min(capsys, tmp_path):
+    code, out, err = run(capsys, "map", "--rho", "0.5:0.8:2", "--lambda-a", "0.12:0.5:2", "--out", str(tmp_path), "--no-progress")
+    assert code == 0 and "2 below_mu_min" in out and "--mu-min" in out
+    rows = {(float(r["rho"]), float(r["lambda_a"])): r for r in csv.DictReader(open(tmp_path / "critical_map.csv"))}
+    assert rows[(0.5, 0.12)]["status"] == "below_mu_min" and rows[(0.5, 0.12)]["mu_cr"] == ""
+    assert float(rows[(0.8, 0.5)]["mu_cr"]) == pytest.approx(361.487531664, rel=1e-9)
+    code, out, err = run(capsys, "map", "--rho", "0.5", "--lambda-a", "0.12", "--mu-min", "0", "--out", str(tmp_path), "--no-progress")
+    assert code == 0 and "below_mu_min" not in out
 
 
 @pytest.mark.parametrize(
@@ -76,6 +87,8 @@ def test_map_csv(capsys, tmp_path):
         (["map", "--rho", "0.7:1.2:3", "--lambda-a", "0.5", "--out", "x"], "rho"),
         (["map", "--rho", "0.8", "--lambda-a", "a:b:c", "--out", "x"], "lambda_a"),
         (["critical", "--lambda-a", "0.5"], "rho"),
+        (["critical", "--rho", "0.5", "--lambda-a", "0.12"], "--mu-min"),
+        (["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--mu-min", "-1", "--out", "x"], "mu-min"),
     ],
 )
 def test_bad_input_one_line_error(capsys, argv, word):

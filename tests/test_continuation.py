@@ -1,7 +1,8 @@
-"""The generic continuation engine on a pitchfork normal form with an exact solution.
+"""The generic continuation engine on problems with exact solutions (no physics of the axon).
 
-F(x, lam) = [(1 - lam/lam_c) x1 + x1^3 - eps,  x2 - x1^2/10]: for eps = 0 the trivial branch
-loses stability at lam_c and the bifurcated branch is x1 = sqrt(lam/lam_c - 1).
+Pitchfork normal form F(x, lam) = [(1 - lam/lam_c) x1 + x1^3 - eps,  x2 - x1^2/10]: for eps = 0 the
+trivial branch loses stability at lam_c and the bifurcated branch is x1 = sqrt(lam/lam_c - 1).
+The Bratu fold is the example docs/examples/bratu_fold.py (run by test_examples.py).
 """
 
 import math
@@ -9,16 +10,18 @@ import math
 import numpy as np
 import pytest
 
-from axonbeading.continuation import Settings, run_continuation
+from axonbeading.continuation import (ContinuationError, ConvergenceError, NewtonSettings, Parameter, Settings, Stability,
+                                      continuation, read_rows)
 
 LAM_C = 7.0
+EXACT = NewtonSettings(atol=1e-13, rtol=0.0, constraint_tol=1e-13)
 
 
 class Pitchfork:
-    comm = None
+    parameter = Parameter("lam", scale="log")
 
     def __init__(self, eps=0.0):
-        self.eps, self.x, self.lam = eps, np.zeros(2), 1.0
+        self.eps, self.x = eps, np.zeros(2)
 
     def F(self, x, lam):
         return np.array([(1 - lam / LAM_C) * x[0] + x[0] ** 3 - self.eps, x[1] - x[0] ** 2 / 10])
@@ -26,101 +29,158 @@ class Pitchfork:
     def J(self, x, lam):
         return np.array([[1 - lam / LAM_C + 3 * x[0] ** 2, 0.0], [-x[0] / 5, 1.0]])
 
-    def solve(self, lam, max_it=30):
-        self.lam = lam
-        for it in range(max_it):
-            r = self.F(self.x, lam)
-            if np.linalg.norm(r) < 1e-13:
-                return it
-            self.x = self.x - np.linalg.solve(self.J(self.x, lam), r)
-        raise RuntimeError("no convergence")
-
-    def solve_arclength(self, x_n, s_n, tau_x, tau_s, delta, s_pred=None, max_it=30):
-        s = s_pred
-        w = self.state_weights()
-        for it in range(1, max_it + 1):
-            lam = math.exp(s)
-            r = np.r_[self.F(self.x, lam), np.dot(w * tau_x, self.x - x_n) + tau_s * (s - s_n) - delta]
-            if np.linalg.norm(r) < 1e-13:
-                self.lam = lam
-                return it, s
-            A = np.zeros((3, 3))
-            A[:2, :2] = self.J(self.x, lam)
-            A[:2, 2] = np.array([-lam / LAM_C * self.x[0], 0.0])  # dF/ds
-            A[2, :2], A[2, 2] = w * tau_x, tau_s
-            d = np.linalg.solve(A, -r)
-            self.x, s = self.x + d[:2], s + d[2]
-        raise RuntimeError("no convergence")
-
-    def state_weights(self):
-        return np.ones(2)
-
     def get_state(self):
         return self.x.copy()
 
     def set_state(self, x):
         self.x = np.array(x, dtype=float)
 
+    def weights(self):
+        return np.ones(2)
+
+    def residual(self, lam):
+        return self.F(self.x, lam)
+
+    def norm(self, r):
+        return float(np.linalg.norm(r))
+
+    def factorize(self, lam):
+        self._J = self.J(self.x, lam)
+
+    def solve(self, r):
+        return np.linalg.solve(self._J, r)
+
+    def parameter_derivative(self, lam):
+        return np.array([-self.x[0] / LAM_C, 0.0])
+
     def observables(self):
-        return {"delta_r": abs(self.x[0])}
+        return {"amplitude": abs(self.x[0])}
 
     def stability(self):
-        ev = np.sort(np.linalg.eigvals(self.J(self.x, self.lam)).real)
-        return ev, int(np.sum(ev < -1e-12))
+        ev = np.sort(np.linalg.eigvals(self._J).real)
+        return Stability(ev, int(np.sum(ev < -1e-12)), mode=np.array([1.0, 0.0]))
 
-    def critical_mode(self):
-        return np.array([1.0, 0.0])
+
+def settings(**kw):
+    return Settings(**{"start": 1.0, "stop": 20.0, "ds": 0.2, "ds_max": 0.2, "newton": EXACT, **kw})
+
+
+def test_the_protocol_is_what_the_problems_implement():
+    from axonbeading.continuation import ContinuationProblem
+
+    assert isinstance(Pitchfork(), ContinuationProblem)
 
 
 @pytest.mark.parametrize("method", ["natural", "arclength"])
-def test_crossing_located_at_the_exact_bifurcation(method, tmp_path):
-    rows, crossings = run_continuation(Pitchfork(), Settings(lam_start=1.0, lam_max=20.0, ds=0.2, ds_max=0.2, method=method,
-                                                             locate_tol=1e-12), tmp_path)
-    assert len(crossings) == 1 and crossings[0] == pytest.approx(LAM_C, rel=1e-10)
-    assert rows[-1]["mu"] == pytest.approx(20.0) and rows[-1]["stable"] is False  # the trivial branch
+def test_bifurcation_located_at_the_exact_point(method, tmp_path):
+    branch = continuation(Pitchfork(), settings(method=method, locate_tol=1e-12), tmp_path)
+    assert [e.kind for e in branch.events] == ["bifurcation"] and branch.events[0].n_unstable == (0, 1)
+    assert branch.bifurcations[0] == pytest.approx(LAM_C, rel=1e-10)
+    last = branch.points[-1]
+    assert last["lam"] == pytest.approx(20.0) and last["stable"] is False and last["negative_eigenvalues"] == 1  # the trivial branch
+    # the stability changes only once the step is refined to ds_min: the points around the event are ds_min apart in log(lam)
+    i = branch.events[0].index
+    assert math.log(branch.points[i]["lam"] / branch.points[i - 1]["lam"]) == pytest.approx(1e-4, rel=1e-6)
+
+
+def test_decreasing_parameter_finds_the_same_bifurcation(tmp_path):
+    p = Pitchfork()
+    branch = continuation(p, settings(start=20.0, stop=1.0, locate_tol=1e-12), tmp_path)
+    assert branch.points[0]["stable"] is False and branch.points[-1]["stable"] is True
+    assert branch.events[0].n_unstable == (1, 0) and branch.bifurcations[0] == pytest.approx(LAM_C, rel=1e-10)
+    assert branch.points[-1]["lam"] == pytest.approx(1.0) and all(np.diff(branch.values) < 0)
 
 
 def test_branch_switching_follows_the_exact_bifurcated_branch(tmp_path):
-    rows, crossings = run_continuation(Pitchfork(), Settings(lam_start=1.0, lam_max=30.0, ds=0.1, ds_max=0.1, method="arclength",
-                                                             switch_amplitude=0.05, locate_tol=1e-12), tmp_path)
-    after = [r for r in rows if r["mu"] > LAM_C * 1.001]
+    branch = continuation(Pitchfork(), settings(stop=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05,
+                                                locate_tol=1e-12), tmp_path)
+    after = [r for r in branch.points if r["lam"] > LAM_C * 1.001]
     assert len(after) > 10 and all(r["stable"] for r in after)
     for r in after:  # the quadratic predictor and the corrector stay on x1 = sqrt(lam/lam_c - 1)
-        assert r["delta_r"] == pytest.approx(math.sqrt(r["mu"] / LAM_C - 1), rel=1e-10)
-    mu = np.array([r["mu"] for r in after[:5]])
-    beta = np.polyfit(np.log(mu / LAM_C - 1), np.log([r["delta_r"] for r in after[:5]]), 1)[0]
+        assert r["amplitude"] == pytest.approx(math.sqrt(r["lam"] / LAM_C - 1), rel=1e-10)
+    mu = np.array([r["lam"] for r in after[:5]])
+    beta = np.polyfit(np.log(mu / LAM_C - 1), np.log([r["amplitude"] for r in after[:5]]), 1)[0]
     assert beta == pytest.approx(0.5, abs=0.01)
 
 
-def test_imperfect_branch_has_no_crossing_and_is_stable(tmp_path):
-    rows, crossings = run_continuation(Pitchfork(eps=1e-3), Settings(lam_start=1.0, lam_max=30.0, ds=0.2, ds_max=0.2, method="arclength"),
-                                       tmp_path)
-    assert crossings == [] and all(r["stable"] for r in rows)
-    last = rows[-1]  # x1^3 + (1 - lam/lam_c) x1 = eps on the upper (stable) branch
-    x1 = last["delta_r"]
-    assert (1 - last["mu"] / LAM_C) * x1 + x1**3 == pytest.approx(1e-3, abs=1e-12)
+def test_imperfect_branch_has_no_event_and_is_stable(tmp_path):
+    branch = continuation(Pitchfork(eps=1e-3), settings(stop=30.0, method="arclength"), tmp_path)
+    assert branch.events == [] and all(r["stable"] for r in branch.points)
+    last = branch.points[-1]  # x1^3 + (1 - lam/lam_c) x1 = eps on the upper (stable) branch
+    x1 = last["amplitude"]
+    assert (1 - last["lam"] / LAM_C) * x1 + x1**3 == pytest.approx(1e-3, abs=1e-12)
+
+
+def test_branch_csv_is_appended_and_read_back_exactly(tmp_path):
+    branch = continuation(Pitchfork(eps=1e-3), settings(stop=30.0, method="arclength"), tmp_path)
+    rows = read_rows(tmp_path / "branch.csv")
+    assert rows == branch.points  # floats by repr: the table is the branch, to the last bit
+    assert list(rows[0])[:2] == ["lam", "amplitude"]
 
 
 class _Interrupt(Exception):
     pass
 
 
-def test_resume_after_an_interruption_while_locating_the_crossing(tmp_path):
-    cfg = Settings(lam_start=1.0, lam_max=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05, locate_tol=1e-12)
-    ref_rows, ref_crossings = run_continuation(Pitchfork(), cfg, tmp_path / "ref")
+def test_resume_after_an_interruption_while_locating_the_event(tmp_path):
+    cfg = settings(stop=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05, locate_tol=1e-12)
+    ref = continuation(Pitchfork(), cfg, tmp_path / "ref")
 
     class Killed(Pitchfork):
-        calls = 0
-
-        def solve(self, lam, max_it=30):  # arclength steps use solve_arclength; solve() starts the run and locates
-            Killed.calls += 1
-            if Killed.calls == 3:
+        def stability(self):  # once the point past the event is in branch.csv, the next report is asked by the location
+            rows = read_rows(tmp_path / "killed" / "branch.csv") if (tmp_path / "killed" / "branch.csv").exists() else []
+            if rows and rows[-1]["negative_eigenvalues"] == 1:
                 raise _Interrupt
-            return super().solve(lam, max_it)
+            return super().stability()
 
     with pytest.raises(_Interrupt):
-        run_continuation(Killed(), cfg, tmp_path / "killed")
-    rows, crossings = run_continuation(Pitchfork(), cfg, tmp_path / "killed", resume=True)
-    assert crossings == pytest.approx(ref_crossings, rel=1e-12) and len(crossings) == 1
-    assert len(rows) == len(ref_rows)
-    assert rows[-1]["delta_r"] == pytest.approx(ref_rows[-1]["delta_r"], rel=1e-10)  # on the bifurcated branch
+        continuation(Killed(), cfg, tmp_path / "killed")
+    # the point past the event was appended to branch.csv, but its checkpoint was not written
+    assert len(read_rows(tmp_path / "killed" / "branch.csv")) > len([r for r in ref.points if r["lam"] < LAM_C])
+    branch = continuation(Pitchfork(), cfg, tmp_path / "killed", resume=True)
+    assert branch.bifurcations == pytest.approx(ref.bifurcations, rel=1e-12) and len(branch.events) == 1
+    assert len(branch.points) == len(ref.points) == len(read_rows(tmp_path / "killed" / "branch.csv"))
+    assert branch.points[-1]["amplitude"] == pytest.approx(ref.points[-1]["amplitude"], rel=1e-10)  # on the bifurcated branch
+
+
+class _Wall(Pitchfork):
+    """Newton cannot converge beyond lam = 10 (ConvergenceError), or PETSc-like failures elsewhere."""
+
+    failure = ConvergenceError
+
+    def residual(self, lam):
+        if lam > 10.0:
+            raise self.failure(f"no solution at {lam}")
+        return super().residual(lam)
+
+
+def test_non_convergence_stops_with_every_point_kept(tmp_path):
+    with pytest.raises(ContinuationError, match=r"no convergence at lam = 10\.0.*smallest step") as exc:
+        continuation(_Wall(eps=1e-3), settings(stop=30.0), tmp_path)
+    branch = exc.value.branch
+    assert branch.points and branch.points[-1]["lam"] <= 10.0 and branch.points[-1]["lam"] > 10.0 * math.exp(-2e-4)
+    assert len(read_rows(tmp_path / "branch.csv")) == len(branch.points)
+
+
+def test_other_errors_are_not_taken_for_non_convergence(tmp_path):
+    class Broken(_Wall):
+        failure = RuntimeError  # e.g. petsc4py.PETSc.Error: not a reason to shrink the step
+
+    with pytest.raises(RuntimeError, match="no solution at") as exc:
+        continuation(Broken(eps=1e-3), settings(stop=30.0), tmp_path)
+    assert not isinstance(exc.value, ContinuationError)
+
+
+@pytest.mark.parametrize("kw, word", [({"ds": 0.5, "ds_max": 0.25}, "ds_min <= ds <= ds_max"), ({"method": "secant"}, "method"),
+                                      ({"stop": 1.0}, "different"), ({"shrink": 1.5}, "shrink")])
+def test_settings_are_checked_once(kw, word):
+    with pytest.raises(ValueError, match=word):
+        settings(**kw)
+
+
+def test_parameter_scales():
+    log, lin = Parameter("mu", scale="log"), Parameter("front")
+    assert log.from_s(log.to_s(37.0)) == pytest.approx(37.0) and log.dvalue_ds(log.to_s(37.0)) == pytest.approx(37.0)
+    assert lin.to_s(-3.0) == -3.0 and lin.dvalue_ds(5.0) == 1.0
+    with pytest.raises(ValueError, match="scale"):
+        Parameter("x", scale="sqrt")

@@ -1,4 +1,8 @@
-"""The examples of docs/examples run and their assertions hold (each prints the number it checks)."""
+"""The examples of docs/examples run, and the numbers they print are the expected ones.
+
+Each example asserts its own result; this test also reads what it printed and checks it
+against the reference values here (literature values where there are some).
+"""
 
 import re
 import subprocess
@@ -7,17 +11,35 @@ from pathlib import Path
 
 import pytest
 
-EXAMPLES = sorted((Path(__file__).parents[1] / "docs" / "examples").glob("*.py"))
+EXAMPLES = {p.stem: p for p in sorted((Path(__file__).parents[1] / "docs" / "examples").glob("*.py"))}
+
+# example -> (regular expression with groups, check of the groups as floats)
+EXPECTED = {
+    "critical_point": (r"k_cr = (\S+), mu_cr = (\S+),",
+                       lambda k, mu: k == pytest.approx(0.6915435833, rel=1e-9) and mu == pytest.approx(361.4875317, rel=1e-9)),
+    "independent_check": (r"= (\S+) \(Riccati\), (\S+) \(collocation\)",
+                          lambda a, b: a == pytest.approx(b, rel=1e-8) and a == pytest.approx(101.27373761, rel=1e-9)),
+    "bead_spacing": (r"beads (\S+) um apart once the axoplasm is softer than (\S+) Pa",
+                     lambda s, m: s == pytest.approx(3.6343, abs=1e-4) and m == pytest.approx(13.8317, abs=1e-4)),
+    "postbuckle_coarse": (r"onset mu = (\S+) .* vs (\S+) \(linear\).*Delta r/Ro\(600\) = (\S+)",
+                          lambda fem, lin, dr: abs(fem / lin - 1) < 5e-3 and lin == pytest.approx(361.48753, rel=1e-6) and 0.3 < dr < 0.4),
+    # the fold of the 1-D Bratu problem, lambda* = 3.51383071912516 (e.g. Boyd, Appl. Math. Comput. 1986)
+    "bratu_fold": (r"fold at lambda = (\S+) \(exact (\S+),",
+                   lambda fold, exact: exact == pytest.approx(3.51383071912516, rel=1e-9) and abs(fold / 3.51383071912516 - 1) < 1e-6),
+}
 
 
-def test_examples_exist():
-    assert len(EXAMPLES) >= 4
+def test_every_example_is_checked():
+    assert set(EXAMPLES) == set(EXPECTED)
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
-def test_example(path):
-    if "postbuckle" in path.stem:
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_example(name):
+    if "postbuckle" in name:
         pytest.importorskip("dolfinx_solver")
-    p = subprocess.run([sys.executable, str(path)], capture_output=True, text=True, timeout=600)
+    p = subprocess.run([sys.executable, str(EXAMPLES[name])], capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]
-    assert re.search(r"\d\.\d{3}", p.stdout), p.stdout
+    pattern, check = EXPECTED[name]
+    match = re.search(pattern, p.stdout)
+    assert match, p.stdout
+    assert check(*(float(g) for g in match.groups())), p.stdout

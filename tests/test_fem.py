@@ -1,4 +1,4 @@
-"""Finite-element layer on coarse meshes: exact base state, periodic constraint, onset."""
+"""Finite-element layer on coarse meshes: exact base state, constraints, onset against the linear engine, restarts, MPI."""
 
 import math
 
@@ -7,37 +7,59 @@ import pytest
 
 pytest.importorskip("dolfinx_solver")
 
-from axonbeading.continuation import Settings, run_continuation  # noqa: E402
-from axonbeading.fem.axon import AxonFEM, FEMParams, collapse  # noqa: E402
-from axonbeading.stability import critical_point, marginal_mu  # noqa: E402
+from axonbeading import Axon, Mode  # noqa: E402
+from axonbeading.continuation import NewtonSettings, Settings, continuation  # noqa: E402
+from axonbeading.continuation.newton import Correctors  # noqa: E402
+from axonbeading.fem.constraints import collapse  # noqa: E402
+from axonbeading.fem.forms import Discretisation  # noqa: E402
+from axonbeading.fem.geometry import Domain  # noqa: E402
+from axonbeading.fem.problem import AxonProblem  # noqa: E402
+from axonbeading.linear import critical_point, marginal_mu  # noqa: E402
+from axonbeading.workflows.onset import fem_onset  # noqa: E402
 
-RHO, LA = 0.8, 0.5
+AXON = Axon(0.8, 0.5)
 
 
 @pytest.fixture(scope="module")
 def k_cr():
-    return critical_point(RHO, LA).k_cr
+    return critical_point(AXON).k_cr
 
 
 @pytest.fixture(scope="module")
 def perfect(k_cr):
-    return AxonFEM(FEMParams(RHO, LA, k_cr, h=0.1, imperfection=0.0))
+    return AxonProblem(AXON, Domain.cell(Mode(k_cr)), Discretisation(h=0.1, imperfection=0.0))
+
+
+def solve(problem, mu):
+    return Correctors(problem, problem.parameter, NewtonSettings()).natural(mu)
 
 
 def test_base_state_is_exact_below_onset(perfect):
     for mu in (1.0, 50.0, 300.0):
-        perfect.solve(mu)
+        solve(perfect, mu)
         assert abs(perfect.energy() / perfect.reference_energy() - 1.0) < 1e-9
         assert perfect.delta_r() < 1e-10
+
+
+def test_parameter_derivative_is_the_derivative_of_the_residual(perfect):
+    """dF/dmu from ufl.diff of the one Lagrangian against a central difference of the assembled residual."""
+    rng = np.random.default_rng(3)
+    x0 = perfect.get_state()
+    perfect.set_state(1e-3 * rng.standard_normal(x0.size))
+    mu, h = 300.0, 1e-3
+    exact = perfect.parameter_derivative(mu).getArray().copy()
+    fd = (perfect.residual(mu + h).getArray() - perfect.residual(mu - h).getArray()) / (2 * h)
+    perfect.set_state(x0)
+    assert np.abs(exact - fd).max() < 1e-7 * np.abs(exact).max()
 
 
 def test_periodic_prolongation(perfect):
     red = perfect.red
     x_r = red.vector()
     x_r.setArray(np.random.default_rng(0).standard_normal(x_r.getLocalSize()))
-    full = perfect.dx_full.duplicate()
+    full = perfect._dx.duplicate()
     red.expand(x_r, full)
-    W, L = perfect.W, perfect.p.length
+    W, L = perfect.W, perfect.domain.length
     for c in range(2):
         Vc, m = collapse(W.sub(0).sub(c))
         xy = Vc.tabulate_dof_coordinates()
@@ -51,26 +73,86 @@ def test_periodic_prolongation(perfect):
                 assert a[left[y]] == 0.0  # axis: u_R = 0
 
 
+def test_periodic_reduction_equals_the_assembled_periodic_operator(k_cr):
+    """P^T J P against R^T J R with R built independently from the dof coordinates (scipy): tie each dof on
+    Z = L to the dof of its component on Z = 0 at the same R, drop u_R on the axis and u_Z on Z = 0."""
+    import scipy.sparse as sps
+
+    problem = AxonProblem(AXON, Domain.cell(Mode(k_cr)), Discretisation(h=0.3, imperfection=0.0))
+    problem.set_state(1e-3 * np.random.default_rng(5).standard_normal(problem.get_state().size))
+    A_red = _to_scipy(problem.jacobian(300.0))
+    A_full = _to_scipy(problem.J)
+    n = A_full.shape[0]
+    W, L = problem.W, problem.domain.length
+    target = np.arange(n)
+    fixed = np.zeros(n, dtype=bool)
+    for c in range(2):
+        V, m = collapse(W.sub(0).sub(c))
+        xy = V.tabulate_dof_coordinates()
+        left = {round(y, 8): m[i] for i, (z, y, _) in enumerate(xy) if abs(z) < 1e-9}
+        for i, (z, y, _) in enumerate(xy):
+            if abs(z - L) < 1e-9:
+                target[m[i]] = left[round(y, 8)]
+        fixed[m[np.isclose(xy[:, 1], 0.0)] if c == 1 else m[np.isclose(xy[:, 0], 0.0)]] = True
+    fixed |= fixed[target]
+    free = np.flatnonzero((target == np.arange(n)) & ~fixed)
+    col = {d: j for j, d in enumerate(free)}
+    rows = [i for i in range(n) if not fixed[i] and target[i] in col]
+    R = sps.csr_matrix((np.ones(len(rows)), (rows, [col[target[i]] for i in rows])), shape=(n, len(free)))
+    ref = (R.T @ A_full @ R).tocsr()
+    assert ref.shape == A_red.shape and len(free) < n - 50
+    assert abs(A_red - ref).max() < 1e-12 * abs(ref).max()
+
+
+def _to_scipy(A):
+    import scipy.sparse as sps
+
+    indptr, indices, data = A.getValuesCSR()
+    return sps.csr_matrix((data, indices, indptr), shape=A.getSize())
+
+
 def test_onset_on_coarse_mesh_near_linear_threshold(perfect, k_cr, tmp_path):
-    """The smallest eigenvalue of the straight branch crosses zero within 1 % of mu(k) (h = 0.1)."""
+    """The smallest eigenvalue of the straight branch crosses zero within 1 % of mu(k) (h = 0.1), located as an event."""
     perfect.set_state(np.zeros_like(perfect.get_state()))
-    rows, crossings = run_continuation(perfect, Settings(lam_start=340.0, lam_max=370.0, ds=0.02, ds_max=0.03), tmp_path)
-    linear = marginal_mu([k_cr], RHO, LA)[0]
-    assert len(crossings) == 1
-    assert abs(crossings[0] / linear - 1) < 0.01
-    assert rows[0]["stable"] is True and rows[-1]["stable"] is False
+    branch = continuation(perfect, Settings(start=340.0, stop=370.0, ds=0.02, ds_max=0.03), tmp_path, columns=perfect.columns)
+    linear = marginal_mu(AXON, Mode(k_cr))
+    assert len(branch.events) == 1 and branch.events[0].kind == "bifurcation" and branch.events[0].n_unstable == (0, 1)
+    assert abs(branch.bifurcations[0] / linear - 1) < 0.01
+    assert branch.points[0]["stable"] is True and branch.points[-1]["stable"] is False
     text = (tmp_path / "branch.csv").read_text().splitlines()
-    assert len(text) == len(rows) + 1 and text[0].startswith("mu,delta_r,energy_ratio")
+    assert len(text) == len(branch.points) + 1 and text[0].startswith("mu,delta_r,energy_ratio")
+
+
+def test_tethered_axon_onset_is_the_linear_threshold_of_its_admissible_waves(k_cr, tmp_path):
+    """A straight axon with sliding ends admits u_R ~ cos(n pi Z/L): its FEM onset is min_n mu(n pi/L) of the
+    linear engine (here L = 2 wavelengths, so n = 4 is k_cr itself), and it is exact below onset."""
+    L = 2 * 2 * math.pi / k_cr
+    problem = AxonProblem(AXON, Domain.tethered(L), Discretisation(h=0.2, imperfection=0.0))
+    solve(problem, 300.0)
+    # up to the quadrature error of the base pressure, which near the ends is not uniform in Z
+    assert abs(problem.energy() / problem.reference_energy() - 1.0) < 1e-9 and problem.delta_r() < 1e-7
+    n = np.arange(1, 9)
+    linear = np.nanmin(marginal_mu(AXON, Mode(n * math.pi / L)))
+    assert linear == pytest.approx(critical_point(AXON).mu_cr, rel=1e-12)
+    branch = continuation(problem, Settings(start=0.97 * linear, stop=1.03 * linear, ds=0.01, ds_max=0.01), tmp_path)
+    assert len(branch.bifurcations) == 1 and abs(branch.bifurcations[0] / linear - 1) < 5e-3
+
+
+def test_fem_onset_recipe(k_cr, tmp_path):
+    onset = fem_onset(AXON, Mode(k_cr), Discretisation(h=0.2), tmp_path, window=(0.98, 1.02))
+    assert onset is not None and abs(onset / critical_point(AXON).mu_cr - 1) < 5e-3
+    assert fem_onset(AXON, Mode(k_cr), Discretisation(h=0.2), tmp_path / "far", window=(0.5, 0.6)) is None
 
 
 def test_resume_reproduces_uninterrupted_run(k_cr, tmp_path):
-    cfg = Settings(lam_start=100.0, lam_max=300.0, ds=0.3, ds_max=0.3, eigenvalues=False)
-    a = AxonFEM(FEMParams(RHO, LA, k_cr, h=0.2))
-    full, _ = run_continuation(a, cfg, tmp_path / "full")
-    b = AxonFEM(FEMParams(RHO, LA, k_cr, h=0.2))
-    part, _ = run_continuation(b, Settings(**{**cfg.__dict__, "max_points": 3}), tmp_path / "part")
-    c = AxonFEM(FEMParams(RHO, LA, k_cr, h=0.2))
-    rest, _ = run_continuation(c, cfg, tmp_path / "part", resume=True)
+    cfg = Settings(start=100.0, stop=300.0, ds=0.3, ds_max=0.3, eigenvalues=False)
+
+    def problem():
+        return AxonProblem(AXON, Domain.cell(Mode(k_cr)), Discretisation(h=0.2))
+
+    full = continuation(problem(), cfg, tmp_path / "full").points
+    part = continuation(problem(), Settings(**{**cfg.__dict__, "max_points": 3}), tmp_path / "part").points
+    rest = continuation(problem(), cfg, tmp_path / "part", resume=True).points
     assert len(part) == 3 and len(rest) == len(full)
     for r1, r2 in zip(full, rest):
         assert r1["mu"] == pytest.approx(r2["mu"], rel=1e-14)
@@ -113,6 +195,14 @@ def test_postbuckle_cli_json_and_bad_input(tmp_path):
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "h must be" in bad.stderr
     bad = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.25", "--mu-max", "50", "--out", str(tmp_path / "r"), "--resume")
     assert bad.returncode == 2 and "different" in bad.stderr and "Traceback" not in bad.stderr
+    # neutral below mu = 1: the error says --mu-min, and --mu-min 0 runs at the true critical wave number
+    bad = _cli("postbuckle", "--rho", "0.5", "--lambda-a", "0.12", "--out", str(tmp_path / "s"))
+    assert bad.returncode == 2 and "--mu-min" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+    p = _cli("postbuckle", "--rho", "0.5", "--lambda-a", "0.12", "--mu-min", "0", "--h", "0.3", "--mu-max", "1.5", "--out",
+             str(tmp_path / "s"), "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["k"] == pytest.approx(0.5003906199, rel=1e-8) and d["linear_mu"] == pytest.approx(0.518889487, rel=1e-8)
 
 
 def test_resume_after_sigkill_and_mpi_give_the_same_branch(tmp_path):

@@ -1,5 +1,6 @@
 """``reproduce`` on a tiny plan: every step, the report, continuation of an interrupted run."""
 
+import copy
 import json
 from dataclasses import replace
 
@@ -8,8 +9,8 @@ import pytest
 pytest.importorskip("dolfinx_solver")
 
 from axonbeading.cli import main  # noqa: E402
-from axonbeading.report import checks  # noqa: E402
-from axonbeading.reproduce import QUICK, reproduce  # noqa: E402
+from axonbeading.workflows.report import checks, write_report  # noqa: E402
+from axonbeading.workflows.reproduce import QUICK, reproduce  # noqa: E402
 
 TINY = replace(QUICK, name="tiny", h=0.15, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3), map_lambda_a=(0.4, 0.6, 3), curve_points=40,
                azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,))
@@ -59,3 +60,25 @@ def test_other_plan_in_the_same_folder_is_an_error(tiny, capsys):
     assert main(["reproduce", "--quick", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "other settings" in err[-1]
+
+
+def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
+    _, res = tiny
+    bad = copy.deepcopy(res)
+    bad["linear"]["critical_points"][0]["k_cr"] = 0.9  # outside the printed [0.5, 0.76]
+    bad["map"]["k_cr_line_deviation"] = None  # too few points for the line fit
+    del bad["pitchfork"]  # a plan without the pitchfork step
+    cs = checks(bad)
+
+    def find(prefix):
+        return next(c for c in cs if c.statement.startswith(prefix))
+
+    assert len(cs) == 13
+    k = find("k_cr of the figures' parameters")
+    assert k.holds is False and k.verdict == "does not hold" and "0.9000]" in k.computed
+    assert find("k_cr depends (about) linearly on rho").verdict == "not checked"
+    assert sum(c.holds is True for c in cs) == 11
+    write_report(tmp_path, TINY, bad, {name: 60.0 for name in bad}, {"axonbeading": "test"})
+    md = (tmp_path / "report.md").read_text()
+    assert "11 of 13 statements hold, the others are discussed below." in md
+    assert "| **does not hold** |" in md and "| **not checked** |" in md

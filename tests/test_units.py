@@ -7,12 +7,13 @@ import pytest
 
 from axonbeading.cli import main
 from axonbeading.model import ParameterError
-from axonbeading.stability import critical_point
+from axonbeading import Axon
+from axonbeading.linear import critical_point
 from axonbeading.units import predict, ureg
 
 
 def test_prediction_scales_with_the_radius_and_the_moduli():
-    cp = critical_point(0.8, 0.5)
+    cp = critical_point(Axon(0.8, 0.5))
     r = predict("400nm", "80 nm", 0.5, mu_axoplasm="10 Pa", mu_cortex="5 kPa")
     assert r.rho == pytest.approx(0.8, abs=1e-15)
     assert r.mu_cr == pytest.approx(cp.mu_cr, rel=1e-12)

@@ -10,8 +10,8 @@ import math
 
 from scipy.optimize import minimize_scalar
 
-from axonbeading import collocation
-from axonbeading.stability import critical_point
+from axonbeading import Axon, Mode
+from axonbeading.linear import collocation, critical_point
 
 CASES = [(0.63, 0.37), (0.77, 0.29), (0.86, 0.55), (0.93, 0.41), (0.45, 0.45), (0.71, 0.23), (0.97, 0.33), (0.3, 0.5), (0.15, 0.25)]
 
@@ -21,8 +21,9 @@ def main():
     print("|---|---|---|---|---|---|---|")
     worst = math.inf
     for rho, la in CASES:
-        cp = critical_point(rho, la)
-        res = minimize_scalar(lambda k: collocation.marginal_mu(k, 0, rho, la, n_core=24),
+        axon = Axon(rho, la)
+        cp = critical_point(axon)
+        res = minimize_scalar(lambda k: collocation.marginal_mu(axon, Mode(k), n_core=24),
                               bracket=(0.9 * cp.k_cr, cp.k_cr, 1.1 * cp.k_cr), tol=1e-10)
         rel = abs(res.fun / cp.mu_cr - 1)
         digits = -math.log10(max(rel, 1e-16))

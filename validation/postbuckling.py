@@ -17,27 +17,27 @@ import math
 from pathlib import Path
 
 
-from axonbeading.continuation import Settings, run_continuation
-from axonbeading.fem.axon import AxonFEM, FEMParams
-from axonbeading.fem.postbuckle import pitchfork_fit, run_postbuckle
-from axonbeading.stability import critical_point, marginal_mu
+from axonbeading import Axon
+from axonbeading.fem.forms import Discretisation
+from axonbeading.linear import critical_point, marginal_mu
+from axonbeading.workflows.onset import fem_onset, pitchfork_fit
+from axonbeading.workflows.postbuckle import run_postbuckle
 
 
 def onset_table(rho, la, hs, out):
-    k = critical_point(rho, la).k_cr
-    lin = float(marginal_mu([k], rho, la)[0])
-    print(f"\n### Onset, rho = {rho}, lambda_a = {la}, k = {k:.10f}: linear mu(k) = {lin:.8f}\n")
-    print("| h | dofs | onset mu (FEM) | relative difference |")
-    print("|---|---|---|---|")
+    axon = Axon(rho, la)
+    mode = critical_point(axon).mode
+    lin = marginal_mu(axon, mode)
+    print(f"\n### Onset, rho = {rho}, lambda_a = {la}, k = {mode.k:.10f}: linear mu(k) = {lin:.8f}\n")
+    print("| h | onset mu (FEM) | relative difference |")
+    print("|---|---|---|")
     res = []
     for h in hs:
-        prob = AxonFEM(FEMParams(rho, la, k, h=h, imperfection=0.0))
-        prob.solve(0.9 * lin)
-        _, crossings = run_continuation(prob, Settings(lam_start=0.97 * lin, lam_max=1.02 * lin, ds=0.005, ds_max=0.01),
-                                        out / f"onset_rho{rho}_h{h}")
-        mu_c = crossings[0] if crossings else float("nan")
+        mu_c = fem_onset(axon, mode, Discretisation(h=h), out / f"onset_rho{rho}_h{h}", linear=lin, window=(0.97, 1.02),
+                         ds=0.005, ds_max=0.01)
+        mu_c = float("nan") if mu_c is None else mu_c
         res.append((h, mu_c))
-        print(f"| {h} | {prob.W.dofmap.index_map.size_global} | {mu_c:.6f} | {mu_c / lin - 1:+.2e} |", flush=True)
+        print(f"| {h} | {mu_c:.6f} | {mu_c / lin - 1:+.2e} |", flush=True)
     if len(res) >= 3:
         (h1, m1), (h2, m2), (h3, m3) = res[-3:]
         if (m2 - m1) * (m3 - m2) > 0:
@@ -47,7 +47,7 @@ def onset_table(rho, la, hs, out):
 
 
 def pitchfork(rho, la, h, out):
-    r = pitchfork_fit(rho, la, h, out / f"pitchfork_rho{rho}_h{h}")
+    r = pitchfork_fit(Axon(rho, la), h, out / f"pitchfork_rho{rho}_h{h}")
     print(f"\n### Pitchfork, rho = {rho}, h = {h}: mu_c = {r['mu_c']:.6f}; Delta r ~ (mu - mu_c)^beta over "
           f"{r['points']} points with mu/mu_c - 1 in [{r['range'][0]:.1e}, {r['range'][1]:.1e}]: beta = {r['beta']:.4f}")
     return r["beta"]
@@ -59,7 +59,7 @@ def convergence(rho, la, hs, mu_max, out):
     print("|---|---|---|---|---|")
     prev = None
     for h in hs:
-        s = run_postbuckle(rho, la, out / f"conv_rho{rho}_h{h}", h=h, mu_max=mu_max, resume=True)
+        s = run_postbuckle(Axon(rho, la), out / f"conv_rho{rho}_h{h}", disc=Discretisation(h=h), mu_max=mu_max, resume=True)
         with open(Path(s["branch_csv"])) as f:
             last = list(csv.DictReader(f))[-1]
         dr = float(last["delta_r"])

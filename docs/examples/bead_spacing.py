@@ -1,4 +1,8 @@
-"""Physical units: bead spacing and critical axoplasm modulus of a 0.4 um axon with an 80 nm cortex."""
+"""Physical units: bead spacing and critical axoplasm modulus of a 0.4 um axon with an 80 nm cortex.
+
+The model is scale free: rho = 1 - t/Ro, the critical point (k_cr, mu_cr) of the dimensionless
+problem, then spacing 2 pi Ro/k_cr and critical axoplasm modulus mu_o/mu_cr (pint for the units).
+"""
 
 from axonbeading.units import predict
 

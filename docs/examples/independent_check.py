@@ -1,9 +1,16 @@
-"""The threshold by two independent methods: Riccati impedance (production) and Chebyshev collocation."""
+"""The threshold by two independent methods: Riccati impedance (production) and Chebyshev collocation.
 
-from axonbeading import collocation, marginal_mu
+The collocation discretises the incremental equations in primitive variables (U, W, P) in both
+layers and shares nothing with the Stroh matrix, the Riccati equation or the Bessel solutions;
+here for an anisotropic active strain (hoop contraction stronger than axial), at parameters
+that appear nowhere in the paper.
+"""
 
-k, rho, lambda_a = 0.55, 0.72, 0.41  # parameters that appear nowhere in the paper
-riccati = float(marginal_mu([k], rho, lambda_a)[0])
-cheb = collocation.marginal_mu(k, 0, rho, lambda_a, 1.0)
-print(f"mu(k = {k}) = {riccati:.12g} (Riccati), {cheb:.12g} (collocation), relative difference {abs(cheb / riccati - 1):.1e}")
+from axonbeading import Axon, Mode, marginal_mu
+from axonbeading.linear import collocation
+
+axon, mode = Axon(rho=0.72, lambda_theta=0.38, lambda_z=0.55), Mode(k=0.55)
+riccati = marginal_mu(axon, mode)
+cheb = collocation.marginal_mu(axon, mode)
+print(f"mu(k = {mode.k}) = {riccati:.12g} (Riccati), {cheb:.12g} (collocation), relative difference {abs(cheb / riccati - 1):.1e}")
 assert abs(cheb / riccati - 1) < 1e-8

@@ -1,4 +1,5 @@
-"""Command line: a thin shell over ``axonbeading.stability`` (argparse, tqdm).
+"""Command line: a thin shell over the library (argparse, tqdm): it parses, builds the model objects, calls
+the API (``linear``, ``workflows``, ``units``) and prints or saves.
 
 Every failure is one line on stderr, ``axonbeading: error: ...``, and exit code 2.
 """
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .model import ParameterError, check_k, check_lambda_a, check_m, check_rho
+from .model import Axon, Mode, ParameterError, check_k, check_lambda_a, check_m, check_rho
 
 MAX_GRID = 10_000
 RANGES = {"rho": "(0, 1)", "lambda_a": "(0, 1]", "k": "> 0", "m": "an integer >= 0"}
@@ -126,6 +127,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--k", type=_param("k"), help="wave number (default: k_cr of the linear analysis)")
     p.add_argument("--h", type=_positive("h"), default=0.0354, help="maximum cell diameter (default 0.0354)")
     p.add_argument("--mu-max", dest="mu_max", type=_positive("mu-max"), default=2000.0)
+    p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0,
+                   help="the linear threshold is the smallest neutral mu above this (default 1)")
     p.add_argument("--imperfection", type=_nonnegative("imperfection"), default=2.5e-5)
     p.add_argument("--ds", type=_positive("ds"), default=0.2, help="largest step (default 0.2, in log(mu) and displacement norm)")
     p.add_argument("--method", choices=["arclength", "natural"], default="arclength", help="continuation (default arclength)")
@@ -161,14 +164,18 @@ def _fmt(x, spec=".10g"):
     return "none" if x is None else format(x, spec)
 
 
-def cmd_critical(a):
-    from .stability import critical_point
+def _axon(a) -> Axon:
+    return Axon(a.rho, a.lambda_a)
 
-    cp = critical_point(a.rho, a.lambda_a, a.m, a.mu_min)
+
+def cmd_critical(a):
+    from .linear import critical_point
+
+    cp = critical_point(_axon(a), a.m, a.mu_min)
     if a.json:
         print(json.dumps(cp.to_dict()))
     else:
-        print(f"rho = {cp.rho:g}, lambda_a = {cp.lambda_a:g}, m = {cp.m}")
+        print(f"{cp.axon.label()}, m = {cp.m}")
         if cp.k_cr is None:
             print("stable for every mu: no critical point")
         else:
@@ -177,10 +184,12 @@ def cmd_critical(a):
 
 def cmd_marginal(a):
     from .io import save_figure, write_json
-    from .plotting import plot_marginal_curves, plot_mode_shape
-    from .stability import critical_point, marginal_curve, mode_shape
+    from .linear import critical_point, marginal_curve, mode_shape
+    from .linear.marginal import DEFAULT_K
+    from .plotting.linear import plot_marginal_curves, plot_mode_shape
 
-    curve = marginal_curve(a.rho, a.lambda_a, a.k, a.m, a.mu_min)
+    axon = _axon(a)
+    curve = marginal_curve(axon, Mode(DEFAULT_K if a.k is None else a.k, a.m), a.mu_min)
     if a.k is not None:
         if a.json:
             print(json.dumps(curve.to_dict()))
@@ -188,18 +197,18 @@ def cmd_marginal(a):
             for k, mu in zip(curve.k, curve.mu):
                 print(f"k = {k:<10g} mu = {_fmt(mu if np.isfinite(mu) else None)}")
         return
-    cp = critical_point(a.rho, a.lambda_a, a.m, a.mu_min)
+    cp = critical_point(axon, a.m, a.mu_min)
     stem = f"marginal_rho{a.rho:g}_la{a.lambda_a:g}_m{a.m}"
     fig = plot_marginal_curves({rf"$\rho={a.rho:g}$, m = {a.m}": [curve]}, {rf"$\rho={a.rho:g}$, m = {a.m}": [cp]})
     files = [save_figure(fig, a.out / f"{stem}.{ext}") for ext in ("png", "pdf")]
     files.append(write_json(a.out / f"{stem}.json", {**curve.to_dict(), "critical": cp.to_dict()}))
     if cp.k_cr is not None:
-        fig = plot_mode_shape(mode_shape(a.rho, a.lambda_a, cp.k_cr, cp.mu_cr, a.m))
+        fig = plot_mode_shape(mode_shape(axon, cp.mode, cp.mu_cr))
         files += [save_figure(fig, a.out / f"mode_{stem[9:]}.{ext}") for ext in ("png", "pdf")]
     if a.json:
         print(json.dumps({**curve.to_dict(), "critical": cp.to_dict(), "files": [str(f) for f in files]}))
         return
-    print(f"rho = {a.rho:g}, lambda_a = {a.lambda_a:g}, m = {a.m}")
+    print(f"{axon.label()}, m = {a.m}")
     if cp.k_cr is None:
         print("stable for every mu at every k")
     else:
@@ -212,41 +221,37 @@ def cmd_map(a):
     from tqdm import tqdm
 
     from .io import save_figure, write_csv
-    from .plotting import plot_critical_map
-    from .stability import critical_map
+    from .linear import CriticalMap, critical_map
+    from .plotting.linear import plot_critical_map
 
     total = len(a.rho) * len(a.lambda_a)
     with tqdm(total=total, unit="pt", desc="critical map", disable=a.no_progress, file=sys.stderr) as bar:
         result = critical_map(a.rho, a.lambda_a, a.m, progress=bar.update, mu_min=a.mu_min)
-    cols = ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength"]
-    files = [write_csv(a.out / "critical_map.csv", result.rows(), cols)]
+    files = [write_csv(a.out / "critical_map.csv", result.rows(), CriticalMap.COLUMNS)]
     fig = plot_critical_map(result)
     files += [save_figure(fig, a.out / f"fig4_critical_map.{ext}") for ext in ("png", "pdf")]
-    print(f"{total} grid points: k_cr in [{np.nanmin(result.k_cr):.6g}, {np.nanmax(result.k_cr):.6g}], "
-          f"mu_cr in [{np.nanmin(result.mu_cr):.6g}, {np.nanmax(result.mu_cr):.6g}]")
+    with np.errstate(all="ignore"):
+        print(f"{total} grid points: k_cr in [{np.nanmin(result.k_cr):.6g}, {np.nanmax(result.k_cr):.6g}], "
+              f"mu_cr in [{np.nanmin(result.mu_cr):.6g}, {np.nanmax(result.mu_cr):.6g}]")
+    other = {k: v for k, v in result.counts().items() if k != "ok"}
+    if other:
+        print("points without a critical point (column status): " + ", ".join(f"{v} {k}" for k, v in sorted(other.items()))
+              + ("; lower --mu-min for below_mu_min" if "below_mu_min" in other else ""))
     for f in files:
         print(f"wrote {f}")
 
 
 def cmd_figures(a):
+    from . import paper
     from .io import save_figure
-    from .plotting import plot_azimuthal, plot_marginal_curves, plot_mode_shape
-    from .stability import critical_point, marginal_curve, mode_shape, neutral_mus
+    from .linear.marginal import DEFAULT_K
+    from .plotting.linear import plot_azimuthal, plot_marginal_curves
+    from .workflows.figures import azimuthal_k, azimuthal_roots, azimuthal_stem, marginal_panels, mode_figures
 
-    k = np.linspace(0.01, 2.0, 200)
-    lams = [0.2, 0.3, 0.4, 0.5, 0.6]
-    panels, crit, files = {}, {}, []
-    for rho in (0.8, 0.9):
-        title = rf"$\rho={rho:g}$"
-        panels[title] = [marginal_curve(rho, la, k) for la in lams]
-        crit[title] = [critical_point(rho, la) for la in lams]
-    files += [save_figure(plot_marginal_curves(panels, crit), a.out / f"fig3_marginal_curves.{ext}") for ext in ("png", "pdf")]
-    for rho in (0.8, 0.9):
-        ms = mode_shape(rho, 0.5)
-        files += [save_figure(plot_mode_shape(ms), a.out / f"mode_rho{rho:g}_la0.5.{ext}") for ext in ("png", "pdf")]
-    kk = np.linspace(0.02, 3.0, 150)
-    roots = {m: neutral_mus(kk, 0.8, 0.5, m) for m in (0, 1, 2, 3)}
-    files += [save_figure(plot_azimuthal(kk, roots, 0.8, 0.5), a.out / f"azimuthal_rho0.8_la0.5.{ext}") for ext in ("png", "pdf")]
+    figures = {"fig3_marginal_curves": plot_marginal_curves(*marginal_panels(DEFAULT_K)), **mode_figures()}
+    axon, kk = paper.fem_axon(0.8), azimuthal_k(150)
+    figures[azimuthal_stem(axon)] = plot_azimuthal(kk, azimuthal_roots(axon, kk), axon)
+    files = [save_figure(fig, a.out / f"{stem}.{ext}") for stem, fig in figures.items() for ext in ("png", "pdf")]
     for f in files:
         print(f"wrote {f}")
 
@@ -270,7 +275,8 @@ def _continuation_bar(desc, mu_max, disable=False):
 def cmd_postbuckle(a):
     from mpi4py import MPI
 
-    from .fem.postbuckle import run_postbuckle
+    from .fem.forms import Discretisation
+    from .workflows.postbuckle import run_postbuckle
 
     rank0 = MPI.COMM_WORLD.rank == 0
     bars = []
@@ -281,9 +287,8 @@ def cmd_postbuckle(a):
         bars[0].tick(row)
 
     try:
-        summary = run_postbuckle(a.rho, a.lambda_a, a.out, k=a.k, h=a.h, mu_max=a.mu_max, imperfection=a.imperfection,
-                                 resume=a.resume, ds=a.ds, method=a.method, progress=progress,
-                                 save_at=a.save_at)
+        summary = run_postbuckle(_axon(a), a.out, k=a.k, disc=Discretisation(h=a.h, imperfection=a.imperfection), mu_max=a.mu_max,
+                                 mu_min=a.mu_min, resume=a.resume, ds=a.ds, method=a.method, progress=progress, save_at=a.save_at)
     finally:
         for bar in bars:
             bar.close()
@@ -299,7 +304,7 @@ def cmd_postbuckle(a):
 
 
 def cmd_postbuckle_figures(a):
-    from .postbuckling_plots import load_run, write_figures
+    from .plotting.postbuckling import load_run, write_figures
 
     runs = []
     for path in a.runs:
@@ -319,7 +324,7 @@ def cmd_postbuckle_figures(a):
 def cmd_reproduce(a):
     from tqdm import tqdm
 
-    from .reproduce import FULL, QUICK, expected_duration, reproduce
+    from .workflows.reproduce import FULL, QUICK, expected_duration, reproduce
 
     plan = QUICK if a.quick else FULL
     print(f"axonbeading reproduce ({plan.name}): expected duration {expected_duration(plan)}; "

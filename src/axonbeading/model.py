@@ -1,19 +1,21 @@
-"""The axon model of Riccobelli (2021), Sec. II, and its exact base state.
+"""The model object: one validated description of an axon, and one of an incremental mode.
 
-An incompressible neo-Hookean bilayer cylinder, made dimensionless with the
-outer radius ``Ro = 1`` and the axoplasm's shear modulus ``mu_i = 1``:
+Riccobelli (2021), Sec. II, made dimensionless with the outer radius ``Ro = 1`` and the
+axoplasm's shear modulus ``mu_i = 1``: an incompressible neo-Hookean bilayer whose cortex
+``rho <= R < 1`` (shear modulus ``mu = mu_o/mu_i``) contracts by the active strain
 
-* axoplasm ``0 <= R < rho``: passive, shear modulus 1, ``Fa = I``;
-* cortex ``rho <= R < 1``: shear modulus ``mu = mu_o / mu_i`` and active strain
-  ``Fa = diag(1/lambda_a**2, lambda_a, lambda_a)`` in the cylindrical basis
-  (R, Theta, Z), eq. (1).
+    Fa = diag(1/(lambda_theta lambda_z), lambda_theta, lambda_z)      (R, Theta, Z), eq. (1),
 
-The reference configuration (``F = I``) is an equilibrium for every ``mu``;
-the residual stress it carries is what destabilises the axon.  In the cortex
-``Fe = Fa^-1`` so that ``Fe Fe^T = B = diag(lambda_a**4, lambda_a**-2,
-lambda_a**-2)``, and the nominal stress is ``P = mu B - p I``, eq. (8).
+``lambda_theta = lambda_z = lambda_a`` being the paper's isotropic model.  ``Axon`` carries
+these parameters through every layer (linear stability, finite elements, workflows); it is
+frozen and validated once, on construction.  ``Mode`` is an incremental mode ``(k, m)``:
+axial wave number ``k`` (units 1/Ro; a float, or an array for a scan) and azimuthal number
+``m``.
 
-Everything here is a pure function of plain floats or numpy arrays.
+Room for what comes next: ``gamma`` (surface tension ``Gamma = gamma/(mu_i Ro)`` on the outer
+surface) is validated and enters the base state (``basestate``); the incremental and FEM
+layers reject ``gamma > 0`` until its boundary condition is built.  An axoplasm modulus that
+varies along ``Z`` is a further field of this object (see ``docs/architecture.md``).
 """
 
 from __future__ import annotations
@@ -23,27 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = [
-    "ParameterError",
-    "Axon",
-    "check_rho",
-    "check_lambda_a",
-    "check_mu",
-    "check_k",
-    "check_m",
-    "active_stretches",
-    "pressure_slope",
-    "C1",
-    "C2",
-    "base_pressure",
-    "nominal_stress",
-    "energy_density",
-    "reference_energy",
-]
+__all__ = ["ParameterError", "Axon", "Mode", "check_rho", "check_stretch", "check_lambda_a", "check_mu", "check_gamma",
+           "check_k", "check_m"]
 
 
 class ParameterError(ValueError):
-    """A model parameter outside its physical range (one-line message)."""
+    """A model parameter outside its physical range (one-line message naming it and its range)."""
 
 
 def _finite(name: str, value) -> float:
@@ -57,31 +44,44 @@ def _finite(name: str, value) -> float:
 
 
 def check_rho(rho) -> float:
-    """Validate the aspect ratio ``rho = Ri/Ro`` in the open interval (0, 1)."""
+    """The aspect ratio ``rho = Ri/Ro`` in the open interval (0, 1)."""
     x = _finite("rho", rho)
     if not 0.0 < x < 1.0:
         raise ParameterError(f"rho must be in (0, 1), got {x:g}")
     return x
 
 
-def check_lambda_a(lambda_a) -> float:
-    """Validate the active stretch ``lambda_a`` in (0, 1]."""
-    x = _finite("lambda_a", lambda_a)
+def check_stretch(value, name: str = "lambda_a") -> float:
+    """An active stretch in (0, 1] (1: no contraction)."""
+    x = _finite(name, value)
     if not 0.0 < x <= 1.0:
-        raise ParameterError(f"lambda_a must be in (0, 1], got {x:g}")
+        raise ParameterError(f"{name} must be in (0, 1], got {x:g}")
     return x
 
 
+def check_lambda_a(lambda_a) -> float:
+    """The isotropic active stretch ``lambda_a`` in (0, 1]."""
+    return check_stretch(lambda_a, "lambda_a")
+
+
 def check_mu(mu) -> float:
-    """Validate the stiffness ratio ``mu = mu_o/mu_i > 0``."""
+    """The stiffness ratio ``mu = mu_o/mu_i > 0``."""
     x = _finite("mu", mu)
     if not x > 0.0:
         raise ParameterError(f"mu must be > 0, got {x:g}")
     return x
 
 
+def check_gamma(gamma) -> float:
+    """The dimensionless surface tension ``Gamma = gamma/(mu_i Ro) >= 0``."""
+    x = _finite("gamma", gamma)
+    if x < 0.0:
+        raise ParameterError(f"gamma must be >= 0, got {x:g}")
+    return x
+
+
 def check_k(k) -> np.ndarray:
-    """Validate wave numbers ``k > 0`` (units of 1/Ro); returns a float array."""
+    """Wave numbers ``k > 0`` (units of 1/Ro), returned as a float array."""
     try:
         arr = np.asarray(k, dtype=float)
     except (TypeError, ValueError):
@@ -94,7 +94,7 @@ def check_k(k) -> np.ndarray:
 
 
 def check_m(m) -> int:
-    """Validate the azimuthal number, an integer ``m >= 0``."""
+    """The azimuthal number, an integer ``m >= 0``."""
     try:
         ok = float(m) == int(m)
     except (TypeError, ValueError, OverflowError):
@@ -104,72 +104,122 @@ def check_m(m) -> int:
     return int(m)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Axon:
-    """Geometry and activity of the bilayer: ``rho = Ri/Ro``, ``lambda_a``."""
+    """An axon: geometry ``rho``, active strain ``(lambda_theta, lambda_z)``, stiffness ratio ``mu``, tension ``gamma``.
+
+    ``Axon(rho, lambda_a)`` is the paper's isotropic model; ``Axon(rho, lambda_theta=...,
+    lambda_z=...)`` an anisotropic one (either stretch defaults to ``lambda_a`` when both are
+    given).  ``mu`` may be left ``None`` where it is the unknown (a marginal ``mu``) or the
+    continuation parameter (post-buckling).  Invalid values raise ``ParameterError``.
+    """
 
     rho: float
-    lambda_a: float
+    lambda_theta: float
+    lambda_z: float
+    mu: float | None
+    gamma: float
+
+    def __init__(self, rho, lambda_a=None, *, lambda_theta=None, lambda_z=None, mu=None, gamma=0.0):
+        if lambda_a is not None and lambda_theta is not None and lambda_z is not None:
+            raise ParameterError("give lambda_a or (lambda_theta, lambda_z), not all three")
+        lt = lambda_a if lambda_theta is None else lambda_theta
+        lz = lambda_a if lambda_z is None else lambda_z
+        if lt is None or lz is None:
+            raise ParameterError("the active strain needs lambda_a, or both lambda_theta and lambda_z")
+        object.__setattr__(self, "rho", check_rho(rho))
+        object.__setattr__(self, "lambda_theta", check_stretch(lt, "lambda_theta" if lambda_theta is not None else "lambda_a"))
+        object.__setattr__(self, "lambda_z", check_stretch(lz, "lambda_z" if lambda_z is not None else "lambda_a"))
+        object.__setattr__(self, "mu", None if mu is None else check_mu(mu))
+        object.__setattr__(self, "gamma", check_gamma(gamma))
+
+    @property
+    def isotropic(self) -> bool:
+        """``lambda_theta == lambda_z``: the paper's model."""
+        return self.lambda_theta == self.lambda_z
+
+    @property
+    def lambda_a(self) -> float:
+        """The isotropic active stretch (``ParameterError`` for an anisotropic axon)."""
+        if not self.isotropic:
+            raise ParameterError(f"lambda_a is undefined for an anisotropic axon (lambda_theta = {self.lambda_theta:g}, "
+                                 f"lambda_z = {self.lambda_z:g})")
+        return self.lambda_theta
+
+    def replace(self, **changes) -> "Axon":
+        """A copy with some fields changed (validated; ``lambda_a=`` sets both stretches)."""
+        fields = {"rho": self.rho, "lambda_theta": self.lambda_theta, "lambda_z": self.lambda_z, "mu": self.mu,
+                  "gamma": self.gamma}
+        if "lambda_a" in changes:
+            la = changes.pop("lambda_a")
+            fields["lambda_theta"] = fields["lambda_z"] = la
+        unknown = set(changes) - set(fields)
+        if unknown:
+            raise TypeError(f"Axon has no parameter {', '.join(sorted(unknown))}")
+        fields.update(changes)
+        return Axon(fields.pop("rho"), **fields)
+
+    def affine_in(self, name: str) -> bool:
+        """Whether the incremental problem is affine in the parameter ``name``.
+
+        Every cortex modulus and the base pressure are proportional to ``mu`` when ``gamma = 0``
+        (``basestate``): the interface condition is then a polynomial in ``mu`` (the fast path of
+        ``linear.marginal``).  A surface tension adds a ``mu``-independent pressure and breaks it.
+        """
+        return name == "mu" and self.gamma == 0.0
+
+    def parameters(self, include_mu: bool = False) -> dict:
+        """The defining parameters as a dict (``lambda_a`` for an isotropic axon), for tables and JSON."""
+        out = {"rho": self.rho}
+        if self.isotropic:
+            out["lambda_a"] = self.lambda_theta
+        else:
+            out["lambda_theta"], out["lambda_z"] = self.lambda_theta, self.lambda_z
+        if self.gamma:
+            out["gamma"] = self.gamma
+        if include_mu and self.mu is not None:
+            out["mu"] = self.mu
+        return out
+
+    def label(self) -> str:
+        """A short human-readable description, e.g. ``rho = 0.8, lambda_a = 0.5``."""
+        return ", ".join(f"{k} = {v:g}" for k, v in self.parameters(include_mu=True).items())
+
+    def require_no_tension(self, layer: str) -> None:
+        """``ParameterError`` if ``gamma > 0`` reaches a layer that does not model surface tension yet."""
+        if self.gamma:
+            raise ParameterError(f"gamma must be 0 in {layer} (surface tension is not implemented there yet), got {self.gamma:g}")
+
+
+@dataclass(frozen=True, eq=False)
+class Mode:
+    """An incremental mode ``u ~ exp(i m Theta) exp(i k Z)``: wave number ``k > 0`` and azimuthal number ``m >= 0``.
+
+    ``k`` is a float, or an array of wave numbers of one azimuthal number (a scan, e.g. a
+    marginal curve); it is validated once.
+    """
+
+    k: float | np.ndarray
+    m: int = 0
 
     def __post_init__(self):
-        object.__setattr__(self, "rho", check_rho(self.rho))
-        object.__setattr__(self, "lambda_a", check_lambda_a(self.lambda_a))
+        k = check_k(self.k)
+        object.__setattr__(self, "k", float(k) if k.ndim == 0 else k)
+        object.__setattr__(self, "m", check_m(self.m))
 
+    @property
+    def wavelength(self):
+        """``2 pi / k`` in units of Ro."""
+        return 2.0 * math.pi / self.k
 
-def active_stretches(lambda_a: float) -> tuple[float, float]:
-    """Diagonal of ``B = Fa^-1 Fa^-T`` in the cortex: ``(B_RR, B_TT = B_ZZ)``."""
-    return lambda_a**4, lambda_a**-2
+    @property
+    def ks(self) -> np.ndarray:
+        """The wave numbers as an array (at least 1-D)."""
+        return np.atleast_1d(np.asarray(self.k, dtype=float))
 
+    def __eq__(self, other):
+        return isinstance(other, Mode) and self.m == other.m and np.array_equal(self.k, other.k)
 
-def pressure_slope(lambda_a: float) -> float:
-    """``A = (lambda_a**6 - 1)/lambda_a**2``: the cortex pressure is ``mu A log R + C2``, eq. (9)."""
-    return (lambda_a**6 - 1.0) / lambda_a**2
+    def __hash__(self):
+        return hash((self.m, np.asarray(self.k).tobytes()))
 
-
-def C2(lambda_a: float, mu: float) -> float:
-    """Cortex pressure constant from the free outer surface ``P_RR(1) = 0`` (Ro = 1)."""
-    return mu * lambda_a**4
-
-
-def C1(rho: float, lambda_a: float, mu: float) -> float:
-    """Axoplasm pressure from the continuity of ``P_RR`` at ``R = rho``.
-
-    ``C1 = 1 + mu (lambda_a**6 - 1) log(rho) / lambda_a**2`` (paper, after eq. 9).
-    """
-    return 1.0 + mu * pressure_slope(lambda_a) * math.log(rho)
-
-
-def base_pressure(R, rho: float, lambda_a: float, mu: float):
-    """Lagrange multiplier ``p(R)`` of the base state, eq. (9)."""
-    R = np.asarray(R, dtype=float)
-    cortex = mu * pressure_slope(lambda_a) * np.log(np.where(R > 0, R, 1.0)) + C2(lambda_a, mu)
-    return np.where(R < rho, C1(rho, lambda_a, mu), cortex)
-
-
-def nominal_stress(R, rho: float, lambda_a: float, mu: float):
-    """Diagonal nominal stress ``(P_RR, P_TT, P_ZZ)`` of the base state, eq. (8)."""
-    R = np.asarray(R, dtype=float)
-    p = base_pressure(R, rho, lambda_a, mu)
-    b_rr, b_tt = active_stretches(lambda_a)
-    inner = R < rho
-    P_RR = np.where(inner, 1.0, mu * b_rr) - p
-    P_TT = np.where(inner, 1.0, mu * b_tt) - p
-    return P_RR, P_TT, P_TT.copy()
-
-
-def energy_density(R, rho: float, lambda_a: float, mu: float):
-    """Strain energy density of the base state, eq. (2) with ``Fe = Fa^-1``."""
-    R = np.asarray(R, dtype=float)
-    b_rr, b_tt = active_stretches(lambda_a)
-    psi_cortex = 0.5 * mu * (b_rr + 2.0 * b_tt - 3.0)
-    return np.where(R < rho, 0.0, psi_cortex)
-
-
-def reference_energy(rho: float, lambda_a: float, mu: float, length: float) -> float:
-    """Exact energy ``E_th`` of the undeformed axon of the given length (axisymmetric, per radian).
-
-    ``E_th = int_0^L int_rho^1 Psi R dR dZ = Psi_o (1 - rho**2) L / 2``; multiply
-    by ``2 pi`` for the whole cylinder.
-    """
-    b_rr, b_tt = active_stretches(lambda_a)
-    return 0.5 * mu * (b_rr + 2.0 * b_tt - 3.0) * 0.5 * (1.0 - rho**2) * length

@@ -24,8 +24,8 @@ from tokenize import TokenError  # pint's parser may raise it on malformed strin
 
 import pint
 
-from .model import ParameterError, check_lambda_a, check_mu
-from .stability import critical_point
+from .linear import critical_point
+from .model import Axon, ParameterError, check_mu
 
 __all__ = ["ureg", "quantity", "BeadingPrediction", "predict"]
 
@@ -86,8 +86,7 @@ def predict(radius, cortex_thickness, lambda_a, mu_axoplasm=None, mu_cortex=None
     t = quantity(cortex_thickness, "length", "cortex thickness")
     if t >= Ro:
         raise ParameterError(f"the cortex ({t:~P}) must be thinner than the radius ({Ro:~P})")
-    rho = float((1 - t / Ro).to("dimensionless").magnitude)
-    lambda_a = check_lambda_a(lambda_a)
+    axon = Axon(float((1 - t / Ro).to("dimensionless").magnitude), lambda_a)
     mu_i = None if mu_axoplasm is None else quantity(mu_axoplasm, "pressure", "axoplasm modulus")
     mu_o = None if mu_cortex is None else quantity(mu_cortex, "pressure", "cortex modulus")
     mu = None if mu_ratio is None else check_mu(mu_ratio)
@@ -101,10 +100,10 @@ def predict(radius, cortex_thickness, lambda_a, mu_axoplasm=None, mu_cortex=None
             mu_o = mu * mu_i
         elif mu_o is not None:
             mu_i = mu_o / mu
-    cp = critical_point(rho, lambda_a, mu_min=0.0)
+    cp = critical_point(axon, mu_min=0.0)
     Ro_um, mu_cr = float(Ro.to("um").magnitude), cp.mu_cr  # mu_cr None: stable for every mu
     return BeadingPrediction(
-        radius_um=Ro_um, cortex_thickness_nm=float(t.to("nm").magnitude), rho=rho, lambda_a=lambda_a,
+        radius_um=Ro_um, cortex_thickness_nm=float(t.to("nm").magnitude), rho=axon.rho, lambda_a=axon.lambda_a,
         k_cr=cp.k_cr, mu_cr=mu_cr, bead_spacing_um=None if mu_cr is None else 2 * math.pi * Ro_um / cp.k_cr, mu=mu,
         critical_axoplasm_modulus_Pa=None if mu_o is None or mu_cr is None else float((mu_o / mu_cr).to("Pa").magnitude),
         critical_cortex_modulus_Pa=None if mu_i is None or mu_cr is None else float((mu_i * mu_cr).to("Pa").magnitude),

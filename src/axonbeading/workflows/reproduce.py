@@ -19,17 +19,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import save_figure, write_csv, write_json
-from .stability import critical_map, critical_point, marginal_curve, marginal_mu, mode_shape, neutral_mus, printed_marginal_mu
+from .. import paper
+from ..continuation import has_checkpoint
+from ..io import save_figure, write_csv, write_json
+from ..linear import CriticalMap, critical_map, critical_point, marginal_mu, printed_marginal_mu
+from ..model import Axon, Mode
+from .figures import azimuthal_k, azimuthal_roots, azimuthal_stem, marginal_panels, mode_figures
 
 __all__ = ["Plan", "QUICK", "FULL", "reproduce", "software_versions"]
-
-FIG_RHOS = (0.8, 0.9)
-FIG_LAMBDAS = (0.2, 0.3, 0.4, 0.5, 0.6)
-LAMBDA_FEM = 0.5
-PAPER_K_RANGE = (0.5, 0.76)
-PAPER_WAVELENGTH_RANGE = (8.37, 12.56)
-DATAR_WAVELENGTH = (11.7761, 0.7060)  # PC12 neurites, Datar et al. 2019, in units of Ro
 
 
 @dataclass(frozen=True)
@@ -84,46 +81,42 @@ def _figure(fig, out, stem):
 # -- steps ---------------------------------------------------------------------------------------
 def step_linear(plan: Plan, out: Path, progress) -> dict:
     """Fig. 3 (marginal curves), critical points, mode shapes, the printed eq. (A12), lambda_a = 1."""
-    from .plotting import plot_marginal_curves, plot_mode_shape
+    from ..plotting.linear import plot_marginal_curves
 
-    k = np.linspace(0.01, 2.0, plan.curve_points)
-    panels, crit, rows, curves = {}, {}, [], []
-    for rho in FIG_RHOS:
-        title = rf"$\rho={rho:g}$"
-        panels[title] = [marginal_curve(rho, la, k) for la in FIG_LAMBDAS]
-        crit[title] = [critical_point(rho, la) for la in FIG_LAMBDAS]
-        for cp in crit[title]:
-            rows.append(cp.to_dict())
+    panels, crit = marginal_panels(np.linspace(0.01, 2.0, plan.curve_points))
+    rows, curves = [], []
+    for title in panels:
+        rows += [cp.to_dict() for cp in crit[title]]
         for c in panels[title]:
-            curves += [{"rho": rho, "lambda_a": c.lambda_a, "k": float(kk), "mu": float(m)} for kk, m in zip(c.k, c.mu)]
+            curves += [{**c.axon.parameters(), "k": float(kk), "mu": float(m)} for kk, m in zip(c.k, c.mu)]
         progress()
     write_csv(out / "tables" / "critical_points.csv", rows, ["rho", "lambda_a", "m", "k_cr", "mu_cr", "wavelength"])
     write_csv(out / "tables" / "marginal_curves.csv", curves, ["rho", "lambda_a", "k", "mu"])
     files = _figure(plot_marginal_curves(panels, crit), out, "fig3_marginal_curves")
-    for rho in FIG_RHOS:
-        files += _figure(plot_mode_shape(mode_shape(rho, LAMBDA_FEM)), out, f"mode_rho{rho:g}_la{LAMBDA_FEM:g}")
+    for stem, fig in mode_figures().items():
+        files += _figure(fig, out, stem)
     # finite critical wavelength: mu(k) rises again as k -> 0 (no long-wave instability)
-    small_k = [{"rho": r["rho"], "lambda_a": r["lambda_a"], "mu_k0.02": float(marginal_mu([0.02], r["rho"], r["lambda_a"])[0]),
+    small_k = [{"rho": r["rho"], "lambda_a": r["lambda_a"], "mu_k0.02": marginal_mu(Axon(r["rho"], r["lambda_a"]), Mode(0.02)),
                 "mu_cr": r["mu_cr"]} for r in rows]
     # eq. (A12) as printed (drops rho) against the derived condition, rho = 0.8, lambda_a = 0.5
     kk = np.linspace(0.3, 2.0, 341)
-    mp = printed_marginal_mu(kk, 0.8, LAMBDA_FEM)
+    mp = printed_marginal_mu(paper.fem_axon(0.8), Mode(kk))
     i = int(np.nanargmin(mp))
     printed = {"k": float(kk[i]), "mu": float(mp[i])}
     progress()
     return {"critical_points": rows, "small_k": small_k, "printed_a12": printed,
-            "lambda_a_1_stable": critical_point(0.8, 1.0).k_cr is None and critical_point(0.9, 1.0).k_cr is None,
+            "lambda_a_1_stable": all(critical_point(Axon(rho, 1.0)).k_cr is None for rho in paper.FIGURE_RHOS),
             "files": files}
 
 
 def step_map(plan: Plan, out: Path, progress) -> dict:
     """Fig. 4: k_cr and mu_cr over (rho, lambda_a); linearity of k_cr in rho."""
-    from .plotting import plot_critical_map
+    from ..plotting.linear import plot_critical_map
 
     rho = np.linspace(*plan.map_rho[:2], int(plan.map_rho[2]))
     lam = np.linspace(*plan.map_lambda_a[:2], int(plan.map_lambda_a[2]))
     cm = critical_map(rho, lam)
-    write_csv(out / "tables" / "critical_map.csv", cm.rows(), ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength"])
+    write_csv(out / "tables" / "critical_map.csv", cm.rows(), CriticalMap.COLUMNS)
     files = _figure(plot_critical_map(cm), out, "fig4_critical_map")
     dev = []  # largest relative distance of k_cr(rho) from its least-squares line, per lambda_a
     for j in range(len(lam)):
@@ -133,9 +126,10 @@ def step_map(plan: Plan, out: Path, progress) -> dict:
             dev.append(float(np.max(np.abs(cm.k_cr[ok, j] / np.polyval(c, rho[ok]) - 1))))
     mono = bool(np.all(np.diff(cm.mu_cr, axis=1)[np.isfinite(np.diff(cm.mu_cr, axis=1))] > 0))
     in_datar = [(float(r), float(la)) for (i, r) in enumerate(rho) for (j, la) in enumerate(lam)
-                if abs(cm.wavelength[i, j] - DATAR_WAVELENGTH[0]) <= DATAR_WAVELENGTH[1]]
+                if abs(cm.wavelength[i, j] - paper.DATAR_WAVELENGTH[0]) <= paper.DATAR_WAVELENGTH[1]]
     progress()
-    return {"rho": rho.tolist(), "lambda_a": lam.tolist(), "k_cr_range": [float(np.nanmin(cm.k_cr)), float(np.nanmax(cm.k_cr))],
+    return {"rho": rho.tolist(), "lambda_a": lam.tolist(), "status": cm.counts(),
+            "k_cr_range": [float(np.nanmin(cm.k_cr)), float(np.nanmax(cm.k_cr))],
             "wavelength_range": [float(np.nanmin(cm.wavelength)), float(np.nanmax(cm.wavelength))],
             "mu_cr_increasing_with_lambda_a": mono, "k_cr_line_deviation": max(dev) if dev else None,
             "datar_points": in_datar, "points": int(cm.k_cr.size), "files": files}
@@ -143,33 +137,33 @@ def step_map(plan: Plan, out: Path, progress) -> dict:
 
 def step_azimuthal(plan: Plan, out: Path, progress) -> dict:
     """Non-axisymmetric modes m = 1, 2, 3: the largest real neutral mu over k, for the figures' parameters."""
-    from .plotting import plot_azimuthal
+    from ..plotting.linear import plot_azimuthal
 
-    k = np.linspace(0.02, 3.0, plan.azimuthal_points)
-    rows, figure_roots = [], {0: neutral_mus(k, 0.8, LAMBDA_FEM, 0)}
-    for rho in FIG_RHOS:
-        for la in FIG_LAMBDAS:
-            for m in (1, 2, 3):
-                roots = neutral_mus(k, rho, la, m)
-                if (rho, la) == (0.8, LAMBDA_FEM):
+    k = azimuthal_k(plan.azimuthal_points)
+    figure_axon = paper.fem_axon(0.8)
+    rows, figure_roots = [], {}
+    for rho in paper.FIGURE_RHOS:
+        for axon in paper.figure_axons(rho):
+            for m, roots in azimuthal_roots(axon, k, paper.MODES_M).items():
+                rows.append({**axon.parameters(), "m": m, "largest_neutral_mu": float(np.nanmax(roots)), "k_samples": len(k)})
+                if axon == figure_axon:
                     figure_roots[m] = roots
-                rows.append({"rho": rho, "lambda_a": la, "m": m, "largest_neutral_mu": float(np.nanmax(roots)),
-                             "k_samples": len(k)})
         progress()
+    figure_roots = {**azimuthal_roots(figure_axon, k, (0,)), **figure_roots}
     write_csv(out / "tables" / "azimuthal.csv", rows, ["rho", "lambda_a", "m", "largest_neutral_mu", "k_samples"])
-    files = _figure(plot_azimuthal(k, figure_roots, 0.8, LAMBDA_FEM), out, f"azimuthal_rho0.8_la{LAMBDA_FEM:g}")
+    files = _figure(plot_azimuthal(k, figure_roots, figure_axon), out, azimuthal_stem(figure_axon))
     return {"rows": rows, "stable": all(r["largest_neutral_mu"] <= 0 for r in rows), "files": files}
 
 
 def step_postbuckle(plan: Plan, out: Path, progress, rho: float) -> dict:
     """One FEM continuation mu = 1 -> mu_max at k_cr (resumes an interrupted run)."""
-    from .fem.postbuckle import run_postbuckle
-    from .postbuckling_plots import read_branch
+    from ..fem.forms import Discretisation
+    from ..plotting.postbuckling import read_branch
+    from .postbuckle import run_postbuckle
 
     run_dir = out / "runs" / f"rho{rho:g}"
-    resume = (run_dir / "checkpoint_rank0.npz").exists()
-    summary = run_postbuckle(rho, LAMBDA_FEM, run_dir, h=plan.h, mu_max=plan.mu_max, resume=resume,
-                             save_at=plan.save_at, progress=progress)
+    summary = run_postbuckle(paper.fem_axon(rho), run_dir, disc=Discretisation(h=plan.h), mu_max=plan.mu_max,
+                             resume=has_checkpoint(run_dir), save_at=plan.save_at, progress=progress)
     if summary["error"]:
         raise RuntimeError(summary["error"])
     branch = read_branch(run_dir / "branch.csv")
@@ -183,18 +177,18 @@ def step_postbuckle(plan: Plan, out: Path, progress, rho: float) -> dict:
 
 def step_pitchfork(plan: Plan, out: Path, progress) -> dict:
     """Supercritical pitchfork: exponent of Delta r ~ (mu - mu_c)^beta (perfect axon, branch switching)."""
-    from .fem.postbuckle import pitchfork_fit
+    from .onset import pitchfork_fit
 
-    res = pitchfork_fit(0.8, LAMBDA_FEM, plan.pitchfork_h, out / "runs" / "pitchfork_rho0.8")
+    res = pitchfork_fit(paper.fem_axon(0.8), plan.pitchfork_h, out / "runs" / "pitchfork_rho0.8")
     progress()
     return res
 
 
 def step_figures(plan: Plan, out: Path, progress) -> dict:
     """Figs. 5-8 and the animations from the two post-buckling runs."""
-    from .postbuckling_plots import load_run, write_figures
+    from ..plotting.postbuckling import load_run, write_figures
 
-    runs = [load_run(out / "runs" / f"rho{rho:g}") for rho in FIG_RHOS]
+    runs = [load_run(out / "runs" / f"rho{rho:g}") for rho in paper.FIGURE_RHOS]
     files = write_figures(runs, out / "figures")
     progress()
     return {"files": [str(Path(f).relative_to(out)) for f in files]}
@@ -202,7 +196,7 @@ def step_figures(plan: Plan, out: Path, progress) -> dict:
 
 def _steps(plan):
     steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2)]
-    steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in FIG_RHOS]
+    steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("pitchfork", step_pitchfork, 1), ("figures", step_figures, 1)]
     return steps
 

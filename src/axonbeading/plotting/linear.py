@@ -1,6 +1,6 @@
 """Figures of the linear stability analysis (paper Figs. 3 and 4, mode shapes).
 
-Each function takes result objects from ``stability`` and returns a matplotlib
+Each function takes result objects from ``linear`` and returns a matplotlib
 figure; saving is left to ``io.save_figure``.
 """
 
@@ -24,7 +24,7 @@ def plot_marginal_curves(panels, critical=None):
     for ax, (title, curves) in zip(axes[:, 0], panels.items()):
         cmap = plt.get_cmap("viridis")
         for i, c in enumerate(curves):
-            ax.plot(c.k, c.mu, color=cmap(i / max(1, len(curves) - 1)), label=rf"$\lambda_a={c.lambda_a:g}$")
+            ax.plot(c.k, c.mu, color=cmap(i / max(1, len(curves) - 1)), label=_strain_label(c.axon))
         for cp in (critical or {}).get(title, []):
             if cp.k_cr is not None:
                 ax.plot(cp.k_cr, cp.mu_cr, "o", color="tab:orange", ms=4)
@@ -36,6 +36,12 @@ def plot_marginal_curves(panels, critical=None):
     axes[-1, 0].set_xlabel(r"$k$ (units of $1/R_o$)")
     fig.tight_layout()
     return fig
+
+
+def _strain_label(axon):
+    if axon.isotropic:
+        return rf"$\lambda_a={axon.lambda_a:g}$"
+    return rf"$\lambda_\theta={axon.lambda_theta:g}$, $\lambda_z={axon.lambda_z:g}$"
 
 
 def plot_critical_map(cmap_result):
@@ -66,22 +72,22 @@ def plot_mode_shape(ms):
     """Critical mode: ``U(R), W(R)`` (and ``V`` for m >= 1) and the pressure ``P(R)``."""
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.5))
     ax1.plot(ms.R, ms.U, label="U")
-    if ms.m:
+    if ms.mode.m:
         ax1.plot(ms.R, ms.V, label="V")
     ax1.plot(ms.R, ms.W, label="W")
     ax2.plot(ms.R, ms.P, color="tab:red", label="P")
     for ax in (ax1, ax2):
-        ax.axvline(ms.rho, color="gray", ls="--", lw=0.8)
+        ax.axvline(ms.axon.rho, color="gray", ls="--", lw=0.8)
         ax.set_xlabel(r"$R/R_o$")
         ax.legend()
         ax.grid(alpha=0.3)
-    ax1.set_title(rf"mode $k={ms.k:.4f}$, $\mu={ms.mu:.4g}$ ($\rho={ms.rho:g}$, $\lambda_a={ms.lambda_a:g}$)", fontsize=9)
+    ax1.set_title(rf"mode $k={ms.mode.k:.4f}$, $\mu={ms.mu:.4g}$ ($\rho={ms.axon.rho:g}$, {_strain_label(ms.axon)})", fontsize=9)
     ax2.set_title("incremental pressure", fontsize=9)
     fig.tight_layout()
     return fig
 
 
-def plot_azimuthal(k, roots_by_m, rho, lambda_a):
+def plot_azimuthal(k, roots_by_m, axon):
     """Largest real neutral ``mu`` against ``k`` for each azimuthal number (stable where < 0)."""
     fig, ax = plt.subplots(figsize=(5.5, 3.5))
     for m, roots in roots_by_m.items():
@@ -92,7 +98,7 @@ def plot_azimuthal(k, roots_by_m, rho, lambda_a):
     ax.set_yscale("symlog", linthresh=1.0)
     ax.set_xlabel(r"$k$")
     ax.set_ylabel(r"largest real neutral $\mu$")
-    ax.set_title(rf"neutral stiffness ratios, $\rho={rho:g}$, $\lambda_a={lambda_a:g}$", fontsize=9)
+    ax.set_title(rf"neutral stiffness ratios, $\rho={axon.rho:g}$, {_strain_label(axon)}", fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()

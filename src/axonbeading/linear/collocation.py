@@ -5,14 +5,14 @@ matrix, the Riccati equation or the Bessel solutions: the incremental
 equations are discretised directly in ``(U, V, W, P)`` in both layers.
 
 Incremental stresses (``dP = mu Gamma B + p Gamma^T - dp I``, moduli
-``c = mu B_RR``, ``d = mu B_TT``, base pressure ``p``; angular and axial
-factors as in ``stroh``)::
+``c = mu B_RR``, ``d_T = mu B_TT``, ``d_Z = mu B_ZZ``, base pressure ``p``, all from
+``BaseState``; angular and axial factors as in ``stroh``)::
 
-    S_RR = (c + p) U' - P             S_RT = c V' - p (m U + V)/R
-    S_RZ = c W' - p k U               P_TR = -d (m U + V)/R + p V'
-    P_TT = (d + p)(U + m V)/R - P     P_ZT = -d m W/R - p k V
-    P_RZ' = -d k U + p W'             P_TZ = -d k V - p m W/R
-    P_ZZ = (d + p) k W - P
+    S_RR = (c + p) U' - P               S_RT = c V' - p (m U + V)/R
+    S_RZ = c W' - p k U                 P_TR = -d_T (m U + V)/R + p V'
+    P_TT = (d_T + p)(U + m V)/R - P     P_ZT = -d_T m W/R - p k V
+    P_RZ' = -d_Z k U + p W'             P_TZ = -d_Z k V - p m W/R
+    P_ZZ = (d_Z + p) k W - P
 
 (``P_TR`` is the (R, Theta) component with the divergence on the second index,
 ``P_RZ'`` the (R, Z) one) and equilibrium ``Div dP = 0``::
@@ -35,6 +35,10 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
+
+from ..basestate import BaseState
+from ..constitutive import active_metric
+from ..model import Axon, Mode
 
 
 __all__ = ["cheb", "default_points", "neutral_mus", "marginal_mu"]
@@ -68,7 +72,7 @@ def _core_grid(rho: float, n: int):
     return x[:n], {1: Dp, -1: Dm}
 
 
-def _layer_equations(R, Dfun, m, k, c, d, p, with_v):
+def _layer_equations(R, Dfun, m, k, moduli, with_v):
     """Stress operators and equilibrium operators of one layer on its nodes.
 
     ``Dfun(parity)`` returns the differentiation matrix for a nodal function of
@@ -81,7 +85,7 @@ def _layer_equations(R, Dfun, m, k, c, d, p, with_v):
     sm = (-1) ** m  # parity of W, P
     su = -sm  # parity of U, V
     invR = np.diag(1.0 / R)
-    c, d, p = (np.diag(np.broadcast_to(np.asarray(v, dtype=FLOAT), R.shape)) for v in (c, d, p))
+    c, d_t, d_z, p = (np.diag(np.broadcast_to(np.asarray(v, dtype=FLOAT), R.shape)) for v in moduli)
     Du, Dw = Dfun(su), Dfun(sm)
 
     if with_v:
@@ -103,12 +107,12 @@ def _layer_equations(R, Dfun, m, k, c, d, p, with_v):
     S_RR = (c + p) @ dU - P
     S_RT = c @ dV - p @ invR @ (m * U + V)
     S_RZ = c @ dW - k * p @ U
-    P_TR = -d @ invR @ (m * U + V) + p @ dV
-    P_TT = (d + p) @ invR @ (U + m * V) - P
-    P_ZT = -m * d @ invR @ W - k * p @ V
-    P_RZ = -k * d @ U + p @ dW
-    P_TZ = -k * d @ V - m * p @ invR @ W
-    P_ZZ = k * (d + p) @ W - P
+    P_TR = -d_t @ invR @ (m * U + V) + p @ dV
+    P_TT = (d_t + p) @ invR @ (U + m * V) - P
+    P_ZT = -m * d_t @ invR @ W - k * p @ V
+    P_RZ = -k * d_z @ U + p @ dW
+    P_TZ = -k * d_z @ V - m * p @ invR @ W
+    P_ZZ = k * (d_z + p) @ W - P
 
     # parities: S_RR, S_RT like P (sm); S_RZ like U (su)
     E_R = Dfun(sm) @ S_RR + invR @ (m * P_TR + S_RR - P_TT) + k * P_RZ
@@ -121,20 +125,18 @@ def _layer_equations(R, Dfun, m, k, c, d, p, with_v):
     return out
 
 
-def _system(k: float, m: int, rho: float, lambda_a: float, mu: float, n_core: int, n_cortex: int):
+def _system(axon: Axon, k: float, m: int, mu: float, n_core: int, n_cortex: int):
     with_v = m != 0
-    k, rho, lambda_a, mu = FLOAT(k), FLOAT(rho), FLOAT(lambda_a), FLOAT(mu)
-    # axoplasm: c = d = 1, p = C1
+    k, rho, mu = FLOAT(k), FLOAT(axon.rho), FLOAT(mu)
+    state = BaseState(rho, active_metric(FLOAT(axon.lambda_theta), FLOAT(axon.lambda_z)), mu)
+    # axoplasm: c = d_T = d_Z = 1, p = C1
     Rc, Dc = _core_grid(rho, n_core)
-    A = (lambda_a**6 - 1) / lambda_a**2
-    core = _layer_equations(Rc, lambda s: Dc[s], m, k, 1.0, 1.0, 1 + mu * A * np.log(rho), with_v)
+    core = _layer_equations(Rc, lambda s: Dc[s], m, k, state.axoplasm_moduli(), with_v)
     # cortex on [rho, 1], node 0 at R = 1, last node at R = rho
     x, D = cheb(n_cortex - 1)
     Ro = rho + (1.0 - rho) * (x + 1.0) / 2.0
     Do = D * 2.0 / (1.0 - rho)
-    b_rr, b_tt = lambda_a**4, lambda_a**-2
-    p_o = mu * (A * np.log(Ro) + b_rr)
-    cortex = _layer_equations(Ro, lambda s: Do, m, k, mu * b_rr, mu * b_tt, p_o, with_v)
+    cortex = _layer_equations(Ro, lambda s: Do, m, k, state.cortex_moduli(Ro), with_v)
 
     nf = 4 if with_v else 3
     nc, no = len(Rc), len(Ro)
@@ -165,10 +167,10 @@ def _system(k: float, m: int, rho: float, lambda_a: float, mu: float, n_core: in
     return np.vstack(rows)
 
 
-def _pencil(k, m, rho, lambda_a, n_core, n_cortex):
-    """Row- and column-equilibrated ``(A0, A1)`` with ``(A0 + mu A1) x = 0``."""
-    A0 = _system(k, m, rho, lambda_a, 0.0, n_core, n_cortex)
-    A1 = _system(k, m, rho, lambda_a, 1.0, n_core, n_cortex) - A0
+def _pencil(axon: Axon, k, m, n_core, n_cortex):
+    """Row- and column-equilibrated ``(A0, A1)`` with ``(A0 + mu A1) x = 0`` (the model is affine in mu)."""
+    A0 = _system(axon, k, m, 0.0, n_core, n_cortex)
+    A1 = _system(axon, k, m, 1.0, n_core, n_cortex) - A0
     r = 1.0 / np.maximum(np.abs(A0).max(1), np.abs(A1).max(1))
     A0, A1 = A0 * r[:, None], A1 * r[:, None]
     c = 1.0 / np.maximum(np.abs(A0).max(0), np.abs(A1).max(0))
@@ -200,8 +202,8 @@ def _refine(A0, A1, mu, iters: int = 8):
     return float(mu)
 
 
-def _candidates(k, m, rho, lambda_a, n_core, n_cortex, mu_max):
-    A0, A1 = _pencil(k, m, rho, lambda_a, n_core, n_cortex)
+def _candidates(axon, k, m, n_core, n_cortex, mu_max):
+    A0, A1 = _pencil(axon, k, m, n_core, n_cortex)
     ev = scipy.linalg.eigvals(A0.astype(float), -A1.astype(float))
     ev = ev[np.isfinite(ev)]
     real = ev[np.abs(ev.imag) <= 1e-6 * np.abs(ev)].real
@@ -209,29 +211,32 @@ def _candidates(k, m, rho, lambda_a, n_core, n_cortex, mu_max):
     return A0, A1, real
 
 
-def default_points(k: float, m: int, rho: float, lambda_a: float) -> int:
-    """Cortex points resolving its boundary layers, of width ``lambda_a**3 / sqrt(m**2 + k**2)``."""
-    q = np.hypot(m, k) * lambda_a**-3
-    return max(32, int(np.ceil(8.0 * np.sqrt((1.0 - rho) * q))))
+def default_points(axon: Axon, mode: Mode) -> int:
+    """Cortex points resolving its boundary layers, of width ``sqrt(c / max(d_T, d_Z)) / sqrt(m**2 + k**2)``."""
+    B_rr, B_tt, B_zz = active_metric(axon.lambda_theta, axon.lambda_z)
+    q = np.hypot(mode.m, mode.k) * np.sqrt(max(B_tt, B_zz) / B_rr)
+    return max(32, int(np.ceil(8.0 * np.sqrt((1.0 - axon.rho) * q))))
 
 
-def neutral_mus(k: float, m: int, rho: float, lambda_a: float, n_core: int = 20, n_cortex: int | None = None, mu_max: float = 1e8):
-    """Real neutral stiffness ratios ``0 < mu < mu_max`` at wave number ``k`` (sorted).
+def neutral_mus(axon: Axon, mode: Mode, n_core: int = 20, n_cortex: int | None = None, mu_max: float = 1e8):
+    """Real neutral stiffness ratios ``0 < mu < mu_max`` of the mode ``(k, m)`` (one wave number), sorted.
 
     Candidates from the QZ algorithm at two resolutions; those that agree (to 1e-3)
     are kept, as spurious modes of the discretisation do not converge,
     and polished by Newton's method on the bordered collocation system.
     """
+    axon.require_no_tension("the collocation method")
+    k, m = float(mode.k), mode.m
     if n_cortex is None:
-        n_cortex = default_points(k, m, rho, lambda_a)
-    A0, A1, fine = _candidates(k, m, rho, lambda_a, n_core, n_cortex, mu_max)
-    _, _, coarse = _candidates(k, m, rho, lambda_a, n_core - 4, n_cortex - 6, mu_max)
+        n_cortex = default_points(axon, mode)
+    A0, A1, fine = _candidates(axon, k, m, n_core, n_cortex, mu_max)
+    _, _, coarse = _candidates(axon, k, m, n_core - 4, n_cortex - 6, mu_max)
     keep = [mu for mu in fine if coarse.size and np.min(np.abs(coarse - mu)) <= 1e-3 * mu]
     return np.array(sorted(_refine(A0, A1, mu) for mu in keep))
 
 
-def marginal_mu(k: float, m: int, rho: float, lambda_a: float, mu_min: float = 1.0, **kw):
-    """Smallest neutral ``mu > mu_min`` at ``k`` by collocation (NaN if none)."""
-    mus = neutral_mus(k, m, rho, lambda_a, **kw)
+def marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0, **kw) -> float:
+    """Smallest neutral ``mu > mu_min`` of the mode by collocation (NaN if none)."""
+    mus = neutral_mus(axon, mode, **kw)
     mus = mus[mus > mu_min]
     return float(mus[0]) if mus.size else float("nan")

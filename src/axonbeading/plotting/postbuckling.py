@@ -154,7 +154,7 @@ def animate(run, path, periods=2, frames=60, fps=12):
         ax.set_xlim(run.outer[i, 0, 0], run.outer[i, 0, 0] + periods * L)
         ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[i]:.4g}$", fontsize=9)
 
-    from .io import atomic_path
+    from ..io import atomic_path
 
     anim = FuncAnimation(fig, draw, frames=idx)
     with atomic_path(path) as tmp:
@@ -165,7 +165,7 @@ def animate(run, path, periods=2, frames=60, fps=12):
 
 def write_figures(runs, out) -> list[Path]:
     """Figs. 5-8 (PNG and PDF) and one GIF animation per run into ``out``; returns the paths."""
-    from .io import save_figure
+    from ..io import save_figure
 
     out = Path(out)
     files = []

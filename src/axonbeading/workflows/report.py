@@ -14,7 +14,8 @@ from dataclasses import asdict, dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from .io import atomic_write_text
+from .. import paper
+from ..io import atomic_write_text
 
 __all__ = ["Check", "checks", "write_report"]
 
@@ -37,20 +38,18 @@ def _f(x, spec=".4g"):
 
 def checks(results: dict) -> list[Check]:
     """The paper's statements checked against ``results`` (the dict returned by ``reproduce``)."""
-    from .reproduce import DATAR_WAVELENGTH, PAPER_K_RANGE, PAPER_WAVELENGTH_RANGE
-
     lin, cmap, azi = results["linear"], results["map"], results["azimuthal"]
     cps = lin["critical_points"]
     ks = [c["k_cr"] for c in cps]
     wl = [c["wavelength"] for c in cps]
     out = [
         Check("k_cr of the figures' parameters (rho = 0.8, 0.9; lambda_a = 0.2 ... 0.6)",
-              f"in [{PAPER_K_RANGE[0]}, {PAPER_K_RANGE[1]}]", f"[{min(ks):.4f}, {max(ks):.4f}]; "
+              f"in [{paper.K_RANGE[0]}, {paper.K_RANGE[1]}]", f"[{min(ks):.4f}, {max(ks):.4f}]; "
               f"whole map (rho {cmap['rho'][0]:g} ... {cmap['rho'][-1]:g}): [{cmap['k_cr_range'][0]:.4f}, {cmap['k_cr_range'][1]:.4f}]",
-              PAPER_K_RANGE[0] <= min(ks) and max(ks) <= PAPER_K_RANGE[1]),
-        Check("wavelength 2 pi / k_cr of the figures' parameters", f"{PAPER_WAVELENGTH_RANGE[0]} ... {PAPER_WAVELENGTH_RANGE[1]} Ro",
+              paper.K_RANGE[0] <= min(ks) and max(ks) <= paper.K_RANGE[1]),
+        Check("wavelength 2 pi / k_cr of the figures' parameters", f"{paper.WAVELENGTH_RANGE[0]} ... {paper.WAVELENGTH_RANGE[1]} Ro",
               f"{min(wl):.3f} ... {max(wl):.3f} Ro; whole map {cmap['wavelength_range'][0]:.3f} ... {cmap['wavelength_range'][1]:.3f} Ro",
-              PAPER_WAVELENGTH_RANGE[0] <= min(wl) and max(wl) <= PAPER_WAVELENGTH_RANGE[1]),
+              paper.WAVELENGTH_RANGE[0] <= min(wl) and max(wl) <= paper.WAVELENGTH_RANGE[1]),
     ]
     by_rho = {}
     for c in cps:
@@ -67,10 +66,10 @@ def checks(results: dict) -> list[Check]:
     out.append(Check("finite critical wavelength (the elastic Rayleigh-Plateau instability has an infinite one)",
                      "finite k_cr", f"0 < k_cr for every unstable point; mu(k = 0.02) / mu_cr >= {ratio:.3g}: the marginal "
                      "curve rises again at long waves", ratio > 1 and min(ks) > 0))
-    lo, hi = DATAR_WAVELENGTH[0] - DATAR_WAVELENGTH[1], DATAR_WAVELENGTH[0] + DATAR_WAVELENGTH[1]
+    lo, hi = paper.DATAR_WAVELENGTH[0] - paper.DATAR_WAVELENGTH[1], paper.DATAR_WAVELENGTH[0] + paper.DATAR_WAVELENGTH[1]
     pts = cmap["datar_points"]
     lam_in = sorted({la for _, la in pts})
-    out.append(Check("agreement with Datar et al. 2019 (PC12 neurites)", f"{DATAR_WAVELENGTH[0]} +- {DATAR_WAVELENGTH[1]} Ro",
+    out.append(Check("agreement with Datar et al. 2019 (PC12 neurites)", f"{paper.DATAR_WAVELENGTH[0]} +- {paper.DATAR_WAVELENGTH[1]} Ro",
                      f"{len(pts)} of {cmap['points']} map points predict a wavelength in [{lo:.3f}, {hi:.3f}] Ro"
                      + (f" (lambda_a = {', '.join(f'{v:.3g}' for v in lam_in)})" if lam_in else ""), bool(pts)))
     worst = max(r["largest_neutral_mu"] for r in azi["rows"])
@@ -78,7 +77,7 @@ def checks(results: dict) -> list[Check]:
                      f"largest real neutral mu over k, rho, lambda_a: {worst:.3g} (no positive threshold)", azi["stable"]))
     out.append(Check("no beading without active contraction (lambda_a = 1)", "(implied)",
                      "stable for every mu" if lin["lambda_a_1_stable"] else "unstable", lin["lambda_a_1_stable"]))
-    fem = [results.get(f"postbuckle_rho{rho:g}") for rho in (0.8, 0.9)]
+    fem = [results.get(f"postbuckle_rho{rho:g}") for rho in paper.FIGURE_RHOS]
     if all(fem):
         rel = [f["summary"]["relative_difference"] for f in fem]
         out.append(Check("FEM thresholds match the linear analysis", "\"perfect match\"",
@@ -147,7 +146,7 @@ def _markdown(plan, results, timings, versions) -> str:
           "",
           "![azimuthal](figures/azimuthal_rho0.8_la0.5.png)",
           ""]
-    fem = [results.get(f"postbuckle_rho{rho:g}") for rho in (0.8, 0.9)]
+    fem = [results.get(f"postbuckle_rho{rho:g}") for rho in paper.FIGURE_RHOS]
     if all(fem):
         md += ["## Post-buckling by finite elements (Figs. 5 - 8)", "",
                f"DOLFINx, P2 displacement / P0 pressure, structured mesh h = {plan.h:g}, imperfection 2.5e-5, one "

@@ -1,4 +1,13 @@
-"""Periodic and Dirichlet constraints by a prolongation matrix (works under MPI).
+"""Constraints of the axon: which dofs are fixed or tied, and the prolongation matrix that imposes them (works under MPI).
+
+The constraint sets, located on the unperturbed reference mesh:
+
+* ``axis``: ``u_R = 0`` on ``R = 0`` (regularity);
+* ``section(Z0)``: ``u_Z = 0`` on the cross-section ``Z = Z0`` -- on a periodic cell it removes
+  the rigid translation and the phase of the pattern (whose zero mode would make the
+  Jacobian singular on the beaded branch), restricting the problem to deformations
+  mirror-symmetric about ``Z0``; on a tethered axon it is a sliding end;
+* ``periodic_faces``: the dofs on ``Z = 0`` and ``Z = L``, tied component by component.
 
 DOLFINx has no periodic constraint of its own.  Here the free unknowns are the
 full degrees of freedom less (a) the slaves on ``Z = L``, each tied to its
@@ -17,16 +26,51 @@ local, so the reduction is the same on any number of processes.
 from __future__ import annotations
 
 import numpy as np
+from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-__all__ = ["PeriodicReduction"]
+__all__ = ["Reduction", "collapse", "axis", "section", "periodic_faces"]
 
 
-class PeriodicReduction:
+def collapse(sub):
+    """``(V, dofs)``: the collapsed subspace and its dofs in the parent space, as an index array."""
+    V, m = sub.collapse()
+    return V, np.asarray(m[0] if len(m) == 1 and np.ndim(m[0]) else m)
+
+
+def _displacement(W, c):
+    """The subspace of displacement component ``c`` (0: u_Z, 1: u_R) and its collapsed space."""
+    sub = W.sub(0).sub(c)
+    return sub, sub.collapse()[0]
+
+
+def axis(W) -> np.ndarray:
+    """Local dofs of ``u_R`` on the axis ``R = 0``."""
+    sub, V = _displacement(W, 1)
+    return fem.locate_dofs_geometrical((sub, V), lambda x: np.isclose(x[1], 0.0))[0]
+
+
+def section(W, Z0: float) -> np.ndarray:
+    """Local dofs of ``u_Z`` on the cross-section ``Z = Z0``."""
+    sub, V = _displacement(W, 0)
+    return fem.locate_dofs_geometrical((sub, V), lambda x: np.isclose(x[0], Z0))[0]
+
+
+def periodic_faces(W, L: float) -> list:
+    """Per displacement component, ``(dofs, coordinates)`` of the dofs on ``Z = 0`` and ``Z = L``."""
+    out = []
+    for c in range(2):
+        sub, V = _displacement(W, c)
+        wd, vd = fem.locate_dofs_geometrical((sub, V), lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], L))
+        out.append((wd, V.tabulate_dof_coordinates()[vd]))
+    return out
+
+
+class Reduction:
     """Prolongation ``P`` from the constrained (reduced) space to the full mixed space.
 
-    ``pairs`` is a list of ``(W_sub_dofs, coords)`` per displacement component:
+    ``components`` is a list of ``(W_sub_dofs, coords)`` per displacement component (empty: no periodicity):
     local dof indices in the full space (owned and ghost) with their dof
     coordinates; ``dirichlet`` the local full-space dofs fixed to zero; ``L`` the
     period in ``x[0]``.
@@ -73,7 +117,7 @@ class PeriodicReduction:
             ys, rs = lookup[c]
             j = int(np.argmin(np.abs(ys - y)))
             if abs(ys[j] - y) > tol:
-                raise RuntimeError(f"no periodic master for a dof at R = {y:g}")
+                raise ValueError(f"no periodic master for a dof at R = {y:g}")
             cols[d] = rs[j]
         N_red = comm.allreduce(n_red, op=MPI.SUM)
         P = PETSc.Mat().createAIJ(((n_owned, im.size_global * bs), (n_red, N_red)), nnz=(1, 1), comm=comm)

@@ -1,0 +1,120 @@
+"""The exact base state of the straight axon (Riccobelli 2021, Sec. II, eqs. 8-9).
+
+The reference configuration ``F = I`` is an equilibrium for every parameter: in the cortex
+``Fe = Fa^-1``, ``P = mu B - p I`` with ``B = diag(B_RR, B_TT, B_ZZ)`` (``constitutive``),
+in the axoplasm ``P = I - p I``.  Radial equilibrium ``dP_RR/dR + (P_RR - P_TT)/R = 0``
+gives, with ``A = B_RR - B_TT`` (``(lambda_a^6 - 1)/lambda_a^2`` when isotropic)::
+
+    cortex:    p(R) = mu (A log R + B_RR) + Gamma      (free surface P_RR(1) = -Gamma),
+    axoplasm:  p    = C1 = 1 + mu A log(rho) + Gamma   (continuity of P_RR at R = rho),
+
+where ``Gamma >= 0`` is the surface tension of the outer surface (its normal traction on the
+unit cylinder is ``-Gamma``; 0 in the paper).  For ``Gamma = 0`` these are eq. (9) and the
+constants after it.  The axial and hoop stresses need no condition: the axon's length is
+fixed (periodic cell, or tethered ends).
+
+``BaseState`` evaluates these for one axon or, with array-valued ``rho`` (and ``mu``), for a
+batch: the vectorised kernels of ``linear`` take it.  ``mu`` may also be a UFL expression
+and ``log`` ``ufl.ln``: the finite elements build their base-pressure split from the same
+formulas (``fem.forms``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constitutive import AXOPLASM_METRIC, active_metric, strain_energy, tangent_moduli
+from .model import Axon
+
+__all__ = ["BaseState"]
+
+
+@dataclass(frozen=True)
+class BaseState:
+    """The straight axon: ``rho`` (float or array), cortex metric ``B``, ``mu``, ``gamma``."""
+
+    rho: float | np.ndarray
+    metric: tuple
+    mu: object = 1.0
+    gamma: float = 0.0
+
+    @classmethod
+    def of(cls, axon: Axon, mu=None) -> "BaseState":
+        """The base state of ``axon`` at ``mu`` (default ``axon.mu``)."""
+        mu = axon.mu if mu is None else mu
+        if mu is None:
+            raise ValueError("the base state needs mu: set Axon.mu or pass mu")
+        return cls(axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), mu, axon.gamma)
+
+    @classmethod
+    def batch(cls, axons, mu=1.0) -> "BaseState":
+        """Axons that differ only in ``rho``, as one state with an array ``rho`` (for vectorised kernels)."""
+        axons = list(axons)
+        first = axons[0]
+        if any((a.lambda_theta, a.lambda_z, a.gamma) != (first.lambda_theta, first.lambda_z, first.gamma) for a in axons):
+            raise ValueError("a batch of axons must share the active strain and the surface tension")
+        return cls(np.array([a.rho for a in axons]), active_metric(first.lambda_theta, first.lambda_z), mu, first.gamma)
+
+    def with_mu(self, mu) -> "BaseState":
+        return dataclasses.replace(self, mu=mu)
+
+    def with_rho(self, rho) -> "BaseState":
+        return dataclasses.replace(self, rho=rho)
+
+    @property
+    def pressure_slope(self):
+        """``A = B_RR - B_TT``: ``p = mu A log R + const`` in the cortex."""
+        return self.metric[0] - self.metric[1]
+
+    def cortex_pressure(self, R, log=np.log):
+        """``p(R) = mu (A log R + B_RR) + Gamma`` (``rho <= R <= 1``)."""
+        p = self.mu * (self.pressure_slope * log(R) + self.metric[0])
+        return p + self.gamma if self.gamma else p
+
+    @property
+    def axoplasm_pressure_slope(self):
+        """``dC1/dmu = A log(rho)``: the axoplasm pressure is affine in ``mu``."""
+        return self.pressure_slope * np.log(self.rho)
+
+    def axoplasm_pressure(self):
+        """``C1 = 1 + mu A log(rho) + Gamma``, uniform in ``R < rho``."""
+        p = 1.0 + self.mu * self.axoplasm_pressure_slope
+        return p + self.gamma if self.gamma else p
+
+    def pressure(self, R):
+        """The Lagrange multiplier ``p(R)`` of the base state, eq. (9)."""
+        R = np.asarray(R, dtype=float)
+        cortex = self.cortex_pressure(np.where(R > 0, R, 1.0))
+        return np.where(R < self.rho, self.axoplasm_pressure(), cortex)
+
+    def nominal_stress(self, R):
+        """Diagonal nominal stress ``(P_RR, P_TT, P_ZZ)`` at ``R``, eq. (8)."""
+        R = np.asarray(R, dtype=float)
+        p = self.pressure(R)
+        inner = R < self.rho
+        c, d_t, d_z = tangent_moduli(self.metric, self.mu)
+        return tuple(np.where(inner, 1.0, m) - p for m in (c, d_t, d_z))
+
+    def energy_density(self, R):
+        """Strain energy density ``W(I)`` at ``R``: 0 in the axoplasm, ``mu/2 (tr B - 3)`` in the cortex."""
+        R = np.asarray(R, dtype=float)
+        identity = np.eye(3)
+        cortex = strain_energy(identity, self.metric, self.mu)
+        return np.where(R < self.rho, strain_energy(identity, AXOPLASM_METRIC, 1.0), cortex)
+
+    def reference_energy(self, length: float):
+        """Exact elastic energy ``E_th`` of a straight axon of this length, per radian:
+        ``int_0^L int_rho^1 W R dR dZ = W_cortex (1 - rho^2) L / 2`` (times ``2 pi`` for the whole cylinder)."""
+        return strain_energy(np.eye(3), self.metric, self.mu) * 0.5 * (1.0 - self.rho**2) * length
+
+    def cortex_moduli(self, R):
+        """``(c, d_T, d_Z, p)`` of the cortex at ``R``: the coefficients of the Stroh matrix."""
+        c, d_t, d_z = tangent_moduli(self.metric, self.mu)
+        return c, d_t, d_z, self.cortex_pressure(R)
+
+    def axoplasm_moduli(self):
+        """``(c, d_T, d_Z, p) = (1, 1, 1, C1)`` of the passive axoplasm."""
+        return 1.0, 1.0, 1.0, self.axoplasm_pressure()

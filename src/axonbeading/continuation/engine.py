@@ -1,0 +1,418 @@
+"""A continuation engine that knows no physics: steps, events, branch switching, restarts.
+
+``continuation(problem, settings, run_dir)`` follows the solutions of ``F(x, lambda) = 0`` of
+a problem implementing ``protocol.ContinuationProblem`` from ``settings.start`` towards
+``settings.stop`` (either direction), in ``s = lambda`` or ``s = log lambda`` as the problem's
+``Parameter`` says:
+
+* **natural** steps: secant predictor in ``s``, Newton at fixed ``lambda``;
+* **arclength** steps (pseudo-arclength): the quadratic through the last three points (the
+  secant after a start or a branch switch), parametrised by chord length in the norm
+  ``sqrt(sum w x^2 + s^2)``, and the bordered corrector (``newton``); such a run passes folds;
+* **step control**: shrink on non-convergence, or when the number of unstable directions
+  changes over a step longer than ``ds_min`` (refine before accepting); grow after easy steps;
+* **events**: a change in the number of unstable directions between two accepted points
+  (the inertia if the problem knows it, else the sign of the computed eigenvalues).  The
+  event is located by the Illinois method on the crossing eigenvalue, along the natural
+  parameter (natural runs) or along the chord between the two points with the bordered
+  corrector (arclength runs); it is a *fold* if the parameter turns there (the parameter
+  component of the tangent changes sign), else a *bifurcation*;
+* **branch switching** at a bifurcation (``switch_amplitude > 0``): a bordered step from the
+  located state along the critical eigenvector ``Stability.mode``, at fixed projection on it,
+  so that Newton cannot fall back onto the old branch;
+* **the store** (``store``): ``branch.csv`` appended point by point, ``checkpoint_rank*.npz``
+  after every point (once an event on it is handled); ``resume=True`` continues from the
+  checkpoint and gives the branch of an uninterrupted run.
+
+Returns a ``Branch``: the points (dicts: the parameter, the problem's observables, Newton
+iterations, step, eigenvalues, number of unstable directions, stability) and the events.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .newton import Correctors, NewtonSettings
+from .protocol import ConvergenceError, Stability
+from .store import BranchStore, Cursor
+
+__all__ = ["Settings", "Event", "Branch", "ContinuationError", "continuation"]
+
+
+class ContinuationError(RuntimeError):
+    """The continuation stopped before ``settings.stop``; ``branch`` holds every point accepted so far."""
+
+    def __init__(self, message, branch=None):
+        super().__init__(message)
+        self.branch = branch
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Options of a continuation run, checked once.  Steps are in ``s`` (the parameter or its log,
+    ``Parameter.scale``) for natural steps, and in the arclength norm for arclength steps."""
+
+    start: float
+    stop: float
+    ds: float = 0.2
+    ds_min: float = 1e-4
+    ds_max: float = 0.25
+    grow: float = 1.5
+    shrink: float = 0.5
+    easy_iterations: int = 3
+    max_points: int = 2000
+    eigenvalues: bool = True
+    locate_tol: float = 1e-6  # on s (natural) or on the arclength along the bracket (arclength)
+    zero_tol: float = 1e-6  # |eigenvalue| below this is neutral, when the problem gives no inertia
+    method: str = "natural"  # or "arclength"
+    switch_amplitude: float = 0.0  # > 0: at a bifurcation, step onto the new branch along the critical mode
+    newton: NewtonSettings = field(default_factory=NewtonSettings)
+
+    def __post_init__(self):
+        problems = []
+        if not (math.isfinite(self.start) and math.isfinite(self.stop)) or self.start == self.stop:
+            problems.append(f"start and stop must be finite and different, got {self.start!r}, {self.stop!r}")
+        if not 0 < self.ds_min <= self.ds <= self.ds_max:
+            problems.append(f"need 0 < ds_min <= ds <= ds_max, got {self.ds_min:g}, {self.ds:g}, {self.ds_max:g}")
+        if not (self.grow >= 1 and 0 < self.shrink < 1):
+            problems.append(f"need grow >= 1 and 0 < shrink < 1, got {self.grow:g}, {self.shrink:g}")
+        if self.method not in ("natural", "arclength"):
+            problems.append(f"method must be 'natural' or 'arclength', got {self.method!r}")
+        if self.max_points < 1 or self.locate_tol <= 0 or self.zero_tol < 0 or self.switch_amplitude < 0:
+            problems.append("need max_points >= 1, locate_tol > 0, zero_tol >= 0, switch_amplitude >= 0")
+        if problems:
+            raise ValueError("invalid continuation settings: " + "; ".join(problems))
+
+
+@dataclass(frozen=True)
+class Event:
+    """A change in the number of unstable directions, located on the branch."""
+
+    kind: str  # "bifurcation" or "fold"
+    value: float  # the parameter at the located point
+    index: int  # the first point past it (an index into Branch.points)
+    n_unstable: tuple  # (before, after)
+
+
+@dataclass
+class Branch:
+    """The result of a continuation: the points (dicts) and the events, with the parameter's name."""
+
+    parameter: str
+    points: list
+    events: list
+
+    def column(self, name: str) -> np.ndarray:
+        return np.array([p.get(name, np.nan) for p in self.points], dtype=float)
+
+    @property
+    def values(self) -> np.ndarray:
+        return self.column(self.parameter)
+
+    @property
+    def bifurcations(self) -> list:
+        """The located parameter values of the bifurcation events."""
+        return [e.value for e in self.events if e.kind == "bifurcation"]
+
+    @property
+    def folds(self) -> list:
+        return [e.value for e in self.events if e.kind == "fold"]
+
+
+def continuation(problem, settings: Settings, run_dir, resume: bool = False, rank: int = 0, columns=None, progress=None) -> Branch:
+    """Follow the branch of ``problem`` from ``settings.start`` to ``settings.stop`` (module docstring).
+
+    ``run_dir`` holds the store; ``rank`` is this process's rank (each writes its own
+    checkpoint); ``columns`` orders ``branch.csv`` (further keys follow); ``progress(row)`` is
+    called after each accepted point, before its checkpoint.  Raises ``ContinuationError``
+    (with ``.branch``) if the step falls below ``ds_min`` without convergence.
+    """
+    return _Engine(problem, settings, BranchStore(run_dir, rank, columns), progress).run(resume)
+
+
+def _eig_string(ev) -> str:
+    return " ".join(f"{v:.10g}" for v in ev)
+
+
+class _Engine:
+    def __init__(self, problem, cfg: Settings, store: BranchStore, progress):
+        self.p, self.cfg, self.store, self.progress = problem, cfg, store, progress
+        self.par = problem.parameter
+        self.newton = Correctors(problem, self.par, cfg.newton)
+        self.s_start, self.s_stop = self.par.to_s(cfg.start), self.par.to_s(cfg.stop)
+        self.dir = 1.0 if self.s_stop > self.s_start else -1.0
+        self.rows: list[dict] = []
+
+    # -- the run ---------------------------------------------------------------------------
+    def run(self, resume: bool) -> Branch:
+        cfg, p = self.cfg, self.p
+        saved = self.store.load() if resume else None
+        if saved is not None:
+            cur, self.rows = saved
+            p.set_state(cur.x)
+        else:
+            cur = Cursor(ds=cfg.ds)
+            self.store.start(asdict(cfg))
+            its = self.newton.natural(cfg.start)
+            cur.x, cur.s = p.get_state(), self.s_start
+            self._accept(cur, its)
+            self.store.save(cur, len(self.rows))
+        while not self._done(cur) and len(self.rows) < cfg.max_points:
+            self._step(cur)
+        return self._branch(cur)
+
+    def _branch(self, cur) -> Branch:
+        return Branch(self.par.name, self.rows, [Event(e["kind"], e["value"], e["index"], tuple(e["n_unstable"])) for e in cur.events])
+
+    def _done(self, cur) -> bool:
+        return cur.finished or self.dir * (cur.s - self.s_stop) >= -1e-12
+
+    def _outside(self, s) -> float | None:
+        """The bound ``s`` has crossed (stop, or start after a fold), or None."""
+        if self.dir * (s - self.s_stop) > 0:
+            return self.s_stop
+        if self.dir * (s - self.s_start) < 0:
+            return self.s_start
+        return None
+
+    def _step(self, cur):
+        cfg, p = self.cfg, self.p
+        ds = cur.ds
+        arclength = cfg.method == "arclength" and cur.x_prev is not None
+        if not arclength:
+            ds = min(ds, self.dir * (self.s_stop - cur.s))
+        s_new = cur.s + self.dir * ds
+        stab = None
+        try:
+            if arclength:
+                its, s_new = self._arclength_step(cur, ds)
+                bound = self._outside(s_new)
+                if bound is not None:  # overshot a bound: land on it by a natural step
+                    its = self.newton.natural(self.par.from_s(bound))
+                    s_new = bound
+            else:
+                if cur.x_prev is not None and cur.s != cur.s_prev:
+                    p.set_state(cur.x + (cur.x - cur.x_prev) * ((s_new - cur.s) / (cur.s - cur.s_prev)))
+                else:
+                    p.set_state(cur.x)
+                its = self.newton.natural(self.par.from_s(s_new))
+            ok = True
+        except ConvergenceError:
+            ok = False
+        if ok and cfg.eigenvalues:
+            stab = self._stability(s_new)
+            if self._count(stab) != cur.n_unstable and ds > cfg.ds_min * 1.0001:
+                ok = False  # the stability changes over a long step: refine before accepting
+        if not ok:
+            if ds <= cfg.ds_min * 1.0001:
+                p.set_state(cur.x)
+                raise ContinuationError(f"no convergence at {self.par.name} = {self.par.from_s(s_new):.6g} with the smallest step "
+                                        f"(ds = {cfg.ds_min:g}); {len(self.rows)} points kept in {self.store.dir}", self._branch(cur))
+            cur.ds = max(cfg.ds_min, ds * cfg.shrink)
+            p.set_state(cur.x)
+            return
+        x0, s0, n0 = cur.x, cur.s, cur.n_unstable
+        cur.x_prev2, cur.s_prev2 = cur.x_prev, cur.s_prev
+        cur.x_prev, cur.s_prev, cur.x, cur.s = cur.x, cur.s, p.get_state(), s_new
+        cur.ds = min(cfg.ds_max, ds * cfg.grow) if its <= cfg.easy_iterations else ds
+        self._accept(cur, its, ds=ds, stab=stab)
+        if self.dir * (s_new - self.s_start) <= 0:
+            cur.finished = True  # back at the start (after a fold)
+        if cfg.eigenvalues and n0 is not None and cur.n_unstable is not None and n0 != cur.n_unstable:
+            # the checkpoint is written only once the event is handled: an interrupted location
+            # (or switch) is redone on resume instead of being skipped
+            self._event(cur, x0, s0, n0)
+        self.store.save(cur, len(self.rows))
+
+    # -- points ----------------------------------------------------------------------------
+    def _count(self, stab: Stability):
+        return stab.unstable_count(self.cfg.zero_tol)
+
+    def _stability(self, s) -> Stability:
+        """The stability report at the current state, at ``s`` (the last Newton iterate's factorisation, refreshed if stale)."""
+        if self.newton.stale:
+            self.p.factorize(self.par.from_s(s))
+            self.newton.stale = False
+        return self.p.stability()
+
+    def _accept(self, cur, its, ds=0.0, stab=None):
+        if stab is None and self.cfg.eigenvalues:
+            stab = self._stability(cur.s)
+        ev = stab.eigenvalues if stab is not None else []
+        n = self._count(stab) if stab is not None else None
+        row = {self.par.name: self.par.from_s(cur.s), **self.p.observables(), "newton_iterations": its, "step": ds,
+               "min_eigenvalue": stab.min_eigenvalue if stab is not None else math.nan, "eigenvalues": _eig_string(ev),
+               "negative_eigenvalues": "" if n is None else n,
+               "stable": stab.is_stable(self.cfg.zero_tol) if stab is not None else ""}
+        cur.n_unstable = n
+        self.rows.append(row)
+        self.store.append(row)
+        if self.progress is not None:  # before the checkpoint: outputs of progress may run one point ahead of it
+            self.progress(row)
+        return row
+
+    # -- arclength -------------------------------------------------------------------------
+    def _dist(self, w, xa, sa, xb, sb) -> float:
+        d = xb - xa
+        return math.sqrt(self.newton.dot(w * d, d) + (sb - sa) ** 2)
+
+    def _arclength_step(self, cur, delta):
+        """Predictor and bordered corrector.  With two previous points the predictor is the
+        quadratic through the last three points, parametrised by their chord lengths, evaluated
+        a distance ``delta`` beyond the last one, and the tangent is its derivative there;
+        otherwise the secant."""
+        w = self.p.weights()
+        a2 = self._dist(w, cur.x_prev, cur.s_prev, cur.x, cur.s)
+        a1 = 0.0 if cur.x_prev2 is None else self._dist(w, cur.x_prev2, cur.s_prev2, cur.x_prev, cur.s_prev)
+        if a1 > 0 and a2 > 0:
+            t0, t1, t2, t = 0.0, a1, a1 + a2, a1 + a2 + delta
+            L = ((t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2)), (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2)),
+                 (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1)))
+            dL = ((2 * t2 - t1 - t2) / ((t0 - t1) * (t0 - t2)), (2 * t2 - t0 - t2) / ((t1 - t0) * (t1 - t2)),
+                  (2 * t2 - t0 - t1) / ((t2 - t0) * (t2 - t1)))
+            pts = ((cur.x_prev2, cur.s_prev2), (cur.x_prev, cur.s_prev), (cur.x, cur.s))
+            x_pred = sum(c * x for c, (x, _) in zip(L, pts))
+            s_pred = sum(c * s_ for c, (_, s_) in zip(L, pts))
+            tx = sum(c * x for c, (x, _) in zip(dL, pts))
+            ts = sum(c * s_ for c, (_, s_) in zip(dL, pts))
+        else:
+            tx, ts = cur.x - cur.x_prev, cur.s - cur.s_prev
+            x_pred = s_pred = None
+        norm = math.sqrt(self.newton.dot(w * tx, tx) + ts * ts)
+        tx, ts = tx / norm, ts / norm
+        if x_pred is None:
+            x_pred, s_pred = cur.x + delta * tx, cur.s + delta * ts
+        self.p.set_state(x_pred)
+        return self.newton.bordered(cur.x, cur.s, tx, ts, delta, s_pred)
+
+    # -- events ----------------------------------------------------------------------------
+    @staticmethod
+    def _crossing(eigenvalues, lower: int) -> float:
+        """The eigenvalue that changes sign: the smallest when one side is stable, else the one nearest 0."""
+        ev = np.asarray(eigenvalues, dtype=float)
+        if not len(ev):
+            return math.nan
+        return float(ev.min()) if lower == 0 else float(ev[np.argmin(np.abs(ev))])
+
+    def _crossing_at_row(self, row, lower: int) -> float:
+        if lower == 0:
+            return float(row["min_eigenvalue"])
+        return self._crossing([float(v) for v in str(row["eigenvalues"]).split()], lower)
+
+    def _event(self, cur, x0, s0, n0):
+        cfg = self.cfg
+        lower = min(n0, cur.n_unstable)
+        f0, f1 = self._crossing_at_row(self.rows[-2], lower), self._crossing_at_row(self.rows[-1], lower)
+        if cfg.method == "arclength":
+            kind = "fold" if self._is_fold(x0, s0, cur.x, cur.s) else "bifurcation"
+            value, stab_c = self._locate_on_chord(x0, s0, f0, cur.x, cur.s, f1, lower)
+        else:
+            value, stab_c = self._locate_natural(x0, s0, f0, cur.x, cur.s, f1, lower)
+            kind = "bifurcation"
+        index = len(self.rows) - 1
+        cur.events.append({"kind": kind, "value": value, "index": index, "n_unstable": [n0, cur.n_unstable]})
+        if kind == "bifurcation" and cfg.switch_amplitude > 0:
+            x_c = self.p.get_state()
+            cur.x, cur.s = self._switch(x_c, self.par.to_s(value), stab_c)
+            cur.x_prev, cur.s_prev = x_c, self.par.to_s(value)
+            cur.x_prev2 = cur.s_prev2 = None  # a corner: no quadratic predictor across it
+            cur.ds = cfg.ds
+            self._accept(cur, 0, ds=cur.s - cur.s_prev)
+        self.p.set_state(cur.x)
+
+    def _is_fold(self, x0, s0, x1, s1) -> bool:
+        """Whether the parameter turns between two points: the tangent ``(-b, 1)``, ``J b = dF/ds``,
+        oriented along the chord, has parameter components of opposite signs at the two ends (at a
+        fold ``b`` grows like 1/eigenvalue and flips; at a branch point it stays bounded)."""
+        w = self.p.weights()
+        cx, cs = x1 - x0, s1 - s0
+        signs = []
+        for x, s in ((x0, s0), (x1, s1)):
+            self.p.set_state(x)
+            value = self.par.from_s(s)
+            self.p.factorize(value)
+            b = self.p.solve(self.p.parameter_derivative(value)) * self.par.dvalue_ds(s)
+            signs.append(np.sign(cs - self.newton.dot(w * b, cx)))
+        self.newton.stale = True
+        self.p.set_state(x1)
+        return signs[0] != signs[1]
+
+    def _illinois(self, a, fa, b, fb, evaluate, tol, max_it: int = 30):
+        """Regula falsi (Illinois) for a sign change of ``evaluate(t) -> (f, result)`` in ``[a, b]``.
+
+        Returns ``(t, result)`` of the last evaluation and whether it converged by value."""
+        side, last = 0, None
+        for _ in range(max_it):
+            t = (a * fb - b * fa) / (fb - fa)
+            f, last = evaluate(t)
+            if abs(b - a) < tol or f == 0.0:
+                return t, last, True
+            if np.sign(f) == np.sign(fa):
+                a, fa = t, f
+                if side == 1:
+                    fb *= 0.5
+                side = 1
+            else:
+                b, fb = t, f
+                if side == -1:
+                    fa *= 0.5
+                side = -1
+            if abs(b - a) < tol:
+                return 0.5 * (a + b), last, False
+        return 0.5 * (a + b), last, False
+
+    def _locate_natural(self, x0, s0, f0, x1, s1, f1, lower):
+        """Illinois on the crossing eigenvalue along the natural parameter (predictor: linear interpolation)."""
+
+        def evaluate(s):
+            self.p.set_state(x0 + (x1 - x0) * ((s - s0) / (s1 - s0)))
+            self.newton.natural(self.par.from_s(s))
+            stab = self._stability(s)
+            return self._crossing(stab.eigenvalues, lower), stab
+
+        s, stab, _ = self._illinois(s0, f0, s1, f1, evaluate, self.cfg.locate_tol)
+        return self.par.from_s(s), stab
+
+    def _locate_on_chord(self, x0, s0, f0, x1, s1, f1, lower):
+        """Illinois on the crossing eigenvalue along the chord from point 0 to point 1: the state at
+        fraction t solves the bordered system on the hyperplane orthogonal to the chord at distance
+        ``t |chord|`` (well posed at folds and at branch points).  Returns the located parameter value
+        and the stability report there."""
+        w = self.p.weights()
+        chord = self._dist(w, x0, s0, x1, s1)
+        tx, ts = (x1 - x0) / chord, (s1 - s0) / chord
+        found = {}
+
+        def evaluate(t):
+            self.p.set_state(x0 + t * (x1 - x0))
+            _, s = self.newton.bordered(x0, s0, tx, ts, t * chord, s0 + t * (s1 - s0))
+            stab = self._stability(s)
+            found["s"] = s
+            return self._crossing(stab.eigenvalues, lower), stab
+
+        _, stab, _ = self._illinois(0.0, f0, 1.0, f1, evaluate, self.cfg.locate_tol / chord)
+        return self.par.from_s(found["s"]), stab
+
+    def _switch(self, x_c, s_c, stab: Stability):
+        """A bordered step from the located state along the critical mode ``phi``: the constraint
+        ``<w phi, x - x_c> = amplitude`` fixes the projection of the new state on ``phi``, so Newton
+        cannot fall back onto the old branch.  Tries the amplitude, then a half and a quarter of it."""
+        if stab is None or stab.mode is None:
+            raise ContinuationError(f"branch switching at {self.par.name} = {self.par.from_s(s_c):.8g} needs the critical "
+                                    "mode (Stability.mode) from the problem")
+        w = self.p.weights()
+        phi = stab.mode
+        tau = phi / math.sqrt(self.newton.dot(w * phi, phi))
+        amp0 = self.cfg.switch_amplitude
+        for amp in (amp0, 0.5 * amp0, 0.25 * amp0):
+            self.p.set_state(x_c + amp * tau)
+            try:
+                _, s = self.newton.bordered(x_c, s_c, tau, 0.0, amp, s_c)
+                return self.p.get_state(), s
+            except ConvergenceError:
+                continue
+        self.p.set_state(x_c)
+        raise ContinuationError(f"branch switching at {self.par.name} = {self.par.from_s(s_c):.8g} did not converge")

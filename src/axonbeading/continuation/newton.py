@@ -1,0 +1,142 @@
+"""Correctors: Newton's method at a fixed parameter, and the bordered (pseudo-arclength) Newton.
+
+Both run on the problem's linear-solve interface (``protocol``) with a backtracking line
+search (the step is halved until the residual norm, or for the bordered system the merit
+``hypot(|F|, N)``, falls by the factor ``1 - armijo * step``).  The bordered system
+
+    F(x, s) = 0,     N(x, s) = <w tau_x, x - x_n> + tau_s (s - s_n) - delta = 0,
+
+is solved by block elimination with one factorisation per iteration: ``J a = F``,
+``J b = dF/ds``, ``ds = (<w tau_x, a> - N) / (tau_s - <w tau_x, b>)``, ``dx = -(a + b ds)``.
+Its iterations are chord iterations: the Jacobian is refactorised only when the merit falls
+by less than ``chord_rate`` or the line search cut the step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .protocol import ConvergenceError
+
+__all__ = ["NewtonSettings", "Correctors"]
+
+
+@dataclass(frozen=True)
+class NewtonSettings:
+    """Tolerances: converged when ``|F| <= max(atol * residual_scale(value), rtol * |F_0|)`` (natural), or
+    ``|F| <= atol * residual_scale`` and ``|N| <= constraint_tol * max(1, |delta|)`` (bordered)."""
+
+    atol: float = 1e-9
+    rtol: float = 1e-12
+    max_iterations: int = 25
+    bordered_max_iterations: int = 15
+    line_search_steps: int = 8
+    armijo: float = 1e-4
+    chord_rate: float = 0.3
+    constraint_tol: float = 1e-9
+
+    def __post_init__(self):
+        if not (self.atol >= 0 and self.rtol >= 0 and self.max_iterations >= 1 and self.bordered_max_iterations >= 1
+                and self.line_search_steps >= 1 and 0 < self.chord_rate < 1):
+            raise ValueError(f"invalid Newton settings: {self}")
+
+
+class Correctors:
+    """Newton and bordered Newton for one problem; ``stale`` tells whether the last factorisation is of another state."""
+
+    def __init__(self, problem, parameter, settings: NewtonSettings):
+        self.problem, self.parameter, self.cfg = problem, parameter, settings
+        self.stale = True
+        self._scale = getattr(problem, "residual_scale", lambda value: 1.0)
+        self._allreduce = getattr(problem, "allreduce", lambda x: x)
+
+    def dot(self, wa: np.ndarray, b: np.ndarray) -> float:
+        """Global ``sum(wa * b)`` (``wa`` already weighted)."""
+        return self._allreduce(float(np.dot(wa, b)))
+
+    def _line_search(self, x_old, dx, evaluate, current):
+        """Halve ``step`` until ``evaluate(x_old - step dx, step)`` returns a merit below ``(1 - armijo step) current``."""
+        step = 1.0
+        for _ in range(self.cfg.line_search_steps):
+            self.problem.set_state(x_old - step * dx)
+            result = evaluate(step)
+            if np.isfinite(result[-1]) and result[-1] < (1.0 - self.cfg.armijo * step) * current:
+                return step, result
+            step *= 0.5
+        return None, None
+
+    def natural(self, value: float) -> int:
+        """Newton at ``value`` from the current state; returns the iterations (0: already converged)."""
+        prob = self.problem
+        r = prob.residual(value)
+        rn = r0 = prob.norm(r)
+        tol = max(self.cfg.atol * self._scale(value), self.cfg.rtol * r0)
+        self.stale = True
+        if rn <= tol:
+            return 0
+        for it in range(1, self.cfg.max_iterations + 1):
+            prob.factorize(value)
+            self.stale = False
+            dx = prob.solve(r)
+            x_old = prob.get_state()
+
+            def evaluate(step):
+                r_ = prob.residual(value)
+                return r_, prob.norm(r_)
+
+            step, result = self._line_search(x_old, dx, evaluate, rn)
+            if step is None:
+                raise ConvergenceError(f"Newton line search failed (residual {rn:.3e})")
+            r, rn = result
+            if rn <= tol:
+                return it
+        raise ConvergenceError(f"Newton did not converge in {self.cfg.max_iterations} iterations (residual {rn:.3e})")
+
+    def bordered(self, x_n, s_n: float, tau_x, tau_s: float, delta: float, s_pred: float):
+        """Solve ``F(x, s) = 0`` with ``<w tau_x, x - x_n> + tau_s (s - s_n) = delta`` from the current state and ``s_pred``.
+
+        Returns ``(iterations, s)``; the state is left at the solution.
+        """
+        prob, par, cfg = self.problem, self.parameter, self.cfg
+        wt = prob.weights() * tau_x
+        s = s_pred
+
+        def merit(s_):
+            r_ = prob.residual(par.from_s(s_))
+            n_ = self.dot(wt, prob.get_state() - x_n) + tau_s * (s_ - s_n) - delta
+            return r_, n_, math.hypot(prob.norm(r_), n_)
+
+        def converged(r_, n_, s_):
+            return prob.norm(r_) <= cfg.atol * self._scale(par.from_s(s_)) and abs(n_) <= cfg.constraint_tol * max(1.0, abs(delta))
+
+        r, N, m = merit(s)
+        self.stale = True
+        if converged(r, N, s):
+            return 0, s
+        refactor = True
+        for it in range(1, cfg.bordered_max_iterations + 1):  # a retry with a fresh factorisation counts as an iteration
+            value = par.from_s(s)
+            if refactor:
+                prob.factorize(value)
+                self.stale = False
+            a = prob.solve(r)
+            b = prob.solve(prob.parameter_derivative(value)) * par.dvalue_ds(s)
+            ds = (self.dot(wt, a) - N) / (tau_s - self.dot(wt, b))
+            dx = a + ds * b
+            x_old, s_old = prob.get_state(), s
+            step, result = self._line_search(x_old, dx, lambda st: merit(s_old + st * ds), m)
+            if step is None:
+                if not refactor:  # a stale factorisation: redo this iteration with a fresh one
+                    prob.set_state(x_old)
+                    s, refactor = s_old, True
+                    continue
+                raise ConvergenceError(f"arclength Newton line search failed (residual {m:.3e})")
+            s = s_old + step * ds
+            refactor = result[2] > cfg.chord_rate * m or step < 1.0
+            r, N, m = result
+            if converged(r, N, s):
+                return it, s
+        raise ConvergenceError(f"arclength Newton did not converge in {cfg.bordered_max_iterations} iterations (residual {m:.3e})")

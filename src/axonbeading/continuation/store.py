@@ -1,0 +1,150 @@
+"""The run folder of a continuation: an append-only branch table and restartable checkpoints.
+
+* ``branch.csv``: one row per accepted point, appended (O(1) per point) by rank 0, floats
+  written by ``repr`` so that a resume reads back exactly what was computed;
+* ``run.json``: the settings of the run;
+* ``checkpoint_rank<r>.npz``: per process, written atomically after every accepted point
+  (once an event on it is handled): the last three states, the step, the number of rows it
+  covers and the events.  A resume truncates ``branch.csv`` to those rows, so a crash between
+  the two writes loses nothing and duplicates nothing.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..io import append_text, atomic_write_text, csv_text, save_npz, write_json
+
+__all__ = ["Cursor", "BranchStore", "checkpoint_path", "has_checkpoint", "checkpointed_rows", "read_rows"]
+
+BRANCH = "branch.csv"
+
+#: Types of the engine's own columns (the parameter and the observables are floats).
+_ENGINE_TYPES = {"newton_iterations": int, "step": float, "min_eigenvalue": float, "eigenvalues": str,
+                 "negative_eigenvalues": int, "stable": bool}
+
+
+def checkpoint_path(run_dir, rank: int = 0) -> Path:
+    """The checkpoint of process ``rank`` in ``run_dir``."""
+    return Path(run_dir) / f"checkpoint_rank{rank}.npz"
+
+
+def has_checkpoint(run_dir) -> bool:
+    """Whether ``run_dir`` holds a run that can be resumed."""
+    return checkpoint_path(run_dir, 0).exists()
+
+
+def checkpointed_rows(run_dir, rank: int = 0) -> list:
+    """The rows a resume of ``run_dir`` keeps (those its checkpoint covers); [] without a checkpoint."""
+    ckpt = checkpoint_path(run_dir, rank)
+    if not ckpt.exists():
+        return []
+    with np.load(ckpt) as d:
+        n = int(d["n_rows"])
+    return read_rows(Path(run_dir) / BRANCH, n)
+
+
+@dataclass
+class Cursor:
+    """Where the engine is on the branch: the last three points, the step, what has been seen."""
+
+    x: np.ndarray | None = None
+    s: float | None = None
+    x_prev: np.ndarray | None = None
+    s_prev: float | None = None
+    x_prev2: np.ndarray | None = None
+    s_prev2: float | None = None
+    ds: float = 0.0
+    n_unstable: int | None = None
+    events: list = field(default_factory=list)
+    finished: bool = False
+
+
+def _parse(column: str, text: str):
+    if text == "":
+        return math.nan if _ENGINE_TYPES.get(column, float) is float else ""
+    kind = _ENGINE_TYPES.get(column, float)
+    if kind is bool:
+        return text == "True"
+    try:
+        return kind(text)
+    except ValueError:
+        return text
+
+
+def read_rows(path, limit: int | None = None) -> list[dict]:
+    """The rows of a ``branch.csv`` with their types (at most ``limit``; an incomplete last line is ignored)."""
+    lines = Path(path).read_text().splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n"):
+        lines = lines[:-1]
+    return _rows(lines if limit is None else lines[: limit + 1])
+
+
+def _rows(lines) -> list[dict]:
+    return [{k: _parse(k, v) for k, v in r.items()} for r in csv.DictReader(lines)]
+
+
+class BranchStore:
+    """The files of one continuation run (module docstring); every process holds one, rank 0 writes the shared files."""
+
+    def __init__(self, run_dir, rank: int = 0, columns=None):
+        self.dir = Path(run_dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.rank = rank
+        self.columns = list(columns) if columns else None
+        self.branch = self.dir / BRANCH
+        self.checkpoint = checkpoint_path(self.dir, rank)
+        self._header = None
+
+    def start(self, settings: dict) -> None:
+        """A fresh run: write the settings; the branch table starts with the first row."""
+        if self.rank == 0:
+            write_json(self.dir / "run.json", {"settings": settings})
+            self.branch.unlink(missing_ok=True)
+        self._header = None
+
+    def append(self, row: dict) -> None:
+        """Add one accepted point to ``branch.csv``."""
+        if self.rank != 0:
+            return
+        if self._header is None:
+            self._header = (self.columns or []) + [c for c in row if c not in (self.columns or [])]
+            atomic_write_text(self.branch, csv_text([self._row(row)], self._header))
+        else:
+            append_text(self.branch, csv_text([self._row(row)], self._header, header=False))
+
+    def _row(self, row):
+        return {c: row.get(c, "") for c in self._header}
+
+    def save(self, cursor: Cursor, n_rows: int) -> None:
+        """Checkpoint this process's cursor, covering the first ``n_rows`` rows."""
+        c = cursor
+        save_npz(self.checkpoint, x=c.x, s=c.s, ds=c.ds,
+                 x_prev=c.x if c.x_prev is None else c.x_prev, s_prev=np.nan if c.s_prev is None else c.s_prev,
+                 x_prev2=c.x if c.x_prev2 is None else c.x_prev2, s_prev2=np.nan if c.s_prev2 is None else c.s_prev2,
+                 n_rows=n_rows, n_unstable=-1 if c.n_unstable is None else c.n_unstable, finished=c.finished,
+                 events=json.dumps(c.events))
+
+    def load(self):
+        """``(cursor, rows)`` of the last checkpoint (``branch.csv`` truncated to its rows), or None."""
+        if not self.checkpoint.exists():
+            return None
+        with np.load(self.checkpoint) as d:
+            cur = Cursor(x=d["x"].copy(), s=float(d["s"]), ds=float(d["ds"]), events=json.loads(str(d["events"])),
+                         finished=bool(d["finished"]), n_unstable=None if int(d["n_unstable"]) < 0 else int(d["n_unstable"]))
+            if np.isfinite(d["s_prev"]):
+                cur.x_prev, cur.s_prev = d["x_prev"].copy(), float(d["s_prev"])
+            if np.isfinite(d["s_prev2"]):
+                cur.x_prev2, cur.s_prev2 = d["x_prev2"].copy(), float(d["s_prev2"])
+            n_rows = int(d["n_rows"])
+        lines = self.branch.read_text().splitlines(keepends=True)
+        self._header = next(csv.reader(lines[:1]))
+        if self.rank == 0 and len(lines) != n_rows + 1:
+            atomic_write_text(self.branch, "".join(lines[: n_rows + 1]))
+        return cur, _rows(lines[: n_rows + 1])

@@ -1,0 +1,104 @@
+"""The weak forms of the axisymmetric axon, all derived from one Lagrangian (paper Sec. IV).
+
+Displacement ``u = (u_Z, u_R)`` in P2, pressure unknown ``q`` in P0.  In the reference
+cylindrical basis (R, Theta, Z)::
+
+    F = [[1 + du_R/dR, 0, du_R/dZ], [0, 1 + u_R/R, 0], [du_Z/dR, 0, 1 + du_Z/dZ]],   J = det F,
+
+and the Lagrangian per radian (``constitutive.strain_energy`` with the cortex indicator ``chi``
+blending the layers: modulus ``1 + chi (mu - 1)``, metric ``1 + chi (B_a - 1)``)::
+
+    Pi(u, q; mu) = int [ W(F) + (c mu / 2) (J - 1)^2 - p (J - 1) ] R dR dZ,
+    p = p_base(R; mu) + q,
+
+with ``p_base`` the exact base pressure (``BaseState``: ``C1`` in the axoplasm, ``mu (A log R +
+B_RR)`` in the cortex), so that the straight axon is a discrete solution (``E_num/E_th = 1`` up
+to quadrature error), and the augmented-Lagrangian term ``(c mu/2)(J - 1)^2``, zero with its
+first variation on every isochoric state, which removes the spurious negative modes that
+P2/P0 otherwise develops after onset under the axoplasm's large pressure (``p ~ 0.9 mu >> mu_i``;
+``c = 0`` gives up to 54 negative eigenvalues at h = 0.1; ``c`` in [0.5, 10] none; ``c = 1`` the
+default, measured in the issue 3 note).
+
+Residual ``dPi/dw``, Jacobian ``d^2 Pi/dw^2`` (``ufl.derivative``) and the derivative of the
+residual in every model parameter (``ufl.diff`` on the parameter as a ``ufl.variable``) come
+from this one expression; the parameters are ``fem.Constant``s that the continuation sets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from petsc4py import PETSc
+
+from ..basestate import BaseState
+from ..constitutive import active_metric, strain_energy
+from ..model import Axon
+
+__all__ = ["Discretisation", "AxonForms", "parameter_derivative"]
+
+
+@dataclass(frozen=True)
+class Discretisation:
+    """``h`` (largest cell diameter), imperfection amplitude, quadrature degree, augmentation ``c``."""
+
+    h: float = 0.0354
+    imperfection: float = 2.5e-5
+    quadrature_degree: int = 4
+    augmentation: float = 1.0
+
+    def __post_init__(self):
+        if not (self.h > 0 and np.isfinite(self.h)):
+            raise ValueError(f"h must be a finite number > 0, got {self.h}")
+        if not (self.imperfection >= 0 and self.augmentation >= 0):
+            raise ValueError("imperfection and augmentation must be >= 0")
+
+
+def parameter_derivative(form: ufl.Form, variable) -> ufl.Form:
+    """``d form / d variable`` for a ``ufl.variable`` (integral by integral, measures and metadata kept)."""
+    return ufl.Form([itg.reconstruct(integrand=ufl.diff(itg.integrand(), variable)) for itg in form.integrals()])
+
+
+def kinematics(u, R):
+    """``F`` (3x3, basis R, Theta, Z) and ``J`` of the axisymmetric displacement ``u = (u_Z, u_R)``."""
+    g = ufl.grad(u)  # g[i, j] = d u_i / d x_j with x = (Z, R)
+    F = ufl.as_matrix([[1 + g[1, 1], 0, g[1, 0]], [0, 1 + u[1] / R, 0], [g[0, 1], 0, 1 + g[0, 0]]])
+    J = (F[0, 0] * F[2, 2] - F[0, 2] * F[2, 0]) * F[1, 1]
+    return F, J
+
+
+class AxonForms:
+    """The compiled forms of one axon on the mixed space ``W`` (P2 x P0) with cortex indicator ``chi``.
+
+    ``parameters`` maps each model parameter the continuation may vary to its ``fem.Constant``
+    (now ``"mu"``); ``dF[name]`` is the compiled derivative of the residual in it.
+    """
+
+    def __init__(self, W, axon: Axon, chi, quadrature_degree: int = 4, augmentation: float = 1.0):
+        axon.require_no_tension("the finite elements")
+        msh = W.mesh
+        self.w = fem.Function(W)
+        self.constants = {"mu": fem.Constant(msh, PETSc.ScalarType(1.0))}
+        mu = ufl.variable(self.constants["mu"])
+        u, q = ufl.split(self.w)
+        R = ufl.SpatialCoordinate(msh)[1]
+        F, J = kinematics(u, R)
+        metric = active_metric(axon.lambda_theta, axon.lambda_z)
+        blended = tuple(1 + chi * (b - 1) for b in metric)
+        base = BaseState(axon.rho, metric, mu)
+        p = (1 - chi) * base.axoplasm_pressure() + chi * base.cortex_pressure(R, log=ufl.ln) + q
+        meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
+        dx = ufl.Measure("dx", domain=msh, metadata=meta)
+        elastic = strain_energy(F, blended, 1 + chi * (mu - 1)) * R * dx
+        Pi = elastic + (0.5 * augmentation * mu * (J - 1) ** 2 - p * (J - 1)) * R * dx
+        v, dw = ufl.TestFunction(W), ufl.TrialFunction(W)
+        residual = ufl.derivative(Pi, self.w, v)
+        self.F = fem.form(residual)
+        self.J = fem.form(ufl.derivative(residual, self.w, dw))
+        self.dF = {"mu": fem.form(parameter_derivative(residual, mu))}
+        self.elastic_energy = fem.form(elastic)
+        du, _ = ufl.split(dw)
+        vu, _ = ufl.split(v)
+        self.M = fem.form(ufl.inner(du, vu) * R * dx)

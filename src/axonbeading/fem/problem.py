@@ -1,0 +1,198 @@
+"""The finite-element axon as a continuation problem (``continuation.ContinuationProblem``).
+
+Composes the parts: ``geometry`` (domain, mesh, imperfection), ``forms`` (one Lagrangian),
+``constraints`` (axis, section or ends, periodicity, by a prolongation ``P``), ``solver``
+(MUMPS LDL^T), ``eigen`` (inertia, SLEPc), ``observables`` and ``output``.  The engine sees
+reduced PETSc vectors as opaque residuals and state-space numpy arrays (the local part of the
+mixed function, ghosts included) as states and corrections.
+
+Constraints by domain: a periodic cell ties ``Z = L`` to ``Z = 0`` and fixes ``u_Z = 0`` on the
+section ``Z = 0`` (translation and phase; mirror-symmetric modes only); a tethered axon has
+sliding ends ``u_Z = 0`` at ``Z = 0, L`` (no phase mode: the ends pin the pattern); both
+have ``u_R = 0`` on the axis.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import basix.ufl
+import dolfinx.fem.petsc
+from dolfinx import fem
+from petsc4py import PETSc
+
+from ..basestate import BaseState
+from ..continuation import Parameter, Stability
+from ..model import Axon
+from . import constraints
+from .eigen import smallest_eigenvalues, unstable_directions
+from .forms import AxonForms, Discretisation
+from .geometry import Domain, Imperfection, build_mesh
+from .observables import SurfaceCurves, assemble_energy, cortex_thickness, delta_r
+from .output import write_xdmf
+from .solver import LDLSolver
+
+__all__ = ["AxonProblem"]
+
+
+class AxonProblem:
+    """Mixed P2/P0 axisymmetric axon on ``domain``, continued in the stiffness ratio ``mu`` (log scale)."""
+
+    parameter = Parameter("mu", scale="log", label=r"$\mu = \mu_o/\mu_i$")
+    #: the layout of branch.csv: the parameter, the observables and the engine's columns
+    columns = ("mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "negative_eigenvalues", "cortex_bulge", "cortex_neck",
+               "newton_iterations", "step", "eigenvalues")
+
+    def __init__(self, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), comm=None, prefix: str = "axon_"):
+        from mpi4py import MPI
+
+        self.axon, self.domain, self.disc = axon, domain, disc
+        self.comm = comm = MPI.COMM_WORLD if comm is None else comm
+        self.mesh = msh = build_mesh(comm, axon.rho, domain, disc.h)
+        P2 = basix.ufl.element("Lagrange", msh.basix_cell(), 2, shape=(2,))
+        P0 = basix.ufl.element("DG", msh.basix_cell(), 0)
+        self.W = W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P0]))
+        # located on the unperturbed mesh: constraints, cortex indicator, surface curves
+        self.chi = fem.Function(fem.functionspace(msh, ("DG", 0)))
+        self.chi.interpolate(lambda x: (x[1] > axon.rho).astype(float))
+        self.red = self._reduction()
+        self.curves = SurfaceCurves(W, {"outer": 1.0, "interface": axon.rho}, comm)
+        if domain.periodic:
+            Imperfection(disc.imperfection, domain.k).apply(msh)
+            self.curves.record()
+        elif disc.imperfection:
+            raise ValueError("a tethered axon takes no cosine imperfection (imperfection = 0)")
+        self.forms = AxonForms(W, axon, self.chi, disc.quadrature_degree, disc.augmentation)
+        self.w = self.forms.w
+        self.mu = self.forms.constants["mu"]
+        self.solver = LDLSolver(comm, prefix)
+        self.J = dolfinx.fem.petsc.create_matrix(self.forms.J)
+        self._F = dolfinx.fem.petsc.create_vector(W)
+        self._dx = dolfinx.fem.petsc.create_vector(W)
+        M = dolfinx.fem.petsc.assemble_matrix(self.forms.M)
+        M.assemble()
+        self.M = self.red.reduce_matrix(M, "M")
+        self.n_pressure = msh.topology.index_map(msh.topology.dim).size_global
+        self._weights = self._arclength_weights()
+        self._u_dofs = constraints.collapse(W.sub(0))[1]
+        self._ur_dofs = constraints.collapse(W.sub(0).sub(1))[1]
+
+    # -- parts ------------------------------------------------------------------------------
+    def _reduction(self):
+        W, L = self.W, self.domain.length
+        if self.domain.periodic:
+            fixed = [constraints.axis(W), constraints.section(W, 0.0)]
+            return constraints.Reduction(W, constraints.periodic_faces(W, L), np.concatenate(fixed), L)
+        fixed = [constraints.axis(W), constraints.section(W, 0.0), constraints.section(W, L)]
+        return constraints.Reduction(W, [], np.concatenate(fixed), L)
+
+    def _arclength_weights(self) -> np.ndarray:
+        """``1/n_u`` on owned displacement dofs (the arclength norm is the RMS displacement), 0 on pressures and ghosts."""
+        _, m = constraints.collapse(self.W.sub(0))
+        w = np.zeros(self.w.x.array.size)
+        w[m] = 1.0
+        w[self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs:] = 0.0
+        return w / self.comm.allreduce(float(w.sum()))
+
+    @property
+    def dofs(self) -> int:
+        return self.W.dofmap.index_map.size_global
+
+    # -- the continuation protocol ------------------------------------------------------------
+    def get_state(self) -> np.ndarray:
+        return self.w.x.array.copy()
+
+    def set_state(self, x: np.ndarray) -> None:
+        self.w.x.array[:] = x
+        self.w.x.scatter_forward()
+
+    def weights(self) -> np.ndarray:
+        return self._weights
+
+    def allreduce(self, value: float) -> float:
+        return self.comm.allreduce(value)
+
+    def residual_scale(self, mu: float) -> float:
+        """The residual scales like ``mu`` (the cortex stresses): Newton's absolute tolerance follows it."""
+        return max(1.0, mu)
+
+    def _assemble_reduced(self, form):
+        vec = self._F
+        with vec.localForm() as f:
+            f.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(vec, form)
+        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return self.red.reduce_vector(vec)
+
+    def residual(self, mu: float):
+        self.mu.value = mu
+        return self._assemble_reduced(self.forms.F)
+
+    def norm(self, r) -> float:
+        return r.norm()
+
+    def jacobian(self, mu: float):
+        """The reduced Jacobian ``P^T J P`` at the current state."""
+        self.mu.value = mu
+        self.J.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(self.J, self.forms.J)
+        self.J.assemble()
+        A = self.red.reduce_matrix(self.J, "J")
+        A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        return A
+
+    def factorize(self, mu: float) -> None:
+        self.solver.factorize(self.jacobian(mu))
+
+    def solve(self, r) -> np.ndarray:
+        x_r = self.red.vector()
+        self.solver.solve(r, x_r)
+        self.red.expand(x_r, self._dx)
+        with self._dx.localForm() as loc:
+            return loc.array.copy()
+
+    def parameter_derivative(self, mu: float):
+        self.mu.value = mu
+        return self._assemble_reduced(self.forms.dF["mu"])
+
+    def observables(self) -> dict:
+        outer, inner = self.curve("outer"), self.curve("interface")
+        bulge, neck = cortex_thickness(outer, inner)
+        return {"delta_r": delta_r(outer), "energy_ratio": self.energy() / self.reference_energy(),
+                "cortex_bulge": bulge, "cortex_neck": neck}
+
+    def stability(self) -> Stability:
+        """Inertia of the last factorisation and the two eigenvalues nearest 0, with the critical mode:
+        the displacement part of the eigenvector of the smallest, scaled to ``max |u_R| = 1`` (Newton recovers the pressure)."""
+        n_neg = unstable_directions(self.solver, self.n_pressure)
+        vals, vec = smallest_eigenvalues(self.solver, self.M, self.comm)
+        mode = None
+        if vec is not None:
+            self.red.expand(vec, self._dx)
+            with self._dx.localForm() as loc:
+                v = loc.array.copy()
+            from mpi4py import MPI
+
+            peak = self.comm.allreduce(float(np.max(np.abs(v[self._ur_dofs]), initial=0.0)), op=MPI.MAX)
+            mode = np.zeros_like(v)
+            mode[self._u_dofs] = v[self._u_dofs] / peak
+        return Stability(vals, n_neg, mode)
+
+    # -- measurements -------------------------------------------------------------------------
+    def curve(self, name: str = "outer") -> np.ndarray:
+        """Current ``(z, r)`` of the vertices of the outer surface or the interface (gathered, sorted by Z)."""
+        return self.curves.curve(self.w.x.array, name)
+
+    def delta_r(self) -> float:
+        return delta_r(self.curve("outer"))
+
+    def energy(self) -> float:
+        """Elastic energy per radian of the current state."""
+        return assemble_energy(self.forms.elastic_energy, self.comm)
+
+    def reference_energy(self) -> float:
+        """Elastic energy of the straight axon at the current mu (``BaseState.reference_energy``)."""
+        return BaseState.of(self.axon, mu=float(self.mu.value)).reference_energy(self.domain.length)
+
+    def write_xdmf(self, path):
+        return write_xdmf(self.w, path, float(self.mu.value), self.comm)

@@ -1,0 +1,280 @@
+"""Critical points (the minimum of the marginal curve) and maps of them (paper Sec. III, Figs. 3-4).
+
+``critical_points`` works on a batch of axons that share the active strain, vectorised over
+``rho``, and reports a status per axon instead of letting one point abort the batch:
+
+* ``"ok"``: ``(k_cr, mu_cr)`` found;
+* ``"stable"``: no neutral ``mu > mu_min`` at any ``k`` (``k_cr = mu_cr = NaN``);
+* ``"below_mu_min"``: a mode is neutral at ``0 < mu <= mu_min`` (the straight axon is already
+  unstable there; the smallest root above ``mu_min`` would hide it);
+* ``"k_limit"``: ``mu(k)`` still decreases at the search limit ``k_limit``;
+* ``"stiff"``: beyond the Riccati integrator's step budget;
+* ``"riccati_failed"``: a non-finite impedance on the bracketing grid.
+
+``critical_point`` (one axon) turns the non-``ok`` statuses into the explicit errors the
+command line reports.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from ..basestate import BaseState
+from ..model import Axon, Mode, check_m
+from .condition import determinant_coefficients, finite, pencil, real_roots, smallest_above
+from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
+from .marginal import _marginal_slope, marginal_mu, require_supported
+
+__all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "k_max",
+           "CriticalMap", "critical_map"]
+
+STATUSES = ("ok", "stable", "below_mu_min", "k_limit", "stiff", "riccati_failed")
+
+#: Coarse wave-number grid on which the minimum of mu(k) is first bracketed
+#: (extended while the minimum sits at one of its ends).
+K_GRID = np.geomspace(0.05, 2.5, 24)
+
+
+class BelowMuMinError(ValueError):
+    """A neutral mode exists at 0 < mu <= mu_min: the marginal 'smallest mu > mu_min' would hide it."""
+
+
+@dataclass(frozen=True)
+class CriticalPoint:
+    """Minimum of the marginal curve: ``(k_cr, mu_cr)``; ``None`` where stable for all mu."""
+
+    axon: Axon
+    m: int
+    k_cr: float | None
+    mu_cr: float | None
+    status: str = "ok"
+
+    @property
+    def wavelength(self) -> float | None:
+        """Critical wavelength ``2 pi / k_cr`` in units of Ro."""
+        return None if self.k_cr is None else 2.0 * math.pi / self.k_cr
+
+    @property
+    def mode(self) -> Mode | None:
+        """The critical mode ``(k_cr, m)``."""
+        return None if self.k_cr is None else Mode(self.k_cr, self.m)
+
+    def to_dict(self):
+        return {**self.axon.parameters(), "m": self.m, "k_cr": self.k_cr, "mu_cr": self.mu_cr, "wavelength": self.wavelength}
+
+
+class CriticalPoints(NamedTuple):
+    """Arrays over a batch of axons: ``k_cr``, ``mu_cr``, ``status``, and ``below`` (the neutral mu
+    ``<= mu_min`` of the ``below_mu_min`` points, NaN elsewhere)."""
+
+    k_cr: np.ndarray
+    mu_cr: np.ndarray
+    status: np.ndarray
+    below: np.ndarray
+
+
+def _bracket(mu):
+    """Index ``i`` of the grid minimum of each column of ``mu`` (-1 where none)."""
+    col = np.where(np.isfinite(mu), mu, np.inf)
+    i = np.argmin(col, axis=0)
+    return np.where(np.isfinite(col[i, np.arange(col.shape[1])]), i, -1)
+
+
+def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor: float = 1e-3, k_limit: float = 1000.0,
+                    settings: RiccatiSettings = DEFAULT_RICCATI):
+    """Critical points of axons sharing the active strain (vectorised over ``rho``).
+
+    1. ``mu(k)`` on a coarse geometric grid brackets the minimum (the grid is extended while
+       the minimum sits at one of its ends, within ``[k_floor, k_limit]``);
+    2. ``d mu/dk`` (complex step) at 6 Chebyshev points of the bracket is interpolated by a
+       polynomial whose root gives ``k1``;
+    3. quasi-Newton steps ``k <- k - mu'(k) / mu''`` with ``mu''`` from the interpolant, until
+       the step is below 1e-13 k.
+
+    All axons share each pass.  Returns ``CriticalPoints`` (statuses: module docstring).
+    A minimum at ``k_floor`` (``mu(k)`` still decreasing towards long waves) is returned as
+    found on the grid.
+    """
+    axons = [require_supported(a) for a in axons]
+    state = BaseState.batch(axons, mu=1.0)
+    rho = state.rho
+    n = len(rho)
+    k_cr, mu_cr = np.full(n, np.nan), np.full(n, np.nan)
+    status = np.full(n, "stable", dtype=object)
+    below_mu = np.full(n, np.nan)
+    lo, hi = np.full(n, np.nan), np.full(n, np.nan)
+    pending = [(np.arange(n), np.array(K_GRID if k_grid is None else k_grid, dtype=float))]
+    while pending:
+        todo, kg = pending.pop()
+        try:
+            M0, M1 = pencil(state.with_rho(rho[None, todo]), kg[:, None] * np.ones(todo.size), m, settings)
+        except StiffnessError:
+            status[todo] = "stiff"
+            continue
+        failed = ~np.all(finite(M0, M1), axis=0)
+        status[todo[failed]] = "riccati_failed"
+        keep = ~failed
+        todo, M0, M1 = todo[keep], M0[:, keep], M1[:, keep]
+        roots = real_roots(determinant_coefficients(M0, M1))
+        low = np.where((roots > 0) & (roots <= mu_min), roots, np.inf).min(axis=(0, -1))
+        below = np.isfinite(low)
+        status[todo[below]] = "below_mu_min"
+        below_mu[todo[below]] = low[below]
+        todo, roots = todo[~below], roots[:, ~below]
+        mu = smallest_above(roots, mu_min)
+        i = _bracket(mu)
+        up = (i == len(kg) - 1) & (kg[-1] < k_limit)
+        down = (i == 0) & (kg[0] > k_floor)
+        inner = (i > 0) & (i < len(kg) - 1)
+        lo[todo[inner]], hi[todo[inner]] = kg[i[inner] - 1], kg[i[inner] + 1]
+        # the grid minimum stands until the refinement improves on it
+        k_cr[todo[inner]] = kg[i[inner]]
+        mu_cr[todo[inner]] = mu[i[inner], np.flatnonzero(inner)]
+        status[todo[inner]] = "ok"
+        edge = (i >= 0) & ~inner & ~up & ~down
+        at_limit = edge & (i == len(kg) - 1)
+        status[todo[at_limit]] = "k_limit"
+        floor = edge & ~at_limit
+        k_cr[todo[floor]] = kg[i[floor]]
+        mu_cr[todo[floor]] = mu[i[floor], np.flatnonzero(floor)]
+        status[todo[floor]] = "ok"
+        if up.any():
+            pending.append((todo[up], np.geomspace(kg[-2], 8.0 * kg[-1], 16)))
+        if down.any():
+            pending.append((todo[down], np.geomspace(kg[0] / 8.0, kg[1], 16)))
+    act = np.flatnonzero(np.isfinite(lo))
+    if act.size == 0:
+        return CriticalPoints(k_cr, mu_cr, status, below_mu)
+    # 2. interpolate mu'(k) on Chebyshev points of each bracket
+    x = np.cos(np.pi * (np.arange(6) + 0.5) / 6)[:, None]
+    a, b = lo[act], hi[act]
+    kc = 0.5 * (a + b) + 0.5 * (b - a) * x
+    _, dmu = _marginal_slope(state.with_rho(rho[None, act]), kc, m, mu_min, settings)
+    k1, d2 = np.full(act.size, np.nan), np.full(act.size, np.nan)
+    for j in range(act.size):
+        ok = np.isfinite(dmu[:, j])
+        if ok.sum() < 3:
+            continue
+        poly = np.polynomial.Polynomial.fit(kc[ok, j], dmu[ok, j], min(5, ok.sum() - 1))
+        roots = poly.roots()
+        roots = roots[(np.abs(roots.imag) < 1e-12) & (roots.real >= a[j]) & (roots.real <= b[j])].real
+        roots = roots[poly.deriv()(roots) > 0]
+        if roots.size:
+            k1[j] = roots[np.argmin(np.abs(roots - 0.5 * (a[j] + b[j])))]
+            d2[j] = poly.deriv()(k1[j])
+    # 3. quasi-Newton polish
+    live = np.isfinite(k1)
+    for _ in range(6):
+        if not live.any():
+            break
+        idx = np.flatnonzero(live)
+        mu_n, dmu_n = _marginal_slope(state.with_rho(rho[act[idx]]), k1[idx], m, mu_min, settings)
+        step = dmu_n / d2[idx]
+        good = np.isfinite(step) & np.isfinite(mu_n)
+        gi = act[idx[good]]
+        better = (mu_n[good] - 0.5 * dmu_n[good] * step[good]) <= mu_cr[gi] * (1 + 1e-9)
+        k_cr[gi[better]] = (k1[idx[good]] - step[good])[better]
+        mu_cr[gi[better]] = (mu_n[good] - 0.5 * dmu_n[good] * step[good])[better]
+        k1[idx[good]] -= step[good]
+        live[idx] = good & (np.abs(np.where(good, step, 0.0)) > 1e-13 * np.abs(k1[idx]))
+    return CriticalPoints(k_cr, mu_cr, status, below_mu)
+
+
+def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI) -> CriticalPoint:
+    """Critical wave number and stiffness ratio ``(k_cr, mu_cr)`` of one axon: the minimum of ``mu(k)``.
+
+    ``BelowMuMinError`` if a mode is neutral at or below ``mu_min``; ``ValueError`` if ``mu(k)``
+    still decreases at the search limit; ``StiffnessError`` / ``RiccatiError`` if the integrator fails.
+    """
+    m = check_m(m)
+    k_cr, mu_cr, status, below = critical_points([axon], m, mu_min, settings=settings)
+    st = status[0]
+    if st == "below_mu_min":
+        raise BelowMuMinError(f"a mode is neutral at mu = {below[0]:.4g} <= mu_min = {mu_min:g} ({axon.label()}): the straight "
+                              "axon is already unstable there; lower mu_min (--mu-min)")
+    if st == "k_limit":
+        raise ValueError(f"mu(k) still decreases at the search limit k = 1000 ({axon.label()}): no critical point bracketed")
+    if st == "stiff":
+        raise StiffnessError(f"the cortex is too stiff for the Riccati integrator ({axon.label()})")
+    if st == "riccati_failed":
+        from .condition import RiccatiError
+
+        raise RiccatiError(f"the Riccati integration of the cortex impedance blew up (m = {m}, {axon.label()}); use "
+                           "axonbeading.linear.collocation for these parameters")
+    if st == "stable":
+        return CriticalPoint(axon, m, None, None, st)
+    return CriticalPoint(axon, m, float(k_cr[0]), float(mu_cr[0]), st)
+
+
+def k_max(axon: Axon, m: int = 0, mu_min: float = 1.0, k_hi: float = 50.0, tol: float = 1e-10):
+    """Wave number above which no ``mu > mu_min`` destabilises (``None`` if unbounded up to ``k_hi``)."""
+    cp = critical_point(axon, m, mu_min)
+    if cp.k_cr is None:
+        return None
+    grid = np.geomspace(cp.k_cr, k_hi, 60)
+    unstable = np.isfinite(marginal_mu(axon, Mode(grid, m), mu_min))
+    if unstable.all():
+        return None
+    i = int(np.argmin(unstable))  # first stable grid point
+    lo, hi = grid[i - 1], grid[i]
+    while hi - lo > tol * hi:
+        mid = 0.5 * (lo + hi)
+        if np.isfinite(marginal_mu(axon, Mode(mid, m), mu_min)):
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@dataclass(frozen=True)
+class CriticalMap:
+    """Critical points over a grid of ``(rho, lambda_a)``: arrays of shape ``(len(rho), len(lambda_a))``."""
+
+    rho: np.ndarray
+    lambda_a: np.ndarray
+    m: int
+    k_cr: np.ndarray
+    mu_cr: np.ndarray
+    status: np.ndarray
+
+    @property
+    def wavelength(self):
+        return 2.0 * np.pi / self.k_cr
+
+    COLUMNS = ("rho", "lambda_a", "k_cr", "mu_cr", "wavelength", "status")
+
+    def rows(self):
+        """One dict per grid point, with the CSV columns ``COLUMNS``."""
+        for i, r in enumerate(self.rho):
+            for j, la in enumerate(self.lambda_a):
+                yield {"rho": float(r), "lambda_a": float(la), "k_cr": float(self.k_cr[i, j]), "mu_cr": float(self.mu_cr[i, j]),
+                       "wavelength": float(self.wavelength[i, j]), "status": str(self.status[i, j])}
+
+    def counts(self) -> dict:
+        """How many grid points have each status."""
+        values, counts = np.unique(self.status.astype(str), return_counts=True)
+        return dict(zip(values.tolist(), counts.tolist()))
+
+
+def critical_map(rho, lambda_a, m: int = 0, progress=None, mu_min: float = 1.0) -> CriticalMap:
+    """Critical points on the grid ``rho x lambda_a`` of isotropic axons (vectorised over ``rho``).
+
+    ``progress(n)`` is called after each ``lambda_a`` column with the number of grid points
+    done in it.  Points that cannot be computed carry their status (``critical_points``).
+    """
+    rho = np.atleast_1d(np.asarray(rho, dtype=float))
+    lam = np.atleast_1d(np.asarray(lambda_a, dtype=float))
+    m = check_m(m)
+    columns = [[Axon(r, la) for r in rho] for la in lam]  # validates every grid value
+    k_cr = np.full((len(rho), len(lam)), np.nan)
+    mu_cr = np.full_like(k_cr, np.nan)
+    status = np.full(k_cr.shape, "", dtype=object)
+    for j, axons in enumerate(columns):
+        k_cr[:, j], mu_cr[:, j], status[:, j], _ = critical_points(axons, m, mu_min)
+        if progress is not None:
+            progress(len(rho))
+    return CriticalMap(rho, lam, m, k_cr, mu_cr, status)

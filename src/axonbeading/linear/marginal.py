@@ -1,0 +1,199 @@
+"""Neutral values, marginal curves ``mu(k)`` and their slopes (paper Sec. III, App. A).
+
+For a mode ``(k, m)`` of an ``Axon`` the neutral stiffness ratios are the real roots of the
+interface condition ``D(mu) = 0`` (``condition``).  When the model is affine in ``mu``
+(``gamma = 0``) ``D`` is a polynomial and its roots come from ``condition.pencil`` at the cost
+of one Riccati integration per ``k`` (the fast path, used by ``neutral_mus``, ``marginal_mu``,
+``marginal_slope`` and ``critical``); ``neutral_values`` is the general path, which evaluates
+``D`` along the solved parameter (``mu``, or an active stretch at fixed ``mu``) and refines
+its sign changes, for any model.
+
+The marginal ``mu(k)`` is the smallest neutral ``mu`` above ``mu_min`` (1 by default).
+Failures are per wave number: where the Riccati integration blows up or exceeds its step
+budget, ``marginal_mu`` takes the value from the independent Chebyshev collocation instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..basestate import BaseState
+from ..constitutive import active_metric
+from ..model import Axon, Mode, ParameterError
+from .axoplasm import axoplasm_solutions
+from .condition import RiccatiError, determinant, determinant_coefficients, finite, interface_matrix, pencil, real_roots, smallest_above
+from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError, default_steps
+
+__all__ = ["DEFAULT_K", "SOLVABLE", "neutral_mus", "neutral_values", "marginal_mu", "marginal_slope", "printed_marginal_mu",
+           "MarginalCurve", "marginal_curve"]
+
+_H = 1e-30  # complex-step size
+
+#: Wave numbers of a default marginal curve (200 points on (0, 2]).
+DEFAULT_K = np.linspace(0.01, 2.0, 200)
+
+#: Parameters the general path can solve for, with their default search interval.
+SOLVABLE = {"mu": (1e-3, 1e8), "lambda_a": (0.02, 1.0), "lambda_theta": (0.02, 1.0), "lambda_z": (0.02, 1.0)}
+
+
+def require_supported(axon: Axon) -> Axon:
+    """The linear engine models ``gamma = 0`` only (the surface-tension boundary condition is not built yet)."""
+    axon.require_no_tension("the linear stability engine")
+    return axon
+
+
+def _state(axon: Axon) -> BaseState:
+    """The mu-free base state (``mu = 1``) of the fast path."""
+    return BaseState.of(require_supported(axon), mu=1.0)
+
+
+def _fast_roots(state, k, m, settings):
+    """All real neutral ``mu`` at each ``k`` and where the integration was finite."""
+    M0, M1 = pencil(state, k, m, settings)
+    return real_roots(determinant_coefficients(M0, M1)), finite(M0, M1)
+
+
+def neutral_mus(axon: Axon, mode: Mode, settings: RiccatiSettings = DEFAULT_RICCATI):
+    """All real neutral stiffness ratios at each ``k`` of ``mode`` (shape ``k.shape + (n,)``, NaN-padded).
+
+    ``RiccatiError`` if the integration is not finite at some ``k`` (named in the message).
+    """
+    k = np.asarray(mode.k, dtype=float)
+    roots, ok = _fast_roots(_state(axon), k, mode.m, settings)
+    if not np.all(ok):
+        bad = np.atleast_1d(k)[~np.atleast_1d(ok)]
+        raise RiccatiError(f"the Riccati integration of the cortex impedance blew up (m = {mode.m}, {axon.label()}, "
+                           f"k = {bad[0]:g}); use axonbeading.linear.collocation for these parameters")
+    return roots
+
+
+def _too_stiff(state, k, m, settings) -> np.ndarray:
+    """Which wave numbers alone exceed the integrator's step budget."""
+    out = np.zeros(k.size, dtype=bool)
+    for i, kk in enumerate(k.reshape(-1)):
+        try:
+            default_steps(state, np.array([kk]), m, settings)
+        except StiffnessError:
+            out[i] = True
+    return out.reshape(k.shape)
+
+
+def marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI):
+    """Marginal stiffness ratio ``mu(k)``: the smallest neutral ``mu > mu_min`` at each ``k`` of ``mode`` (NaN if none).
+
+    Vectorised over ``k`` (a float ``mode.k`` gives a float).  Where the Riccati integration
+    fails (a non-finite impedance, or more steps than ``settings.max_steps``) the value at that
+    ``k`` comes from the Chebyshev collocation method instead.
+    """
+    state = _state(axon)
+    k = np.atleast_1d(np.asarray(mode.k, dtype=float))
+    out = np.full(k.shape, np.nan)
+    try:
+        default_steps(state, k, mode.m, settings)
+        stiff = np.zeros(k.shape, dtype=bool)
+    except StiffnessError:
+        stiff = _too_stiff(state, k, mode.m, settings)
+    fallback = stiff.copy()
+    if (~stiff).any():
+        roots, ok = _fast_roots(state, k[~stiff], mode.m, settings)
+        idx = np.flatnonzero(~stiff)
+        out[idx] = smallest_above(roots, mu_min)
+        fallback[idx[~ok]] = True
+    if fallback.any():
+        from . import collocation
+
+        for i in np.flatnonzero(fallback):
+            out[i] = collocation.marginal_mu(axon, Mode(float(k[i]), mode.m), mu_min)
+    return float(out[0]) if np.ndim(mode.k) == 0 else out
+
+
+def marginal_slope(axon: Axon, mode: Mode, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI):
+    """``(mu(k), d mu/dk)`` by complex-step differentiation of the whole pipeline (NaN where no mode)."""
+    return _marginal_slope(_state(axon), np.asarray(mode.k, dtype=float), mode.m, mu_min, settings)
+
+
+def _marginal_slope(state, k, m, mu_min, settings):
+    """Fast-path ``(mu, d mu/dk)``: ``d mu/dk = -(dD/dk)/(dD/dmu)``, ``dD/dk`` by a complex step in ``k``."""
+    M0, M1 = pencil(state, np.asarray(k, dtype=float) + 1j * _H, m, settings)
+    c = determinant_coefficients(M0, M1)
+    mu = smallest_above(real_roots(c.real), mu_min)
+    j = np.arange(c.shape[-1])
+    powers = np.nan_to_num(mu)[..., None] ** j
+    dD_dk = np.sum(c.imag / _H * powers, -1)
+    dD_dmu = np.sum(j[1:] * c.real[..., 1:] * powers[..., :-1], -1)
+    return mu, -dD_dk / dD_dmu
+
+
+def printed_marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0):
+    """``mu(k)`` from eq. (A12) *as printed*, ``det(Sigma - Z Omega) = 0`` (m = 0): the misprint
+    that drops ``rho``, kept only to show its effect (``reproduce`` reports it)."""
+    state = _state(axon)
+    k = np.asarray(mode.k, dtype=float)
+    M0, M1 = pencil(state, k, 0)  # rho (S0 + S1), rho q S1 - Zhat Omega
+    S1 = axoplasm_solutions(axon.rho, k, 0)[2]
+    q = state.axoplasm_pressure_slope
+    return smallest_above(real_roots(determinant_coefficients(M0 / axon.rho, M1 + (1 - axon.rho) * q * S1)), mu_min)
+
+
+def _states_along(axon: Axon, solve_for: str, values: np.ndarray) -> BaseState:
+    """One batched base state per value of the solved parameter (the other parameters of ``axon`` fixed)."""
+    if solve_for == "mu":
+        return BaseState.of(axon, mu=values)
+    if axon.mu is None:
+        raise ParameterError(f"solving for {solve_for} needs the stiffness ratio: set Axon.mu")
+    lt = values if solve_for in ("lambda_a", "lambda_theta") else np.full_like(values, axon.lambda_theta)
+    lz = values if solve_for in ("lambda_a", "lambda_z") else np.full_like(values, axon.lambda_z)
+    return BaseState(axon.rho, active_metric(lt, lz), axon.mu, axon.gamma)
+
+
+def neutral_values(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, samples: int = 200,
+                   settings: RiccatiSettings = DEFAULT_RICCATI, xtol: float = 1e-14) -> np.ndarray:
+    """Values of ``solve_for`` at which the mode ``(k, m)`` is neutral, by the general path (any model).
+
+    ``D = det(rho Sigma - Z Omega)`` is evaluated at ``samples`` values of the parameter over
+    ``bracket`` (geometric for ``mu``, uniform for an active stretch; defaults in
+    ``SOLVABLE``), and each sign change is refined by Brent's method to ``xtol`` (relative).
+    Roots closer than the sampling (a tangency) are not resolved.  ``mode.k`` is one wave
+    number.  Returns the sorted roots.
+    """
+    require_supported(axon)
+    if solve_for not in SOLVABLE:
+        raise ParameterError(f"solve_for must be one of {', '.join(SOLVABLE)}, got {solve_for!r}")
+    if np.ndim(mode.k):
+        raise ParameterError("neutral_values takes one wave number (Mode with a float k)")
+    lo, hi = SOLVABLE[solve_for] if bracket is None else bracket
+    grid = np.geomspace(lo, hi, samples) if solve_for == "mu" else np.linspace(lo, hi, samples)
+
+    def D(values):
+        values = np.asarray(values, dtype=float)
+        A = interface_matrix(_states_along(axon, solve_for, values), np.full(values.shape, mode.k), mode.m, settings)
+        return determinant(A)
+
+    d = D(grid)
+    roots = []
+    for i in np.flatnonzero(np.isfinite(d[:-1]) & np.isfinite(d[1:]) & (np.sign(d[:-1]) * np.sign(d[1:]) < 0)):
+        roots.append(brentq(lambda v: float(D(np.array([v]))[0]), grid[i], grid[i + 1], xtol=1e-300, rtol=max(xtol, 4e-16)))
+    return np.array(roots)
+
+
+@dataclass(frozen=True)
+class MarginalCurve:
+    """A marginal stability curve ``mu(k)`` of an axon (NaN where no mu destabilises)."""
+
+    axon: Axon
+    m: int
+    k: np.ndarray = field(repr=False)
+    mu: np.ndarray = field(repr=False)
+
+    def to_dict(self):
+        return {**self.axon.parameters(), "m": self.m, "k": [float(x) for x in self.k],
+                "mu": [None if not np.isfinite(x) else float(x) for x in self.mu]}
+
+
+def marginal_curve(axon: Axon, mode: Mode | None = None, mu_min: float = 1.0) -> MarginalCurve:
+    """The marginal curve over the wave numbers of ``mode`` (default: ``DEFAULT_K``, m = 0)."""
+    mode = Mode(DEFAULT_K, 0) if mode is None else mode
+    return MarginalCurve(axon, mode.m, mode.ks, np.atleast_1d(marginal_mu(axon, mode, mu_min)))

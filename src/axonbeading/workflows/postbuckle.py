@@ -1,0 +1,159 @@
+"""Post-buckling run: continuation of one periodic cell of the axon in mu, with a run folder that can resume.
+
+Run folder ``out/``: ``params.json`` (parameters and software versions), ``branch.csv`` (mu,
+delta_r, energy_ratio, min_eigenvalue, stable, ...; appended point by point),
+``checkpoint_rank*.npz`` (resume), ``profiles.npz`` (outer surface and interface at every
+point; its append-only store during the run is ``profiles.npy``), ``state_mu<MU>.xdmf`` and
+``final_state.xdmf`` (fields), ``onset_check/`` (the perfect-axon onset), ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+
+from ..continuation import ContinuationError, Settings, checkpointed_rows, continuation
+from ..fem.forms import Discretisation
+from ..fem.geometry import Domain
+from ..fem.problem import AxonProblem
+from ..io import AppendableArray, save_npz, write_json
+from ..linear import critical_point, marginal_mu
+from ..model import Axon, Mode
+
+from .onset import fem_onset
+
+__all__ = ["run_postbuckle", "onset_from_branch", "Profiles"]
+
+
+def onset_from_branch(rows, bifurcations) -> float | None:
+    """Onset ``mu`` from a branch: the first located bifurcation if any (perfect axon), else the minimum of
+    the smallest eigenvalue along the branch (imperfect axon; biased by the imperfection, ~0.5 % here),
+    refined by a parabola in ``log mu``; None if the smallest eigenvalue has no pronounced dip."""
+    if bifurcations:
+        return float(bifurcations[0])
+    ev = np.array([r["min_eigenvalue"] for r in rows], dtype=float)
+    if len(ev) < 3 or not np.isfinite(ev).any():
+        return None
+    i = int(np.nanargmin(ev))
+    if i == 0 or i == len(ev) - 1 or ev[i] > 0.1 * np.nanmax(ev[: i + 1]):
+        return None  # no pronounced dip of the smallest eigenvalue: onset not reached
+    s = np.log([rows[j]["mu"] for j in (i - 1, i, i + 1)])
+    c = np.polyfit(s, ev[i - 1 : i + 2], 2)
+    return float(math.exp(-c[1] / (2 * c[0]))) if c[0] > 0 else float(rows[i]["mu"])
+
+
+class Profiles:
+    """Deformed outer surface and interface at every accepted point.
+
+    Appended to ``profiles.npy`` (one record ``[mu, outer, interface]`` per point, O(1) each) and
+    exported to ``profiles.npz`` (``mu``, ``outer``, ``interface``) by ``export``.  Appended before
+    the point's checkpoint, so after a crash the store may hold one point more than the
+    checkpoint: a resume keeps the first ``keep`` (the checkpointed points)."""
+
+    def __init__(self, out: Path, n_outer: int, n_interface: int, rank: int, keep: int = 0):
+        self.out, self.rank, self.n = Path(out), rank, (n_outer, n_interface)
+        self.store = None
+        if rank == 0:
+            path = self.out / "profiles.npy"
+            if not keep:
+                path.unlink(missing_ok=True)
+            self.store = AppendableArray(path, (1 + 2 * (n_outer + n_interface),))
+            self.store.truncate(keep)
+
+    def add(self, mu, outer, interface) -> None:
+        if self.store is not None:
+            self.store.append(np.concatenate([[mu], outer.ravel(), interface.ravel()]))
+
+    def export(self) -> None:
+        """Write ``profiles.npz`` from the store."""
+        if self.store is None:
+            return
+        rec = self.store.read()
+        n_o, n_i = self.n
+        save_npz(self.out / "profiles.npz", mu=rec[:, 0], outer=rec[:, 1:1 + 2 * n_o].reshape(-1, n_o, 2),
+                 interface=rec[:, 1 + 2 * n_o:].reshape(-1, n_i, 2))
+
+
+def _check_resume(params_file: Path, mine: dict, k):
+    saved = json.loads(params_file.read_text())["parameters"]
+    diff = [key for key, v in mine.items() if key not in saved or not math.isclose(saved[key], v)]
+    if diff or (k is not None and not math.isclose(saved["k"], k)):
+        raise ValueError(f"--resume with parameters different from the run in {params_file.parent}: {', '.join(diff or ['k'])}")
+    return saved["k"]
+
+
+def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation = Discretisation(), mu_max: float = 2000.0,
+                   mu_min: float = 1.0, resume: bool = False, ds: float = 0.2, method: str = "arclength", progress=None, comm=None,
+                   save_at=()) -> dict:
+    """Continue one cell (wave number ``k``, default the critical ``k_cr``) from mu = 1 to ``mu_max``; returns the
+    summary dict (also in ``summary.json``).
+
+    ``mu_min``: the linear threshold is the smallest neutral mu above it (``linear``).  ``save_at``:
+    values of mu at which the fields are written to ``state_mu<value>.xdmf`` (at the first accepted
+    point at or beyond each value); the final state is always in ``final_state.xdmf``.
+    """
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD if comm is None else comm
+    out = Path(out)
+    params_file = out / "params.json"
+    mine = {**axon.parameters(), "h": disc.h, "imperfection": disc.imperfection, "mu_max": mu_max}
+    if resume and params_file.exists():
+        k = _check_resume(params_file, mine, k)
+    if k is None:
+        cp = critical_point(axon, mu_min=mu_min)
+        if cp.k_cr is None:
+            raise ValueError(f"the straight axon is stable for every mu at {axon.label()}: give --k")
+        k = cp.k_cr
+    mode = Mode(k)
+    problem = AxonProblem(axon, Domain.cell(mode), disc, comm=comm)
+    if comm.rank == 0:
+        versions = {name: version(name) for name in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
+        write_json(params_file, {"parameters": {**mine, "k": k, "mu_min": mu_min, "length": problem.domain.length},
+                                 "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})
+    settings = Settings(start=1.0, stop=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5,
+                        switch_amplitude=2e-2 if disc.imperfection == 0 else 0.0)
+    done = checkpointed_rows(out, comm.rank) if resume else []  # the points a resume keeps
+    outer, inner = problem.curve("outer"), problem.curve("interface")
+    profiles = Profiles(out, len(outer), len(inner), comm.rank, keep=len(done))
+    # fields at mu up to the last kept point were written before the interruption
+    pending = [v for v in sorted(float(v) for v in save_at) if not done or v > done[-1]["mu"] * (1 + 1e-9)]
+
+    def on_point(row):
+        profiles.add(row["mu"], problem.curve("outer"), problem.curve("interface"))
+        while pending and row["mu"] >= pending[0] * (1 - 1e-9):
+            problem.write_xdmf(out / f"state_mu{pending.pop(0):g}.xdmf")
+        if progress is not None:
+            progress(row)
+
+    error = None
+    try:
+        branch = continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=problem.columns, progress=on_point)
+    except ContinuationError as exc:
+        error, branch = str(exc), exc.branch
+    profiles.export()
+    rows = branch.points
+    linear = marginal_mu(axon, mode, mu_min)
+    onset = onset_from_branch(rows, branch.bifurcations)
+    onset_dip = None
+    if disc.imperfection > 0 and np.isfinite(linear) and mu_max >= 1.05 * linear:
+        # the imperfection rounds the bifurcation: locate it on the perfect axon, same mesh and k
+        onset_dip = onset
+        onset = fem_onset(axon, mode, disc, out / "onset_check", linear=linear, comm=comm, resume=resume)
+    summary = {
+        **axon.parameters(), "k": k, "h": disc.h, "imperfection": disc.imperfection,
+        "onset_mu": onset, "onset_mu_imperfect_branch": onset_dip, "linear_mu": linear if np.isfinite(linear) else None,
+        "relative_difference": (onset / linear - 1) if onset and np.isfinite(linear) else None,
+        "points": len(rows), "mu_reached": rows[-1]["mu"] if rows else None,
+        "delta_r_final": rows[-1]["delta_r"] if rows else None,
+        "branch_csv": str(out / "branch.csv"), "error": error,
+    }
+    problem.write_xdmf(out / "final_state.xdmf")
+    if comm.rank == 0:
+        write_json(out / "summary.json", summary)
+    return summary
+

@@ -41,9 +41,13 @@ def perfect_axon_branch(axon: Axon, mode: Mode, disc: Discretisation, out, windo
 
 
 def fem_onset(axon: Axon, mode: Mode, disc: Discretisation, out, linear: float | None = None, window=(0.95, 1.05), ds: float = 0.01,
-              ds_max: float | None = None, comm=None, resume: bool = False, locate_tol: float = 1e-6) -> float | None:
+              ds_max: float | None = None, comm=None, resume: bool = False, locate_tol: float = 1e-10) -> float | None:
     """The FEM onset at the mode's wave number: the first located bifurcation of the perfect axon's straight branch,
-    searched in ``window`` x the linear ``mu(k)`` (None if none there), located to ``locate_tol`` in ``log mu``."""
+    searched in ``window`` x the linear ``mu(k)`` (None if none there).
+
+    Located to ``locate_tol`` in ``log mu``, so that the reported digits are converged: at 1e-6 the
+    last secant iterate can be 2.5e-7 off (rho = 0.9, h = 0.1: 594.512286, where the converged value
+    is 594.5121351), and a rounding-level change of the Jacobian moves it that much."""
     linear = float(marginal_mu(axon, mode)) if linear is None else linear
     branch = perfect_axon_branch(axon, mode, disc, out, (window[0] * linear, window[1] * linear), ds, ds_max=ds_max, comm=comm,
                                  resume=resume, warm_start=0.9 * linear, locate_tol=locate_tol)

@@ -184,3 +184,54 @@ def test_parameter_scales():
     assert lin.to_s(-3.0) == -3.0 and lin.dvalue_ds(5.0) == 1.0
     with pytest.raises(ValueError, match="scale"):
         Parameter("x", scale="sqrt")
+
+
+def test_an_event_without_a_sign_change_is_recorded_unlocated(tmp_path):
+    """The inertia changes but the computed eigenvalues (biased here) do not change sign: no extrapolated
+    location outside the step, the event is kept at the point past it."""
+
+    class Biased(Pitchfork):
+        def stability(self):
+            st = super().stability()
+            return Stability(st.eigenvalues + 1.0, st.n_unstable, st.mode)
+
+    branch = continuation(Biased(), settings(), tmp_path)
+    (event,) = branch.events
+    assert event.located is False and event.value == branch.points[event.index]["lam"]
+    assert branch.points[event.index - 1]["lam"] < LAM_C < event.value
+
+
+def test_a_failed_branch_switch_keeps_the_branch(tmp_path):
+    class NoMode(Pitchfork):
+        def stability(self):
+            st = super().stability()
+            return Stability(st.eigenvalues, st.n_unstable)
+
+    with pytest.raises(ContinuationError, match="critical mode") as exc:
+        continuation(NoMode(), settings(method="arclength", switch_amplitude=0.05), tmp_path)
+    assert exc.value.branch is not None and exc.value.branch.bifurcations == pytest.approx([LAM_C], rel=1e-5)
+    with pytest.raises(ValueError, match="needs the stability"):
+        settings(switch_amplitude=0.05, eigenvalues=False)
+
+
+def test_a_fresh_run_forgets_an_old_checkpoint_and_damage_is_reported(tmp_path):
+    from axonbeading.continuation import checkpoint_path, checkpointed_rows
+
+    continuation(Pitchfork(eps=1e-3), settings(stop=5.0), tmp_path)
+    n = len(read_rows(tmp_path / "branch.csv"))
+    assert len(checkpointed_rows(tmp_path)) == n
+
+    class Dies(Pitchfork):
+        def residual(self, lam):
+            raise _Interrupt
+
+    with pytest.raises(_Interrupt):  # a fresh run in the same folder dies in its first Newton solve
+        continuation(Dies(eps=1e-3), settings(stop=5.0), tmp_path)
+    assert not checkpoint_path(tmp_path).exists()  # nothing stale to resume from
+    continuation(Pitchfork(eps=1e-3), settings(stop=5.0), tmp_path)
+    (tmp_path / "branch.csv").write_text("lam,amplitude\n1.0,0.0\n")  # fewer rows than the checkpoint covers
+    with pytest.raises(ValueError, match="damaged"):
+        continuation(Pitchfork(eps=1e-3), settings(stop=5.0), tmp_path, resume=True)
+    np.savez(checkpoint_path(tmp_path), x=np.zeros(2), rows="[]", crossings="[]")  # the format before the redesign
+    with pytest.raises(ValueError, match="older version"):
+        continuation(Pitchfork(eps=1e-3), settings(stop=5.0), tmp_path, resume=True)

@@ -235,3 +235,19 @@ def test_resume_after_sigkill_and_mpi_give_the_same_branch(tmp_path):
     assert len(c) == len(a)
     for (m1, d1, s1), (m2, d2, s2) in zip(a, c):
         assert m1 == pytest.approx(m2, rel=1e-10) and d1 == pytest.approx(d2, rel=1e-6, abs=1e-10) and s1 == s2
+
+
+def test_onset_from_branch():
+    """The located bifurcation if any; else the vertex of the parabola in log mu through the dip of the
+    smallest eigenvalue (exact for a parabolic dip); None without a pronounced dip."""
+    from axonbeading.workflows.postbuckle import onset_from_branch
+
+    mu = np.geomspace(300.0, 500.0, 12)
+    dip = [{"mu": m, "min_eigenvalue": 0.5 * math.log(m / 400.0) ** 2 + 1e-4} for m in mu]
+    assert onset_from_branch(dip, []) == pytest.approx(400.0, rel=1e-10)
+    assert onset_from_branch(dip, [401.5, 420.0]) == 401.5
+    falling = [{"mu": m, "min_eigenvalue": 1.0 - m / 600.0} for m in mu]  # still falling at the end: onset not reached
+    assert onset_from_branch(falling, []) is None
+    shallow = [{"mu": m, "min_eigenvalue": 1.0 + 0.01 * math.log(m / 400.0) ** 2} for m in mu]  # no pronounced dip
+    assert onset_from_branch(shallow, []) is None
+    assert onset_from_branch(dip[:2], []) is None

@@ -189,6 +189,21 @@ def test_too_stiff_points_fall_back_to_collocation():
     assert list(got[1:]) == [collocation.marginal_mu(axon, Mode(kk)) for kk in (0.6, 0.9)]  # the collocation's values, to the bit
 
 
+def test_one_stiff_axon_does_not_mark_its_whole_batch():
+    """The step budget of a batch is set by its stiffest axon (here the thick cortex, rho = 0.5): the batch is
+    retried axon by axon, so only that one is 'stiff' and the other keeps its exact critical point."""
+    tight = RiccatiSettings(max_steps=10)
+    k_cr, mu_cr, status, _ = critical_points([Axon(0.5, 0.5), Axon(0.95, 0.5)], settings=tight)
+    assert list(status) == ["stiff", "ok"] and np.isnan(mu_cr[0])
+    alone = critical_point(Axon(0.95, 0.5), settings=tight)
+    assert (k_cr[1], mu_cr[1]) == (alone.k_cr, alone.mu_cr)
+    assert mu_cr[1] == pytest.approx(critical_point(Axon(0.95, 0.5)).mu_cr, rel=1e-9)
+    from axonbeading.linear import StiffnessError
+
+    with pytest.raises(StiffnessError, match="more than 10 steps"):
+        critical_point(Axon(0.5, 0.5), settings=tight)
+
+
 def test_blown_up_integration_falls_back_to_collocation():
     """Too few steps for m = 1 at strong contraction make the explicit integration blow up (non-finite impedance):
     that k is reported by neutral_mus and taken from collocation by marginal_mu."""

@@ -6,7 +6,7 @@ in the axoplasm ``P = I - p I``.  Radial equilibrium ``dP_RR/dR + (P_RR - P_TT)/
 gives, with ``A = B_RR - B_TT`` (``(lambda_a^6 - 1)/lambda_a^2`` when isotropic)::
 
     cortex:    p(R) = mu (A log R + B_RR) + Gamma      (free surface P_RR(1) = -Gamma),
-    axoplasm:  p    = C1 = 1 + mu A log(rho) + Gamma   (continuity of P_RR at R = rho),
+    axoplasm:  p    = C1 = 1 + mu A log(rho) + Gamma   (continuity of P_RR at R = rho; 1 = mu_i),
 
 where ``Gamma >= 0`` is the surface tension of the outer surface (its normal traction on the
 unit cylinder is ``-Gamma``; 0 in the paper).  For ``Gamma = 0`` these are eq. (9) and the
@@ -26,10 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constitutive import AXOPLASM_METRIC, active_metric, strain_energy, tangent_moduli
+from .constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, strain_energy, tangent_moduli
 from .model import Axon
 
-__all__ = ["BaseState"]
+__all__ = ["BaseState", "AXOPLASM_TANGENT"]
+
+#: ``(c, d_T, d_Z)`` of the passive axoplasm (all 1 in units of mu_i).
+AXOPLASM_TANGENT = tangent_moduli(AXOPLASM_METRIC, AXOPLASM_MODULUS)
 
 
 @dataclass(frozen=True)
@@ -81,7 +84,7 @@ class BaseState:
 
     def axoplasm_pressure(self):
         """``C1 = 1 + mu A log(rho) + Gamma``, uniform in ``R < rho``."""
-        p = 1.0 + self.mu * self.axoplasm_pressure_slope
+        p = AXOPLASM_TANGENT[0] + self.mu * self.axoplasm_pressure_slope
         return p + self.gamma if self.gamma else p
 
     def pressure(self, R):
@@ -96,14 +99,14 @@ class BaseState:
         p = self.pressure(R)
         inner = R < self.rho
         c, d_t, d_z = tangent_moduli(self.metric, self.mu)
-        return tuple(np.where(inner, 1.0, m) - p for m in (c, d_t, d_z))
+        return tuple(np.where(inner, a, m) - p for a, m in zip(AXOPLASM_TANGENT, (c, d_t, d_z)))
 
     def energy_density(self, R):
         """Strain energy density ``W(I)`` at ``R``: 0 in the axoplasm, ``mu/2 (tr B - 3)`` in the cortex."""
         R = np.asarray(R, dtype=float)
         identity = np.eye(3)
         cortex = strain_energy(identity, self.metric, self.mu)
-        return np.where(R < self.rho, strain_energy(identity, AXOPLASM_METRIC, 1.0), cortex)
+        return np.where(R < self.rho, strain_energy(identity, AXOPLASM_METRIC, AXOPLASM_MODULUS), cortex)
 
     def reference_energy(self, length: float):
         """Exact elastic energy ``E_th`` of a straight axon of this length, per radian:
@@ -117,4 +120,4 @@ class BaseState:
 
     def axoplasm_moduli(self):
         """``(c, d_T, d_Z, p) = (1, 1, 1, C1)`` of the passive axoplasm."""
-        return 1.0, 1.0, 1.0, self.axoplasm_pressure()
+        return (*AXOPLASM_TANGENT, self.axoplasm_pressure())

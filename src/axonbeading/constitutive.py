@@ -16,10 +16,11 @@ sympy matrix, a UFL matrix), so the analytic layer, the symbolic tests and the f
 
 from __future__ import annotations
 
-__all__ = ["active_metric", "strain_energy", "tangent_moduli", "AXOPLASM_METRIC"]
+__all__ = ["active_metric", "strain_energy", "tangent_moduli", "AXOPLASM_METRIC", "AXOPLASM_MODULUS"]
 
-#: The passive axoplasm: no active strain.
+#: The passive axoplasm: no active strain, and its shear modulus ``mu_i`` is the unit of moduli.
 AXOPLASM_METRIC = (1.0, 1.0, 1.0)
+AXOPLASM_MODULUS = 1.0
 
 
 def active_metric(lambda_theta, lambda_z) -> tuple:

@@ -17,9 +17,10 @@ a problem implementing ``protocol.ContinuationProblem`` from ``settings.start`` 
   parameter (natural runs) or along the chord between the two points with the bordered
   corrector (arclength runs); it is a *fold* if the parameter turns there (the parameter
   component of the tangent changes sign), else a *bifurcation*;
-* **branch switching** at a bifurcation (``switch_amplitude > 0``): a bordered step from the
-  located state along the critical eigenvector ``Stability.mode``, at fixed projection on it,
-  so that Newton cannot fall back onto the old branch;
+* **branch switching** at a primary bifurcation (a stable branch gains one unstable direction;
+  ``switch_amplitude > 0``): a bordered step from the located state along the critical
+  eigenvector ``Stability.mode``, at fixed projection on it, so that Newton cannot fall back
+  onto the old branch;
 * **the store** (``store``): ``branch.csv`` appended point by point, ``checkpoint_rank*.npz``
   after every point (once an event on it is handled); ``resume=True`` continues from the
   checkpoint and gives the branch of an uninterrupted run.
@@ -83,6 +84,8 @@ class Settings:
             problems.append(f"method must be 'natural' or 'arclength', got {self.method!r}")
         if self.max_points < 1 or self.locate_tol <= 0 or self.zero_tol < 0 or self.switch_amplitude < 0:
             problems.append("need max_points >= 1, locate_tol > 0, zero_tol >= 0, switch_amplitude >= 0")
+        if self.switch_amplitude > 0 and not self.eigenvalues:
+            problems.append("branch switching (switch_amplitude > 0) needs the stability (eigenvalues=True)")
         if problems:
             raise ValueError("invalid continuation settings: " + "; ".join(problems))
 
@@ -92,9 +95,10 @@ class Event:
     """A change in the number of unstable directions, located on the branch."""
 
     kind: str  # "bifurcation" or "fold"
-    value: float  # the parameter at the located point
+    value: float  # the parameter at the located point (at the point past it if not located)
     index: int  # the first point past it (an index into Branch.points)
     n_unstable: tuple  # (before, after)
+    located: bool = True  # False: the crossing eigenvalue did not bracket a zero, or the location did not converge
 
 
 @dataclass
@@ -150,8 +154,9 @@ class _Engine:
     def run(self, resume: bool) -> Branch:
         cfg, p = self.cfg, self.p
         saved = self.store.load() if resume else None
+        self._check_processes(saved, resume)
         if saved is not None:
-            cur, self.rows = saved
+            cur, self.rows, _ = saved
             p.set_state(cur.x)
         else:
             cur = Cursor(ds=cfg.ds)
@@ -159,13 +164,32 @@ class _Engine:
             its = self.newton.natural(cfg.start)
             cur.x, cur.s = p.get_state(), self.s_start
             self._accept(cur, its)
-            self.store.save(cur, len(self.rows))
+            self._save(cur)
         while not self._done(cur) and len(self.rows) < cfg.max_points:
             self._step(cur)
         return self._branch(cur)
 
+    def _check_processes(self, saved, resume):
+        """Under MPI every process must resume from the same point of the same run."""
+        allreduce = getattr(self.p, "allreduce", lambda x: x)
+        size = round(allreduce(1.0))
+        self.processes = size
+        if not resume or size == 1 and (saved is None or saved[2] == 1):
+            return
+        have = round(allreduce(0.0 if saved is None else 1.0))
+        if have not in (0, size) or (saved is not None and saved[2] != size):
+            raise ValueError(f"the checkpoints in {self.store.dir} are of a run with another number of processes: "
+                             f"resume it with the same number (mpirun -n)")
+        if saved is not None and round(allreduce(float(len(saved[1])))) != size * len(saved[1]):
+            raise ValueError(f"the checkpoints of the {size} processes in {self.store.dir} cover different points "
+                             "(interrupted while they were written): start the run afresh")
+
+    def _save(self, cur):
+        self.store.save(cur, len(self.rows), self.processes)
+
     def _branch(self, cur) -> Branch:
-        return Branch(self.par.name, self.rows, [Event(e["kind"], e["value"], e["index"], tuple(e["n_unstable"])) for e in cur.events])
+        return Branch(self.par.name, self.rows, [Event(e["kind"], e["value"], e["index"], tuple(e["n_unstable"]), e.get("located", True))
+                                                 for e in cur.events])
 
     def _done(self, cur) -> bool:
         return cur.finished or self.dir * (cur.s - self.s_stop) >= -1e-12
@@ -204,7 +228,8 @@ class _Engine:
             ok = False
         if ok and cfg.eigenvalues:
             stab = self._stability(s_new)
-            if self._count(stab) != cur.n_unstable and ds > cfg.ds_min * 1.0001:
+            n_new = self._count(stab)
+            if None not in (n_new, cur.n_unstable) and n_new != cur.n_unstable and ds > cfg.ds_min * 1.0001:
                 ok = False  # the stability changes over a long step: refine before accepting
         if not ok:
             if ds <= cfg.ds_min * 1.0001:
@@ -225,7 +250,7 @@ class _Engine:
             # the checkpoint is written only once the event is handled: an interrupted location
             # (or switch) is redone on resume instead of being skipped
             self._event(cur, x0, s0, n0)
-        self.store.save(cur, len(self.rows))
+        self._save(cur)
 
     # -- points ----------------------------------------------------------------------------
     def _count(self, stab: Stability):
@@ -246,7 +271,7 @@ class _Engine:
         row = {self.par.name: self.par.from_s(cur.s), **self.p.observables(), "newton_iterations": its, "step": ds,
                "min_eigenvalue": stab.min_eigenvalue if stab is not None else math.nan, "eigenvalues": _eig_string(ev),
                "negative_eigenvalues": "" if n is None else n,
-               "stable": stab.is_stable(self.cfg.zero_tol) if stab is not None else ""}
+               "stable": "" if n is None else n == 0}
         cur.n_unstable = n
         self.rows.append(row)
         self.store.append(row)
@@ -262,8 +287,8 @@ class _Engine:
     def _arclength_step(self, cur, delta):
         """Predictor and bordered corrector.  With two previous points the predictor is the
         quadratic through the last three points, parametrised by their chord lengths, evaluated
-        a distance ``delta`` beyond the last one, and the tangent is its derivative there;
-        otherwise the secant."""
+        a distance ``delta`` beyond the last one, and the tangent of the arclength constraint is
+        its derivative at the last point; otherwise the secant."""
         w = self.p.weights()
         a2 = self._dist(w, cur.x_prev, cur.s_prev, cur.x, cur.s)
         a1 = 0.0 if cur.x_prev2 is None else self._dist(w, cur.x_prev2, cur.s_prev2, cur.x_prev, cur.s_prev)
@@ -303,20 +328,35 @@ class _Engine:
         return self._crossing([float(v) for v in str(row["eigenvalues"]).split()], lower)
 
     def _event(self, cur, x0, s0, n0):
+        """Locate (and classify) the event between the last two points; switch branch at a primary bifurcation.
+
+        The crossing eigenvalue must bracket a zero (finite, opposite signs) for the location; otherwise,
+        or if a corrector fails on the way, the event is recorded unlocated at the point past it."""
         cfg = self.cfg
-        lower = min(n0, cur.n_unstable)
+        n1 = cur.n_unstable
+        lower = min(n0, n1)
         f0, f1 = self._crossing_at_row(self.rows[-2], lower), self._crossing_at_row(self.rows[-1], lower)
-        if cfg.method == "arclength":
-            kind = "fold" if self._is_fold(x0, s0, cur.x, cur.s) else "bifurcation"
-            value, stab_c = self._locate_on_chord(x0, s0, f0, cur.x, cur.s, f1, lower)
-        else:
-            value, stab_c = self._locate_natural(x0, s0, f0, cur.x, cur.s, f1, lower)
-            kind = "bifurcation"
-        index = len(self.rows) - 1
-        cur.events.append({"kind": kind, "value": value, "index": index, "n_unstable": [n0, cur.n_unstable]})
-        if kind == "bifurcation" and cfg.switch_amplitude > 0:
+        kind, value, located, stab_c = "bifurcation", self.par.from_s(cur.s), False, None
+        try:
+            if cfg.method == "arclength":
+                kind = "fold" if self._is_fold(x0, s0, cur.x, cur.s) else "bifurcation"
+            if np.isfinite(f0) and np.isfinite(f1) and f0 * f1 < 0:
+                locate = self._locate_on_chord if cfg.method == "arclength" else self._locate_natural
+                value, stab_c, located = locate(x0, s0, f0, cur.x, cur.s, f1, lower)
+        except ConvergenceError:
+            located = False
+        cur.events.append({"kind": kind, "value": value, "index": len(self.rows) - 1, "n_unstable": [n0, n1], "located": located})
+        # branch switching at a primary bifurcation (a stable state gains one unstable direction), along its eigenvector
+        if kind == "bifurcation" and cfg.switch_amplitude > 0 and (n0, n1) == (0, 1):
+            if not located:
+                self.p.set_state(cur.x)
+                raise ContinuationError(f"the bifurcation past {self.par.name} = {value:.8g} could not be located: no branch "
+                                        "switching", self._branch(cur))
             x_c = self.p.get_state()
-            cur.x, cur.s = self._switch(x_c, self.par.to_s(value), stab_c)
+            try:
+                cur.x, cur.s = self._switch(x_c, self.par.to_s(value), stab_c)
+            except ContinuationError as exc:
+                raise ContinuationError(str(exc), self._branch(cur)) from None
             cur.x_prev, cur.s_prev = x_c, self.par.to_s(value)
             cur.x_prev2 = cur.s_prev2 = None  # a corner: no quadratic predictor across it
             cur.ds = cfg.ds
@@ -326,7 +366,8 @@ class _Engine:
     def _is_fold(self, x0, s0, x1, s1) -> bool:
         """Whether the parameter turns between two points: the tangent ``(-b, 1)``, ``J b = dF/ds``,
         oriented along the chord, has parameter components of opposite signs at the two ends (at a
-        fold ``b`` grows like 1/eigenvalue and flips; at a branch point it stays bounded)."""
+        fold ``b`` grows like 1/eigenvalue and flips; at a branch point it stays bounded).  Costs two
+        factorisations per event of an arclength run."""
         w = self.p.weights()
         cx, cs = x1 - x0, s1 - s0
         signs = []
@@ -340,13 +381,16 @@ class _Engine:
         self.p.set_state(x1)
         return signs[0] != signs[1]
 
-    def _illinois(self, a, fa, b, fb, evaluate, tol, max_it: int = 30):
-        """Regula falsi (Illinois) for a sign change of ``evaluate(t) -> (f, result)`` in ``[a, b]``.
+    def _illinois(self, a, fa, b, fb, evaluate, tol, max_it: int = 40):
+        """Regula falsi (Illinois) for the zero of ``f`` in ``[a, b]`` (``fa``, ``fb`` of opposite signs);
+        ``evaluate(t) -> (f(t), result)``.
 
-        Returns ``(t, result)`` of the last evaluation and whether it converged by value."""
+        Returns ``(t, result, converged)``: the last evaluated abscissa, or the midpoint once the bracket
+        is narrower than ``tol``; the ``result`` of the last evaluation; whether the bracket closed (or ``f``
+        vanished) within ``max_it`` evaluations."""
         side, last = 0, None
         for _ in range(max_it):
-            t = (a * fb - b * fa) / (fb - fa)
+            t = min(max((a * fb - b * fa) / (fb - fa), min(a, b)), max(a, b))
             f, last = evaluate(t)
             if abs(b - a) < tol or f == 0.0:
                 return t, last, True
@@ -361,11 +405,12 @@ class _Engine:
                     fa *= 0.5
                 side = -1
             if abs(b - a) < tol:
-                return 0.5 * (a + b), last, False
+                return 0.5 * (a + b), last, True
         return 0.5 * (a + b), last, False
 
     def _locate_natural(self, x0, s0, f0, x1, s1, f1, lower):
-        """Illinois on the crossing eigenvalue along the natural parameter (predictor: linear interpolation)."""
+        """Illinois on the crossing eigenvalue along the natural parameter (predictor: linear interpolation).
+        Returns the located value, the stability report of the last evaluation and whether it converged."""
 
         def evaluate(s):
             self.p.set_state(x0 + (x1 - x0) * ((s - s0) / (s1 - s0)))
@@ -373,14 +418,14 @@ class _Engine:
             stab = self._stability(s)
             return self._crossing(stab.eigenvalues, lower), stab
 
-        s, stab, _ = self._illinois(s0, f0, s1, f1, evaluate, self.cfg.locate_tol)
-        return self.par.from_s(s), stab
+        s, stab, converged = self._illinois(s0, f0, s1, f1, evaluate, self.cfg.locate_tol)
+        return self.par.from_s(s), stab, converged
 
     def _locate_on_chord(self, x0, s0, f0, x1, s1, f1, lower):
         """Illinois on the crossing eigenvalue along the chord from point 0 to point 1: the state at
         fraction t solves the bordered system on the hyperplane orthogonal to the chord at distance
-        ``t |chord|`` (well posed at folds and at branch points).  Returns the located parameter value
-        and the stability report there."""
+        ``t |chord|`` (well posed at folds and at branch points).  Returns the located parameter value,
+        the stability report there and whether the location converged."""
         w = self.p.weights()
         chord = self._dist(w, x0, s0, x1, s1)
         tx, ts = (x1 - x0) / chord, (s1 - s0) / chord
@@ -393,8 +438,8 @@ class _Engine:
             found["s"] = s
             return self._crossing(stab.eigenvalues, lower), stab
 
-        _, stab, _ = self._illinois(0.0, f0, 1.0, f1, evaluate, self.cfg.locate_tol / chord)
-        return self.par.from_s(found["s"]), stab
+        _, stab, converged = self._illinois(0.0, f0, 1.0, f1, evaluate, self.cfg.locate_tol / chord)
+        return self.par.from_s(found["s"]), stab, converged
 
     def _switch(self, x_c, s_c, stab: Stability):
         """A bordered step from the located state along the critical mode ``phi``: the constraint

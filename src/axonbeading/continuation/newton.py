@@ -58,13 +58,14 @@ class Correctors:
         return self._allreduce(float(np.dot(wa, b)))
 
     def _line_search(self, x_old, dx, evaluate, current):
-        """Halve ``step`` until ``evaluate(x_old - step dx, step)`` returns a merit below ``(1 - armijo step) current``."""
+        """Halve ``step`` until, at the state ``x_old - step dx``, ``evaluate(step) -> (merit, result)`` gives a
+        merit below ``(1 - armijo step) current``; returns ``(step, (merit, result))`` or ``(None, None)``."""
         step = 1.0
         for _ in range(self.cfg.line_search_steps):
             self.problem.set_state(x_old - step * dx)
-            result = evaluate(step)
-            if np.isfinite(result[-1]) and result[-1] < (1.0 - self.cfg.armijo * step) * current:
-                return step, result
+            merit, result = evaluate(step)
+            if np.isfinite(merit) and merit < (1.0 - self.cfg.armijo * step) * current:
+                return step, (merit, result)
             step *= 0.5
         return None, None
 
@@ -85,12 +86,12 @@ class Correctors:
 
             def evaluate(step):
                 r_ = prob.residual(value)
-                return r_, prob.norm(r_)
+                return prob.norm(r_), r_
 
             step, result = self._line_search(x_old, dx, evaluate, rn)
             if step is None:
                 raise ConvergenceError(f"Newton line search failed (residual {rn:.3e})")
-            r, rn = result
+            rn, r = result
             if rn <= tol:
                 return it
         raise ConvergenceError(f"Newton did not converge in {self.cfg.max_iterations} iterations (residual {rn:.3e})")
@@ -105,16 +106,18 @@ class Correctors:
         s = s_pred
 
         def merit(s_):
+            """``(hypot(|F|, N), (F, N, |F|))`` at the current state and ``s_``."""
             r_ = prob.residual(par.from_s(s_))
             n_ = self.dot(wt, prob.get_state() - x_n) + tau_s * (s_ - s_n) - delta
-            return r_, n_, math.hypot(prob.norm(r_), n_)
+            rn_ = prob.norm(r_)
+            return math.hypot(rn_, n_), (r_, n_, rn_)
 
-        def converged(r_, n_, s_):
-            return prob.norm(r_) <= cfg.atol * self._scale(par.from_s(s_)) and abs(n_) <= cfg.constraint_tol * max(1.0, abs(delta))
+        def converged(rn_, n_, s_):
+            return rn_ <= cfg.atol * self._scale(par.from_s(s_)) and abs(n_) <= cfg.constraint_tol * max(1.0, abs(delta))
 
-        r, N, m = merit(s)
+        m, (r, N, rn) = merit(s)
         self.stale = True
-        if converged(r, N, s):
+        if converged(rn, N, s):
             return 0, s
         refactor = True
         for it in range(1, cfg.bordered_max_iterations + 1):  # a retry with a fresh factorisation counts as an iteration
@@ -135,8 +138,9 @@ class Correctors:
                     continue
                 raise ConvergenceError(f"arclength Newton line search failed (residual {m:.3e})")
             s = s_old + step * ds
-            refactor = result[2] > cfg.chord_rate * m or step < 1.0
-            r, N, m = result
-            if converged(r, N, s):
+            m_new, (r, N, rn) = result
+            refactor = m_new > cfg.chord_rate * m or step < 1.0
+            m = m_new
+            if converged(rn, N, s):
                 return it, s
         raise ConvergenceError(f"arclength Newton did not converge in {cfg.bordered_max_iterations} iterations (residual {m:.3e})")

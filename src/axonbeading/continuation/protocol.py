@@ -32,7 +32,7 @@ class ConvergenceError(RuntimeError):
 
 @dataclass(frozen=True)
 class Parameter:
-    """The continued parameter: its name (the first column of ``branch.csv``), how steps are measured, a label.
+    """The continued parameter: its name (the first column of ``branch.csv``) and how steps are measured.
 
     ``scale="log"`` steps in ``s = log(value)`` (a parameter that spans decades, > 0);
     ``scale="linear"`` in ``s = value``.
@@ -40,7 +40,6 @@ class Parameter:
 
     name: str
     scale: str = "linear"
-    label: str | None = None
 
     def __post_init__(self):
         if self.scale not in ("linear", "log"):
@@ -59,10 +58,10 @@ class Parameter:
 
 @dataclass(frozen=True)
 class Stability:
-    """A stability report at a state: the eigenvalues computed (those nearest 0, sorted), the exact
-    number of unstable directions if known (e.g. from the inertia of a factorisation), and the
-    direction to switch along at a bifurcation (the eigenvector of the eigenvalue nearest 0, in
-    state space), if the problem computed it."""
+    """A stability report at a state: the eigenvalues computed (e.g. those nearest 0, sorted), the
+    exact number of unstable directions if known (e.g. from the inertia of a factorisation), and the
+    direction to switch along at a primary bifurcation (the eigenvector of the smallest computed
+    eigenvalue, in state space), if the problem computed it."""
 
     eigenvalues: np.ndarray = field(default_factory=lambda: np.empty(0))
     n_unstable: int | None = None
@@ -78,10 +77,10 @@ class Stability:
             return int(self.n_unstable)
         return int(np.sum(self.eigenvalues < -zero_tol)) if len(self.eigenvalues) else None
 
-    def is_stable(self, zero_tol: float) -> bool:
-        if self.n_unstable is not None:
-            return int(self.n_unstable) == 0
-        return bool(len(self.eigenvalues)) and bool(self.min_eigenvalue > -zero_tol)
+    def is_stable(self, zero_tol: float) -> bool | None:
+        """No unstable direction (None when nothing is known)."""
+        n = self.unstable_count(zero_tol)
+        return None if n is None else n == 0
 
 
 @runtime_checkable

@@ -46,8 +46,15 @@ def checkpointed_rows(run_dir, rank: int = 0) -> list:
     if not ckpt.exists():
         return []
     with np.load(ckpt) as d:
-        n = int(d["n_rows"])
+        n = _n_rows(d, ckpt)
     return read_rows(Path(run_dir) / BRANCH, n)
+
+
+def _n_rows(d, path) -> int:
+    if "n_rows" not in d:
+        raise ValueError(f"{path} was written by an older version of axonbeading: start the run afresh (without --resume) "
+                         "or in another folder")
+    return int(d["n_rows"])
 
 
 @dataclass
@@ -103,7 +110,8 @@ class BranchStore:
         self._header = None
 
     def start(self, settings: dict) -> None:
-        """A fresh run: write the settings; the branch table starts with the first row."""
+        """A fresh run: write the settings, forget an older run's checkpoint; the branch table starts with the first row."""
+        self.checkpoint.unlink(missing_ok=True)
         if self.rank == 0:
             write_json(self.dir / "run.json", {"settings": settings})
             self.branch.unlink(missing_ok=True)
@@ -122,29 +130,32 @@ class BranchStore:
     def _row(self, row):
         return {c: row.get(c, "") for c in self._header}
 
-    def save(self, cursor: Cursor, n_rows: int) -> None:
-        """Checkpoint this process's cursor, covering the first ``n_rows`` rows."""
+    def save(self, cursor: Cursor, n_rows: int, processes: int = 1) -> None:
+        """Checkpoint this process's cursor, covering the first ``n_rows`` rows (``processes``: the size of the run)."""
         c = cursor
-        save_npz(self.checkpoint, x=c.x, s=c.s, ds=c.ds,
+        save_npz(self.checkpoint, x=c.x, s=c.s, ds=c.ds, processes=processes,
                  x_prev=c.x if c.x_prev is None else c.x_prev, s_prev=np.nan if c.s_prev is None else c.s_prev,
                  x_prev2=c.x if c.x_prev2 is None else c.x_prev2, s_prev2=np.nan if c.s_prev2 is None else c.s_prev2,
                  n_rows=n_rows, n_unstable=-1 if c.n_unstable is None else c.n_unstable, finished=c.finished,
                  events=json.dumps(c.events))
 
     def load(self):
-        """``(cursor, rows)`` of the last checkpoint (``branch.csv`` truncated to its rows), or None."""
+        """``(cursor, rows, processes)`` of the last checkpoint (``branch.csv`` truncated to its rows), or None."""
         if not self.checkpoint.exists():
             return None
         with np.load(self.checkpoint) as d:
+            n_rows = _n_rows(d, self.checkpoint)
             cur = Cursor(x=d["x"].copy(), s=float(d["s"]), ds=float(d["ds"]), events=json.loads(str(d["events"])),
                          finished=bool(d["finished"]), n_unstable=None if int(d["n_unstable"]) < 0 else int(d["n_unstable"]))
             if np.isfinite(d["s_prev"]):
                 cur.x_prev, cur.s_prev = d["x_prev"].copy(), float(d["s_prev"])
             if np.isfinite(d["s_prev2"]):
                 cur.x_prev2, cur.s_prev2 = d["x_prev2"].copy(), float(d["s_prev2"])
-            n_rows = int(d["n_rows"])
-        lines = self.branch.read_text().splitlines(keepends=True)
+            processes = int(d["processes"]) if "processes" in d else 1
+        lines = self.branch.read_text().splitlines(keepends=True) if self.branch.exists() else []
+        if len(lines) < n_rows + 1 or (lines and not lines[n_rows].endswith("\n")):
+            raise ValueError(f"{self.branch} holds fewer rows than its checkpoint ({n_rows}): the run folder is damaged")
         self._header = next(csv.reader(lines[:1]))
         if self.rank == 0 and len(lines) != n_rows + 1:
             atomic_write_text(self.branch, "".join(lines[: n_rows + 1]))
-        return cur, _rows(lines[: n_rows + 1])
+        return cur, _rows(lines[: n_rows + 1]), processes

@@ -127,7 +127,6 @@ class Reduction:
             P.setValue(int(glob[0] + i), int(cols[i]), 1.0)
         P.assemble()
         self.P = P
-        self.n_reduced = N_red
         self.is_slave, self.is_dirichlet = is_slave, is_dir
         self._PtAP = {}
 

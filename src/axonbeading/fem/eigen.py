@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from petsc4py import PETSc
 
-__all__ = ["smallest_eigenvalues", "unstable_directions"]
+__all__ = ["nearest_eigenvalues", "unstable_directions"]
 
 
 class _FactorisedInverse:
@@ -34,9 +34,9 @@ def unstable_directions(solver, n_pressure: int) -> int:
     return solver.inertia()[0] - n_pressure
 
 
-def smallest_eigenvalues(solver, M, comm, n: int = 2, tol: float = 1e-8, ncv: int = 8):
-    """``(eigenvalues, eigenvector)``: the ``n`` eigenvalues nearest 0 (sorted) and the eigenvector of the smallest
-    (a reduced PETSc vector; None if none converged)."""
+def nearest_eigenvalues(solver, M, comm, n: int = 2, tol: float = 1e-8, ncv: int = 8):
+    """``(eigenvalues, eigenvector)``: the ``n`` eigenvalues nearest 0 (sorted ascending) and the eigenvector of the
+    smallest of them (a reduced PETSc vector; None if none converged)."""
     from slepc4py import SLEPc
 
     A = solver.operator

@@ -34,7 +34,7 @@ from dolfinx import fem
 from petsc4py import PETSc
 
 from ..basestate import BaseState
-from ..constitutive import active_metric, strain_energy
+from ..constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, strain_energy
 from ..model import Axon
 
 __all__ = ["Discretisation", "AxonForms", "parameter_derivative"]
@@ -86,12 +86,12 @@ class AxonForms:
         R = ufl.SpatialCoordinate(msh)[1]
         F, J = kinematics(u, R)
         metric = active_metric(axon.lambda_theta, axon.lambda_z)
-        blended = tuple(1 + chi * (b - 1) for b in metric)
+        blended = tuple(a + chi * (b - a) for a, b in zip(AXOPLASM_METRIC, metric))
         base = BaseState(axon.rho, metric, mu)
         p = (1 - chi) * base.axoplasm_pressure() + chi * base.cortex_pressure(R, log=ufl.ln) + q
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)
-        elastic = strain_energy(F, blended, 1 + chi * (mu - 1)) * R * dx
+        elastic = strain_energy(F, blended, AXOPLASM_MODULUS + chi * (mu - AXOPLASM_MODULUS)) * R * dx
         Pi = elastic + (0.5 * augmentation * mu * (J - 1) ** 2 - p * (J - 1)) * R * dx
         v, dw = ufl.TestFunction(W), ufl.TrialFunction(W)
         residual = ufl.derivative(Pi, self.w, v)

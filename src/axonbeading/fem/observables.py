@@ -15,8 +15,8 @@ __all__ = ["SurfaceCurves", "delta_r", "cortex_thickness", "assemble_energy"]
 class SurfaceCurves:
     """The mesh vertices on reference curves ``R = R0`` (e.g. the outer surface and the interface).
 
-    Located on the unperturbed mesh (``select``), their reference coordinates are read after
-    the imperfection has been applied (``record``); ``curve`` gathers the current ``(z, r)`` of a
+    Located on construction, on the unperturbed mesh; their reference coordinates are read
+    again after the imperfection has been applied (``record``); ``curve`` gathers the current ``(z, r)`` of a
     curve from every process, sorted by Z.
     """
 

@@ -25,7 +25,7 @@ from ..basestate import BaseState
 from ..continuation import Parameter, Stability
 from ..model import Axon
 from . import constraints
-from .eigen import smallest_eigenvalues, unstable_directions
+from .eigen import nearest_eigenvalues, unstable_directions
 from .forms import AxonForms, Discretisation
 from .geometry import Domain, Imperfection, build_mesh
 from .observables import SurfaceCurves, assemble_energy, cortex_thickness, delta_r
@@ -38,7 +38,7 @@ __all__ = ["AxonProblem"]
 class AxonProblem:
     """Mixed P2/P0 axisymmetric axon on ``domain``, continued in the stiffness ratio ``mu`` (log scale)."""
 
-    parameter = Parameter("mu", scale="log", label=r"$\mu = \mu_o/\mu_i$")
+    parameter = Parameter("mu", scale="log")
     #: the layout of branch.csv: the parameter, the observables and the engine's columns
     columns = ("mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "negative_eigenvalues", "cortex_bulge", "cortex_neck",
                "newton_iterations", "step", "eigenvalues")
@@ -163,9 +163,9 @@ class AxonProblem:
 
     def stability(self) -> Stability:
         """Inertia of the last factorisation and the two eigenvalues nearest 0, with the critical mode:
-        the displacement part of the eigenvector of the smallest, scaled to ``max |u_R| = 1`` (Newton recovers the pressure)."""
+        the displacement part of the eigenvector of the smaller, scaled to ``max |u_R| = 1`` (Newton recovers the pressure)."""
         n_neg = unstable_directions(self.solver, self.n_pressure)
-        vals, vec = smallest_eigenvalues(self.solver, self.M, self.comm)
+        vals, vec = nearest_eigenvalues(self.solver, self.M, self.comm)
         mode = None
         if vec is not None:
             self.red.expand(vec, self._dx)
@@ -194,5 +194,6 @@ class AxonProblem:
         """Elastic energy of the straight axon at the current mu (``BaseState.reference_energy``)."""
         return BaseState.of(self.axon, mu=float(self.mu.value)).reference_energy(self.domain.length)
 
-    def write_xdmf(self, path):
-        return write_xdmf(self.w, path, float(self.mu.value), self.comm)
+    def write_xdmf(self, path, mu: float):
+        """The current fields to ``path``, labelled with the stiffness ratio ``mu`` of the state."""
+        return write_xdmf(self.w, path, mu, self.comm)

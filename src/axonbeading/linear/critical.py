@@ -112,8 +112,11 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
         todo, kg = pending.pop()
         try:
             M0, M1 = pencil(state.with_rho(rho[None, todo]), kg[:, None] * np.ones(todo.size), m, settings)
-        except StiffnessError:
-            status[todo] = "stiff"
+        except StiffnessError:  # the step budget is set by the stiffest axon of the batch: retry them one by one
+            if todo.size > 1:
+                pending += [(np.array([j]), kg) for j in todo]
+            else:
+                status[todo] = "stiff"
             continue
         failed = ~np.all(finite(M0, M1), axis=0)
         status[todo[failed]] = "riccati_failed"
@@ -153,7 +156,12 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
     x = np.cos(np.pi * (np.arange(6) + 0.5) / 6)[:, None]
     a, b = lo[act], hi[act]
     kc = 0.5 * (a + b) + 0.5 * (b - a) * x
-    _, dmu = _marginal_slope(state.with_rho(rho[None, act]), kc, m, mu_min, settings)
+    try:
+        _, dmu = _marginal_slope(state.with_rho(rho[None, act]), kc, m, mu_min, settings)
+    except StiffnessError:  # beyond the step budget on the refined bracket: the grid minimum is not refined
+        status[act] = "stiff"
+        k_cr[act] = mu_cr[act] = np.nan
+        return CriticalPoints(k_cr, mu_cr, status, below_mu)
     k1, d2 = np.full(act.size, np.nan), np.full(act.size, np.nan)
     for j in range(act.size):
         ok = np.isfinite(dmu[:, j])
@@ -172,7 +180,10 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
         if not live.any():
             break
         idx = np.flatnonzero(live)
-        mu_n, dmu_n = _marginal_slope(state.with_rho(rho[act[idx]]), k1[idx], m, mu_min, settings)
+        try:
+            mu_n, dmu_n = _marginal_slope(state.with_rho(rho[act[idx]]), k1[idx], m, mu_min, settings)
+        except StiffnessError:  # keep the interpolated estimate
+            break
         step = dmu_n / d2[idx]
         good = np.isfinite(step) & np.isfinite(mu_n)
         gi = act[idx[good]]
@@ -184,22 +195,24 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
     return CriticalPoints(k_cr, mu_cr, status, below_mu)
 
 
-def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI) -> CriticalPoint:
+def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI,
+                   k_limit: float = 1000.0) -> CriticalPoint:
     """Critical wave number and stiffness ratio ``(k_cr, mu_cr)`` of one axon: the minimum of ``mu(k)``.
 
     ``BelowMuMinError`` if a mode is neutral at or below ``mu_min``; ``ValueError`` if ``mu(k)``
     still decreases at the search limit; ``StiffnessError`` / ``RiccatiError`` if the integrator fails.
     """
     m = check_m(m)
-    k_cr, mu_cr, status, below = critical_points([axon], m, mu_min, settings=settings)
+    k_cr, mu_cr, status, below = critical_points([axon], m, mu_min, k_limit=k_limit, settings=settings)
     st = status[0]
     if st == "below_mu_min":
         raise BelowMuMinError(f"a mode is neutral at mu = {below[0]:.4g} <= mu_min = {mu_min:g} ({axon.label()}): the straight "
                               "axon is already unstable there; lower mu_min (--mu-min)")
     if st == "k_limit":
-        raise ValueError(f"mu(k) still decreases at the search limit k = 1000 ({axon.label()}): no critical point bracketed")
+        raise ValueError(f"mu(k) still decreases at the search limit k = {k_limit:g} ({axon.label()}): no critical point bracketed")
     if st == "stiff":
-        raise StiffnessError(f"the cortex is too stiff for the Riccati integrator ({axon.label()})")
+        raise StiffnessError(f"the cortex is too stiff for the Riccati integrator ({axon.label()}, m = {m}: more than "
+                             f"{settings.max_steps} steps)")
     if st == "riccati_failed":
         from .condition import RiccatiError
 

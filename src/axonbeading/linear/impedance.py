@@ -29,7 +29,7 @@ import numpy as np
 from ..basestate import BaseState
 from .stroh import stroh_blocks, stroh_matrix
 
-__all__ = ["RiccatiSettings", "DEFAULT_RICCATI", "StiffnessError", "riccati_rhs", "gbs_nodes", "gbs_integrate",
+__all__ = ["RiccatiSettings", "DEFAULT_RICCATI", "StiffnessError", "surface_impedance", "riccati_rhs", "gbs_nodes", "gbs_integrate",
            "stiffness", "stroh_rate", "default_steps", "cortex_impedance"]
 
 
@@ -57,6 +57,18 @@ DEFAULT_RICCATI = RiccatiSettings()
 
 class StiffnessError(ValueError):
     """Parameters (very small active stretch, very large k) beyond the integrator's step budget."""
+
+
+def surface_impedance(state: BaseState, k, m: int, dtype=float) -> np.ndarray:
+    """``Z(1)``, the start value of eq. (A8): the outer surface's incremental traction ``S(1) = Z(1) U(1)``.
+
+    A free surface gives ``Z(1) = 0`` (shape ``k.shape + (n, n)``).  A surface tension would add its
+    incremental traction here (the second variation of ``Gamma`` times the current area; not built yet).
+    """
+    if state.gamma:
+        raise ValueError("the surface-tension boundary condition of the impedance is not implemented (gamma must be 0)")
+    n = 2 if m == 0 else 3
+    return np.zeros(np.shape(k) + (n, n), dtype=dtype)
 
 
 def riccati_rhs(state: BaseState, k, m: int, s, Z):
@@ -194,7 +206,7 @@ def cortex_impedance(state: BaseState, k, m: int, settings: RiccatiSettings = DE
     ``k`` and the state's ``rho`` broadcast (``k`` real, or complex for complex-step
     differentiation); the result has shape ``broadcast(k, rho).shape + (n, n)`` with ``n = 2``
     for m = 0 (U, W) and 3 otherwise (U, V, W).  The Riccati equation is integrated in
-    ``t = log R / log rho`` from 0 (``R = 1``, ``Z = 0``) to 1 (``R = rho``).
+    ``t = log R / log rho`` from 0 (``R = 1``, ``Z = surface_impedance``) to 1 (``R = rho``).
     """
     k, rho = np.broadcast_arrays(np.asarray(k), np.asarray(state.rho, dtype=float))
     state = state.with_rho(rho)
@@ -209,10 +221,10 @@ def cortex_impedance(state: BaseState, k, m: int, settings: RiccatiSettings = DE
         parts = [cortex_impedance(BaseState(flat_r[j:j + n], state.metric, mu if np.ndim(mu) == 0 else mu[j:j + n], state.gamma),
                                   flat_k[j:j + n], m, settings, steps) for j in range(0, flat_k.size, n)]
         return np.concatenate(parts).reshape(k.shape + parts[0].shape[1:])
-    dtype = np.result_type(k.dtype, float)
+    Z1 = surface_impedance(state, k, m, np.result_type(k.dtype, float))
     if m == 0:
         rhs = _axisymmetric_rhs(state, t, k)
-        Y = gbs_integrate(rhs, np.zeros((3,) + k.shape, dtype=dtype), 0.0, 1.0, steps, levels)
+        Y = gbs_integrate(rhs, np.stack([Z1[..., 0, 0], Z1[..., 0, 1], Z1[..., 1, 1]]), 0.0, 1.0, steps, levels)
         return np.stack([np.stack([Y[0], Y[1]], -1), np.stack([Y[1], Y[2]], -1)], -2)
     L = np.log(rho)
     Lz = L[..., None, None]
@@ -220,4 +232,4 @@ def cortex_impedance(state: BaseState, k, m: int, settings: RiccatiSettings = DE
     def rhs(j, Y):
         return riccati_rhs(state, k, m, t[j] * L, Y) * Lz
 
-    return gbs_integrate(rhs, np.zeros(k.shape + (3, 3), dtype=dtype), 0.0, 1.0, steps, levels)
+    return gbs_integrate(rhs, Z1, 0.0, 1.0, steps, levels)

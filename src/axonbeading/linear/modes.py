@@ -13,7 +13,7 @@ from ..model import Axon, Mode
 from .axoplasm import axoplasm_solutions
 from .condition import pencil
 from .critical import critical_point
-from .impedance import riccati_rhs
+from .impedance import riccati_rhs, surface_impedance
 from .marginal import require_supported
 from .stroh import stroh_blocks, traction_to_pressure
 
@@ -56,7 +56,7 @@ def mode_shape(axon: Axon, mode: Mode | None = None, mu: float | None = None, n:
     nn = 2 if m == 0 else 3
     # Zhat(s), s = log R, from R = 1 to rho, dense
     ric = solve_ivp(lambda s, z: riccati_rhs(unit, k, m, s, z.reshape(nn, nn)).ravel(), (0.0, math.log(rho)),
-                    np.zeros(nn * nn), method="Radau", rtol=1e-11, atol=1e-12, dense_output=True)
+                    surface_impedance(unit, k, m).ravel(), method="Radau", rtol=1e-11, atol=1e-12, dense_output=True)
     Zhat = lambda R: ric.sol(math.log(R)).reshape(nn, nn)  # noqa: E731
 
     def rhs(R, u):

@@ -6,7 +6,6 @@ Reads run folders written by ``axonbeading postbuckle`` (``branch.csv``,
 
 from __future__ import annotations
 
-import csv
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,12 +37,12 @@ class Run:
 
 def read_branch(path) -> dict:
     """``branch.csv`` as column arrays (``mu``, ``delta_r``, ..., ``stable`` boolean; empty cells NaN)."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    branch = {}
-    for key in ("mu", "delta_r", "energy_ratio", "min_eigenvalue", "cortex_bulge", "cortex_neck"):
-        branch[key] = np.array([float(r[key]) if r.get(key) not in (None, "") else np.nan for r in rows])
-    branch["stable"] = np.array([r.get("stable") == "True" for r in rows])
+    from ..continuation import read_rows
+
+    rows = read_rows(path)
+    branch = {key: np.array([r.get(key, np.nan) for r in rows], dtype=float)
+              for key in ("mu", "delta_r", "energy_ratio", "min_eigenvalue", "cortex_bulge", "cortex_neck")}
+    branch["stable"] = np.array([r.get("stable") is True for r in rows])
     return branch
 
 

@@ -98,6 +98,10 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     """
     from mpi4py import MPI
 
+    if not mu_max > 1.0:
+        raise ValueError(f"mu-max must be > 1 (the continuation starts at mu = 1), got {mu_max:g}")
+    if not 1e-4 <= ds <= 10.0:
+        raise ValueError(f"ds must be in [1e-4, 10] (the smallest step is 1e-4), got {ds:g}")
     comm = MPI.COMM_WORLD if comm is None else comm
     out = Path(out)
     params_file = out / "params.json"
@@ -126,7 +130,7 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     def on_point(row):
         profiles.add(row["mu"], problem.curve("outer"), problem.curve("interface"))
         while pending and row["mu"] >= pending[0] * (1 - 1e-9):
-            problem.write_xdmf(out / f"state_mu{pending.pop(0):g}.xdmf")
+            problem.write_xdmf(out / f"state_mu{pending.pop(0):g}.xdmf", row["mu"])
         if progress is not None:
             progress(row)
 
@@ -152,7 +156,8 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         "delta_r_final": rows[-1]["delta_r"] if rows else None,
         "branch_csv": str(out / "branch.csv"), "error": error,
     }
-    problem.write_xdmf(out / "final_state.xdmf")
+    if rows:
+        problem.write_xdmf(out / "final_state.xdmf", rows[-1]["mu"])
     if comm.rank == 0:
         write_json(out / "summary.json", summary)
     return summary

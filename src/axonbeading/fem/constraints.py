@@ -30,7 +30,7 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-__all__ = ["Reduction", "collapse", "axis", "section", "periodic_faces"]
+__all__ = ["Reduction", "Displacement", "collapse", "axis", "section", "periodic_faces"]
 
 
 def collapse(sub):
@@ -39,31 +39,39 @@ def collapse(sub):
     return V, np.asarray(m[0] if len(m) == 1 and np.ndim(m[0]) else m)
 
 
-def _displacement(W, c):
-    """The subspace of displacement component ``c`` (0: u_Z, 1: u_R) and its collapsed space."""
-    sub = W.sub(0).sub(c)
-    return sub, sub.collapse()[0]
+class Displacement:
+    """The displacement subspaces of the mixed space ``W``, collapsed once: component ``c`` (0: u_Z, 1: u_R)
+    as ``sub(c)``, its collapsed space ``V[c]`` and parent dofs ``dofs[c]``; all displacement dofs ``all_dofs``."""
+
+    def __init__(self, W):
+        self.W = W
+        self.V, self.dofs = zip(*(collapse(W.sub(0).sub(c)) for c in range(2)))
+        self.all_dofs = collapse(W.sub(0))[1]
+
+    def sub(self, c):
+        return self.W.sub(0).sub(c)
+
+    def locate(self, c, marker) -> tuple:
+        """``(parent dofs, collapsed dofs)`` of component ``c`` where ``marker(x)`` holds."""
+        return fem.locate_dofs_geometrical((self.sub(c), self.V[c]), marker)
 
 
-def axis(W) -> np.ndarray:
+def axis(disp: Displacement) -> np.ndarray:
     """Local dofs of ``u_R`` on the axis ``R = 0``."""
-    sub, V = _displacement(W, 1)
-    return fem.locate_dofs_geometrical((sub, V), lambda x: np.isclose(x[1], 0.0))[0]
+    return disp.locate(1, lambda x: np.isclose(x[1], 0.0))[0]
 
 
-def section(W, Z0: float) -> np.ndarray:
+def section(disp: Displacement, Z0: float) -> np.ndarray:
     """Local dofs of ``u_Z`` on the cross-section ``Z = Z0``."""
-    sub, V = _displacement(W, 0)
-    return fem.locate_dofs_geometrical((sub, V), lambda x: np.isclose(x[0], Z0))[0]
+    return disp.locate(0, lambda x: np.isclose(x[0], Z0))[0]
 
 
-def periodic_faces(W, L: float) -> list:
+def periodic_faces(disp: Displacement, L: float) -> list:
     """Per displacement component, ``(dofs, coordinates)`` of the dofs on ``Z = 0`` and ``Z = L``."""
     out = []
     for c in range(2):
-        sub, V = _displacement(W, c)
-        wd, vd = fem.locate_dofs_geometrical((sub, V), lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], L))
-        out.append((wd, V.tabulate_dof_coordinates()[vd]))
+        wd, vd = disp.locate(c, lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], L))
+        out.append((wd, disp.V[c].tabulate_dof_coordinates()[vd]))
     return out
 
 

@@ -7,7 +7,6 @@ import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 
-from .constraints import collapse
 
 __all__ = ["SurfaceCurves", "delta_r", "cortex_thickness", "assemble_energy"]
 
@@ -20,11 +19,12 @@ class SurfaceCurves:
     curve from every process, sorted by Z.
     """
 
-    def __init__(self, W, radii: dict, comm):
-        self.W, self.comm = W, comm
+    def __init__(self, disp, radii: dict, comm):
+        W = disp.W
+        self.comm = comm
         n_owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
         verts = {(round(a, 9), round(b, 9)) for a, b in W.mesh.geometry.x[:, :2]}
-        self._spaces = [collapse(W.sub(0).sub(c)) for c in range(2)]
+        self._spaces = list(zip(disp.V, disp.dofs))
         self._select = {}
         for name, R0 in radii.items():
             picked = []

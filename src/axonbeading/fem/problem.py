@@ -55,8 +55,9 @@ class AxonProblem:
         # located on the unperturbed mesh: constraints, cortex indicator, surface curves
         self.chi = fem.Function(fem.functionspace(msh, ("DG", 0)))
         self.chi.interpolate(lambda x: (x[1] > axon.rho).astype(float))
+        self.disp = constraints.Displacement(W)
         self.red = self._reduction()
-        self.curves = SurfaceCurves(W, {"outer": 1.0, "interface": axon.rho}, comm)
+        self.curves = SurfaceCurves(self.disp, {"outer": 1.0, "interface": axon.rho}, comm)
         if domain.periodic:
             Imperfection(disc.imperfection, domain.k).apply(msh)
             self.curves.record()
@@ -74,23 +75,20 @@ class AxonProblem:
         self.M = self.red.reduce_matrix(M, "M")
         self.n_pressure = msh.topology.index_map(msh.topology.dim).size_global
         self._weights = self._arclength_weights()
-        self._u_dofs = constraints.collapse(W.sub(0))[1]
-        self._ur_dofs = constraints.collapse(W.sub(0).sub(1))[1]
 
     # -- parts ------------------------------------------------------------------------------
     def _reduction(self):
-        W, L = self.W, self.domain.length
+        W, L, d = self.W, self.domain.length, self.disp
         if self.domain.periodic:
-            fixed = [constraints.axis(W), constraints.section(W, 0.0)]
-            return constraints.Reduction(W, constraints.periodic_faces(W, L), np.concatenate(fixed), L)
-        fixed = [constraints.axis(W), constraints.section(W, 0.0), constraints.section(W, L)]
+            fixed = [constraints.axis(d), constraints.section(d, 0.0)]
+            return constraints.Reduction(W, constraints.periodic_faces(d, L), np.concatenate(fixed), L)
+        fixed = [constraints.axis(d), constraints.section(d, 0.0), constraints.section(d, L)]
         return constraints.Reduction(W, [], np.concatenate(fixed), L)
 
     def _arclength_weights(self) -> np.ndarray:
         """``1/n_u`` on owned displacement dofs (the arclength norm is the RMS displacement), 0 on pressures and ghosts."""
-        _, m = constraints.collapse(self.W.sub(0))
         w = np.zeros(self.w.x.array.size)
-        w[m] = 1.0
+        w[self.disp.all_dofs] = 1.0
         w[self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs:] = 0.0
         return w / self.comm.allreduce(float(w.sum()))
 
@@ -173,9 +171,9 @@ class AxonProblem:
                 v = loc.array.copy()
             from mpi4py import MPI
 
-            peak = self.comm.allreduce(float(np.max(np.abs(v[self._ur_dofs]), initial=0.0)), op=MPI.MAX)
+            peak = self.comm.allreduce(float(np.max(np.abs(v[self.disp.dofs[1]]), initial=0.0)), op=MPI.MAX)
             mode = np.zeros_like(v)
-            mode[self._u_dofs] = v[self._u_dofs] / peak
+            mode[self.disp.all_dofs] = v[self.disp.all_dofs] / peak
         return Stability(vals, n_neg, mode)
 
     # -- measurements -------------------------------------------------------------------------

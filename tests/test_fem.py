@@ -138,6 +138,22 @@ def test_tethered_axon_onset_is_the_linear_threshold_of_its_admissible_waves(k_c
     assert len(branch.bifurcations) == 1 and abs(branch.bifurcations[0] / linear - 1) < 5e-3
 
 
+def test_supercell_of_two_cells_has_the_onset_of_one(k_cr, tmp_path):
+    """Two periodic wavelengths admit k and k/2; mu(k/2) is far above mu(k), so the straight supercell loses
+    stability where one cell does (same mesh size), and its straight state is exact."""
+    one = AxonProblem(AXON, Domain.cell(Mode(k_cr)), Discretisation(h=0.25, imperfection=0.0))
+    two = AxonProblem(AXON, Domain.cell(Mode(k_cr), cells=2), Discretisation(h=0.25, imperfection=0.0))
+    assert two.domain.length == pytest.approx(2 * one.domain.length) and marginal_mu(AXON, Mode(k_cr / 2)) > 2 * critical_point(AXON).mu_cr
+    onsets = []
+    for name, problem in (("one", one), ("two", two)):
+        solve(problem, 300.0)
+        assert abs(problem.energy() / problem.reference_energy() - 1.0) < 1e-9
+        branch = continuation(problem, Settings(start=340.0, stop=380.0, ds=0.02, ds_max=0.02), tmp_path / name)
+        onsets.append(branch.bifurcations[0])
+    # the same to the discretisation: the cells along Z are rounded separately (3.5e-6 apart at h = 0.25)
+    assert onsets[1] == pytest.approx(onsets[0], rel=2e-5)
+
+
 def test_fem_onset_recipe(k_cr, tmp_path):
     onset = fem_onset(AXON, Mode(k_cr), Discretisation(h=0.2), tmp_path, window=(0.98, 1.02))
     assert onset is not None and abs(onset / critical_point(AXON).mu_cr - 1) < 5e-3

@@ -121,10 +121,6 @@ class Branch:
         """The located parameter values of the bifurcation events."""
         return [e.value for e in self.events if e.kind == "bifurcation"]
 
-    @property
-    def folds(self) -> list:
-        return [e.value for e in self.events if e.kind == "fold"]
-
 
 def continuation(problem, settings: Settings, run_dir, resume: bool = False, rank: int = 0, columns=None, progress=None) -> Branch:
     """Follow the branch of ``problem`` from ``settings.start`` to ``settings.stop`` (module docstring).

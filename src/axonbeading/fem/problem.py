@@ -19,6 +19,7 @@ import numpy as np
 import basix.ufl
 import dolfinx.fem.petsc
 from dolfinx import fem
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from ..basestate import BaseState
@@ -44,8 +45,6 @@ class AxonProblem:
                "newton_iterations", "step", "eigenvalues")
 
     def __init__(self, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), comm=None, prefix: str = "axon_"):
-        from mpi4py import MPI
-
         self.axon, self.domain, self.disc = axon, domain, disc
         self.comm = comm = MPI.COMM_WORLD if comm is None else comm
         self.mesh = msh = build_mesh(comm, axon.rho, domain, disc.h)
@@ -169,8 +168,6 @@ class AxonProblem:
             self.red.expand(vec, self._dx)
             with self._dx.localForm() as loc:
                 v = loc.array.copy()
-            from mpi4py import MPI
-
             peak = self.comm.allreduce(float(np.max(np.abs(v[self.disp.dofs[1]]), initial=0.0)), op=MPI.MAX)
             mode = np.zeros_like(v)
             mode[self.disp.all_dofs] = v[self.disp.all_dofs] / peak

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..basestate import BaseState
 from ..model import Axon, Mode, check_m
-from .condition import determinant_coefficients, finite, pencil, real_roots, smallest_above
+from .condition import RiccatiError, determinant_coefficients, finite, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
 from .marginal import _marginal_slope, marginal_mu, require_supported
 
@@ -214,8 +214,6 @@ def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: Riccat
         raise StiffnessError(f"the cortex is too stiff for the Riccati integrator ({axon.label()}, m = {m}: more than "
                              f"{settings.max_steps} steps)")
     if st == "riccati_failed":
-        from .condition import RiccatiError
-
         raise RiccatiError(f"the Riccati integration of the cortex impedance blew up (m = {m}, {axon.label()}); use "
                            "axonbeading.linear.collocation for these parameters")
     if st == "stable":

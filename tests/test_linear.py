@@ -271,8 +271,8 @@ def test_bad_parameters_raise():
         marginal_mu(Axon(0.8, -0.1), Mode(0.5))
     with pytest.raises(ParameterError):
         marginal_mu(Axon(0.8, 0.5), Mode(0.0))
-    with pytest.raises(ParameterError, match="gamma must be 0"):
-        marginal_mu(Axon(0.8, 0.5, gamma=1.0), Mode(0.5))
+    with pytest.raises(ParameterError, match="gamma must be >= 0"):
+        marginal_mu(Axon(0.8, 0.5, gamma=-1.0), Mode(0.5))
 
 
 def test_pencil_is_affine_in_mu():

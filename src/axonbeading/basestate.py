@@ -35,6 +35,11 @@ __all__ = ["BaseState", "AXOPLASM_TANGENT"]
 AXOPLASM_TANGENT = tangent_moduli(AXOPLASM_METRIC, AXOPLASM_MODULUS)
 
 
+def _is_zero(gamma) -> bool:
+    """``gamma`` is the number 0 (arrays and UFL expressions are added as they are)."""
+    return isinstance(gamma, (int, float)) and gamma == 0.0
+
+
 @dataclass(frozen=True)
 class BaseState:
     """The straight axon: ``rho`` (float or array), cortex metric ``B``, ``mu``, ``gamma``."""
@@ -67,6 +72,18 @@ class BaseState:
     def with_rho(self, rho) -> "BaseState":
         return dataclasses.replace(self, rho=rho)
 
+    def flattened(self, shape) -> "BaseState":
+        """Every array field broadcast to ``shape`` and flattened (scalars kept), to be cut by ``take``."""
+        def flat(v):
+            return np.broadcast_to(v, shape).reshape(-1) if np.ndim(v) else v
+        return BaseState(flat(self.rho), tuple(flat(b) for b in self.metric), flat(self.mu), flat(self.gamma))
+
+    def take(self, index) -> "BaseState":
+        """The points ``index`` of a state whose array fields share one (flat) shape."""
+        def cut(v):
+            return v[index] if np.ndim(v) else v
+        return BaseState(cut(self.rho), tuple(cut(b) for b in self.metric), cut(self.mu), cut(self.gamma))
+
     @property
     def pressure_slope(self):
         """``A = B_RR - B_TT``: ``p = mu A log R + const`` in the cortex."""
@@ -75,7 +92,7 @@ class BaseState:
     def cortex_pressure(self, R, log=np.log):
         """``p(R) = mu (A log R + B_RR) + Gamma`` (``rho <= R <= 1``)."""
         p = self.mu * (self.pressure_slope * log(R) + self.metric[0])
-        return p + self.gamma if self.gamma else p
+        return p if _is_zero(self.gamma) else p + self.gamma
 
     @property
     def axoplasm_pressure_slope(self):
@@ -85,7 +102,7 @@ class BaseState:
     def axoplasm_pressure(self):
         """``C1 = 1 + mu A log(rho) + Gamma``, uniform in ``R < rho``."""
         p = AXOPLASM_TANGENT[0] + self.mu * self.axoplasm_pressure_slope
-        return p + self.gamma if self.gamma else p
+        return p if _is_zero(self.gamma) else p + self.gamma
 
     def pressure(self, R):
         """The Lagrange multiplier ``p(R)`` of the base state, eq. (9)."""

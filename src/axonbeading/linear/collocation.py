@@ -27,8 +27,10 @@ their nodal values, so ``p'(R)`` never appears explicitly.  The axoplasm uses
 Chebyshev points on ``[-rho, rho]`` folded by parity (Trefethen, *Spectral
 Methods in MATLAB*, ch. 11): ``U, V`` have parity ``(-1)**(m+1)``, ``W, P``
 parity ``(-1)**m``, so regularity on the axis is built in.  The cortex uses
-Chebyshev points on ``[rho, 1]``.  The system is affine in ``mu``,
-``(A0 + mu A1) x = 0``, and is solved as a generalised eigenproblem.
+Chebyshev points on ``[rho, 1]``.  The outer surface carries ``S + Gamma M U = 0``
+(the tension's incremental traction, written out from the second variation of the area).
+The system is affine in ``mu`` and in ``Gamma``, ``(A0 + v A1) x = 0``, and is solved as a
+generalised eigenproblem in either.
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ from ..constitutive import active_metric
 from ..model import Axon, Mode
 
 
-__all__ = ["cheb", "default_points", "neutral_mus", "marginal_mu"]
+__all__ = ["cheb", "default_points", "neutral_values", "neutral_mus", "marginal_mu"]
 
 
 #: Working precision of the collocation matrices (x87 extended where available).
@@ -125,10 +127,25 @@ def _layer_equations(R, Dfun, m, k, moduli, with_v):
     return out
 
 
-def _system(axon: Axon, k: float, m: int, mu: float, n_core: int, n_cortex: int):
+def _surface_rows(cortex, k, m, gamma, with_v):
+    """Outer surface ``S + Gamma M U = 0`` at ``R = 1`` (node 0): the tension's incremental traction.
+
+    ``M`` is the second variation of the area (``impedance.surface_matrix``), written out here
+    from the area expansion independently of the impedance code.
+    """
+    U, W = cortex["U"][:1], cortex["W"][:1]
+    if not with_v:
+        return [cortex["S_RR"][:1] + gamma * (k * k * U + k * W), cortex["S_RZ"][:1] + gamma * k * U]
+    V = cortex["V"][:1]
+    return [cortex["S_RR"][:1] + gamma * ((m * m + k * k) * U + m * V + k * W),
+            cortex["S_RT"][:1] + gamma * (m * U + V),
+            cortex["S_RZ"][:1] + gamma * k * U]
+
+
+def _system(axon: Axon, k: float, m: int, mu: float, gamma: float, n_core: int, n_cortex: int):
     with_v = m != 0
-    k, rho, mu = FLOAT(k), FLOAT(axon.rho), FLOAT(mu)
-    state = BaseState(rho, active_metric(FLOAT(axon.lambda_theta), FLOAT(axon.lambda_z)), mu)
+    k, rho, mu, gamma = FLOAT(k), FLOAT(axon.rho), FLOAT(mu), FLOAT(gamma)
+    state = BaseState(rho, active_metric(FLOAT(axon.lambda_theta), FLOAT(axon.lambda_z)), mu, gamma)
     # axoplasm: c = d_T = d_Z = 1, p = C1
     Rc, Dc = _core_grid(rho, n_core)
     core = _layer_equations(Rc, lambda s: Dc[s], m, k, state.axoplasm_moduli(), with_v)
@@ -161,16 +178,24 @@ def _system(axon: Axon, k: float, m: int, mu: float, n_core: int, n_cortex: int)
     # interface: continuity of displacement and traction (core node 0, cortex node -1)
     for f in disp + trac:
         rows.append(pad(core[f][:1], -cortex[f][-1:]))
-    # free outer surface (cortex node 0)
-    for f in trac:
-        rows.append(pad(None, cortex[f][:1]))
+    # outer surface (cortex node 0): free, or under the tension gamma
+    for row in _surface_rows(cortex, k, m, gamma, with_v):
+        rows.append(pad(None, row))
     return np.vstack(rows)
 
 
-def _pencil(axon: Axon, k, m, n_core, n_cortex):
-    """Row- and column-equilibrated ``(A0, A1)`` with ``(A0 + mu A1) x = 0`` (the model is affine in mu)."""
-    A0 = _system(axon, k, m, 0.0, n_core, n_cortex)
-    A1 = _system(axon, k, m, 1.0, n_core, n_cortex) - A0
+def _pencil(axon: Axon, k, m, n_core, n_cortex, solve_for="mu"):
+    """Row- and column-equilibrated ``(A0, A1)`` with ``(A0 + v A1) x = 0``, ``v`` = ``mu`` or ``gamma``.
+
+    The discrete system is affine in both (the moduli are ``mu B``, the pressure ``mu (...) + Gamma``,
+    the surface rows ``S + Gamma M U``), whatever the other one's value.
+    """
+    def system(v):
+        mu, gamma = (v, axon.gamma) if solve_for == "mu" else (axon.mu, v)
+        return _system(axon, k, m, mu, gamma, n_core, n_cortex)
+
+    A0 = system(0.0)
+    A1 = system(1.0) - A0
     r = 1.0 / np.maximum(np.abs(A0).max(1), np.abs(A1).max(1))
     A0, A1 = A0 * r[:, None], A1 * r[:, None]
     c = 1.0 / np.maximum(np.abs(A0).max(0), np.abs(A1).max(0))
@@ -202,8 +227,8 @@ def _refine(A0, A1, mu, iters: int = 8):
     return float(mu)
 
 
-def _candidates(axon, k, m, n_core, n_cortex, mu_max):
-    A0, A1 = _pencil(axon, k, m, n_core, n_cortex)
+def _candidates(axon, k, m, n_core, n_cortex, mu_max, solve_for="mu"):
+    A0, A1 = _pencil(axon, k, m, n_core, n_cortex, solve_for)
     ev = scipy.linalg.eigvals(A0.astype(float), -A1.astype(float))
     ev = ev[np.isfinite(ev)]
     real = ev[np.abs(ev.imag) <= 1e-6 * np.abs(ev)].real
@@ -218,21 +243,30 @@ def default_points(axon: Axon, mode: Mode) -> int:
     return max(32, int(np.ceil(8.0 * np.sqrt((1.0 - axon.rho) * q))))
 
 
-def neutral_mus(axon: Axon, mode: Mode, n_core: int = 20, n_cortex: int | None = None, mu_max: float = 1e8):
-    """Real neutral stiffness ratios ``0 < mu < mu_max`` of the mode ``(k, m)`` (one wave number), sorted.
+def neutral_values(axon: Axon, mode: Mode, solve_for: str = "mu", n_core: int = 20, n_cortex: int | None = None,
+                   v_max: float = 1e8) -> np.ndarray:
+    """Real neutral values ``0 < v < v_max`` of ``mu`` or ``gamma`` for the mode ``(k, m)`` (one wave number), sorted.
 
     Candidates from the QZ algorithm at two resolutions; those that agree (to 1e-3)
     are kept, as spurious modes of the discretisation do not converge,
     and polished by Newton's method on the bordered collocation system.
     """
-    axon.require_no_tension("the collocation method")
+    if solve_for not in ("mu", "gamma"):
+        raise ValueError(f"the collocation solves for mu or gamma, got {solve_for!r}")
+    if solve_for == "gamma" and axon.mu is None:
+        raise ValueError("solving for gamma needs Axon.mu")
     k, m = float(mode.k), mode.m
     if n_cortex is None:
         n_cortex = default_points(axon, mode)
-    A0, A1, fine = _candidates(axon, k, m, n_core, n_cortex, mu_max)
-    _, _, coarse = _candidates(axon, k, m, n_core - 4, n_cortex - 6, mu_max)
-    keep = [mu for mu in fine if coarse.size and np.min(np.abs(coarse - mu)) <= 1e-3 * mu]
-    return np.array(sorted(_refine(A0, A1, mu) for mu in keep))
+    A0, A1, fine = _candidates(axon, k, m, n_core, n_cortex, v_max, solve_for)
+    _, _, coarse = _candidates(axon, k, m, n_core - 4, n_cortex - 6, v_max, solve_for)
+    keep = [v for v in fine if coarse.size and np.min(np.abs(coarse - v)) <= 1e-3 * v]
+    return np.array(sorted(_refine(A0, A1, v) for v in keep))
+
+
+def neutral_mus(axon: Axon, mode: Mode, n_core: int = 20, n_cortex: int | None = None, mu_max: float = 1e8):
+    """Real neutral stiffness ratios ``0 < mu < mu_max`` of the mode ``(k, m)`` (one wave number), sorted."""
+    return neutral_values(axon, mode, "mu", n_core, n_cortex, mu_max)
 
 
 def marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0, **kw) -> float:

@@ -22,17 +22,19 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from ..basestate import BaseState
 from ..model import Axon, Mode, check_m
 from .condition import RiccatiError, determinant_coefficients, finite, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
-from .marginal import _marginal_slope, marginal_mu, require_supported
+from .general import check_solve_for, critical_newton, long_wave_gamma, long_wave_mu, marginal_values
+from .marginal import _marginal_slope, marginal_mu
 
-__all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "k_max",
+__all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "k_max", "REGIMES",
            "CriticalMap", "critical_map"]
 
-STATUSES = ("ok", "stable", "below_mu_min", "k_limit", "stiff", "riccati_failed")
+STATUSES = ("ok", "stable", "below_mu_min", "k_limit", "stiff", "riccati_failed", "unstable_without_tension")
 
 #: Coarse wave-number grid on which the minimum of mu(k) is first bracketed
 #: (extended while the minimum sits at one of its ends).
@@ -43,28 +45,57 @@ class BelowMuMinError(ValueError):
     """A neutral mode exists at 0 < mu <= mu_min: the marginal 'smallest mu > mu_min' would hide it."""
 
 
+REGIMES = ("finite-wavelength", "long-wave")
+
+
 @dataclass(frozen=True)
 class CriticalPoint:
-    """Minimum of the marginal curve: ``(k_cr, mu_cr)``; ``None`` where stable for all mu."""
+    """Minimum of the marginal curve: ``(k_cr, mu_cr)``; ``None`` where stable for all values.
+
+    Solved for ``Gamma`` (``gamma_cr`` set, ``mu_cr`` the axon's ``mu``) the minimum may sit at
+    ``k -> 0``: ``k_cr = 0``, regime ``"long-wave"`` (the capillary instability), wavelength
+    infinite.  ``mu_long_wave``: with ``Gamma > 6 rho^2`` the axon is also unstable at long waves
+    for ``mu`` below it (the stable window is ``(mu_long_wave, mu_cr)``).
+    """
 
     axon: Axon
     m: int
     k_cr: float | None
     mu_cr: float | None
     status: str = "ok"
+    gamma_cr: float | None = None
+    mu_long_wave: float | None = None
+
+    @property
+    def regime(self) -> str | None:
+        """``"long-wave"`` (``k_cr = 0``), ``"finite-wavelength"``, or ``None`` (no critical point)."""
+        if self.k_cr is None:
+            return None
+        return "long-wave" if self.k_cr == 0.0 else "finite-wavelength"
 
     @property
     def wavelength(self) -> float | None:
-        """Critical wavelength ``2 pi / k_cr`` in units of Ro."""
-        return None if self.k_cr is None else 2.0 * math.pi / self.k_cr
+        """Critical wavelength ``2 pi / k_cr`` in units of Ro (``inf`` in the long-wave regime)."""
+        if self.k_cr is None:
+            return None
+        return math.inf if self.k_cr == 0.0 else 2.0 * math.pi / self.k_cr
 
     @property
     def mode(self) -> Mode | None:
-        """The critical mode ``(k_cr, m)``."""
-        return None if self.k_cr is None else Mode(self.k_cr, self.m)
+        """The critical mode ``(k_cr, m)`` (``None`` if none, or at ``k_cr = 0``)."""
+        return None if not self.k_cr else Mode(self.k_cr, self.m)
 
     def to_dict(self):
-        return {**self.axon.parameters(), "m": self.m, "k_cr": self.k_cr, "mu_cr": self.mu_cr, "wavelength": self.wavelength}
+        wl = self.wavelength
+        out = {**self.axon.parameters(), "m": self.m, "k_cr": self.k_cr, "mu_cr": self.mu_cr,
+               "wavelength": None if wl is None or math.isinf(wl) else wl, "regime": self.regime}
+        if self.gamma_cr is not None or self.status == "unstable_without_tension":
+            out["gamma_cr"] = self.gamma_cr
+        if self.axon.gamma:
+            out["mu_long_wave"] = self.mu_long_wave
+        if self.status != "ok":
+            out["status"] = self.status
+        return out
 
 
 class CriticalPoints(NamedTuple):
@@ -99,7 +130,9 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
     A minimum at ``k_floor`` (``mu(k)`` still decreasing towards long waves) is returned as
     found on the grid.
     """
-    axons = [require_supported(a) for a in axons]
+    axons = list(axons)
+    if not all(a.affine_in("mu") for a in axons):
+        raise ValueError("critical_points is the fast path (gamma = 0); use general_critical_point")
     state = BaseState.batch(axons, mu=1.0)
     rho = state.rho
     n = len(rho)
@@ -195,14 +228,91 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
     return CriticalPoints(k_cr, mu_cr, status, below_mu)
 
 
-def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI,
-                   k_limit: float = 1000.0) -> CriticalPoint:
-    """Critical wave number and stiffness ratio ``(k_cr, mu_cr)`` of one axon: the minimum of ``mu(k)``.
+def _minimum_newton(axon, m, solve_for, kg, v, i, settings):
+    """Refine the grid minimum ``(kg[i], v[i])`` of a marginal curve (general path).
 
+    Newton on ``D = 0``, ``D_k = 0`` (``general.critical_newton``); if it fails or leaves the
+    bracket ``[kg[i-1], kg[i+1]]``, Brent's method on the marginal value itself.
+    """
+    found = critical_newton(axon, m, solve_for, kg[i], v[i], settings)
+    if found is not None and kg[i - 1] < found[0] < kg[i + 1] and found[1] <= v[i] * (1 + 1e-9):
+        return found
+    f = lambda k: float(marginal_values(axon, Mode(np.array([k]), m), solve_for, settings=settings)[0])  # noqa: E731
+    res = minimize_scalar(f, bounds=(kg[i - 1], kg[i + 1]), method="bounded", options={"xatol": 1e-10 * kg[i]})
+    return float(res.x), float(res.fun)
+
+
+def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min: float = 1.0, k_floor: float = 1e-3,
+                           k_limit: float = 1000.0, settings: RiccatiSettings = DEFAULT_RICCATI) -> CriticalPoint:
+    """The minimum over ``k`` of the destabilising ``mu`` or ``Gamma`` by the general path (any model).
+
+    The marginal values (``general.marginal_values``) on ``K_GRID``, extended while the minimum
+    sits at an end, then Newton on ``D = D_k = 0``.  For ``Gamma`` and ``m = 0`` the curve is
+    compared with its exact long-wave limit ``general.long_wave_gamma``: if no finite ``k`` lies
+    below it, the threshold is that limit at ``k_cr = 0`` (the capillary, long-wave regime).
+    Statuses as ``critical_points``, plus ``"unstable_without_tension"`` (solving for ``Gamma``
+    with ``mu`` above the tension-free threshold: ``gamma_cr = 0``).
+    """
+    check_solve_for(axon, solve_for)
+    mu_lw = long_wave_mu(axon) if solve_for == "mu" and m == 0 else None
+    v_lw = long_wave_gamma(axon) if solve_for == "gamma" and m == 0 else None
+
+    def point(k_cr, value, status="ok"):
+        if solve_for == "gamma":
+            return CriticalPoint(axon, m, k_cr, axon.mu, status, gamma_cr=value)
+        return CriticalPoint(axon, m, k_cr, value, status, mu_long_wave=mu_lw)
+
+    kg = np.array(K_GRID, dtype=float)
+    while True:
+        try:
+            v = marginal_values(axon, Mode(kg, m), solve_for, mu_min, samples=32, settings=settings,
+                                upper=None if v_lw is None else v_lw * (1.0 + 1e-9))  # only values below the k -> 0 limit matter
+        except StiffnessError:
+            return point(None, None, "stiff")
+        if solve_for == "gamma" and np.any(v == 0.0):
+            return point(None, 0.0, "unstable_without_tension")
+        finite_v = np.isfinite(v)
+        if not finite_v.any():
+            if v_lw is not None:
+                return point(0.0, v_lw)
+            return point(None, None, "stable")
+        i = int(np.argmin(np.where(finite_v, v, np.inf)))
+        if i == len(kg) - 1 and kg[-1] < k_limit:
+            kg = np.geomspace(kg[-2], 8.0 * kg[-1], 16)
+            continue
+        if i == 0 and kg[0] > k_floor and v_lw is None:
+            kg = np.geomspace(kg[0] / 8.0, kg[1], 16)
+            continue
+        break
+    if v_lw is not None and (i == 0 or v[i] >= v_lw):
+        return point(0.0, v_lw)
+    if i == len(kg) - 1:
+        return point(None, None, "k_limit")
+    if i == 0:  # still decreasing at k_floor
+        return point(float(kg[0]), float(v[0]))
+    k_cr, v_cr = _minimum_newton(axon, m, solve_for, kg, v, i, settings)
+    if v_lw is not None and v_cr >= v_lw:
+        return point(0.0, v_lw)
+    return point(k_cr, v_cr)
+
+
+def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI,
+                   k_limit: float = 1000.0, solve_for: str = "mu") -> CriticalPoint:
+    """Critical wave number and threshold of one axon: the minimum of ``mu(k)`` (or of ``Gamma(k)``).
+
+    ``solve_for="mu"`` (default; the fast path when ``Axon.affine_in("mu")``, else the general
+    path) or ``"gamma"`` (at the axon's ``mu``; the long-wave regime has ``k_cr = 0``).
     ``BelowMuMinError`` if a mode is neutral at or below ``mu_min``; ``ValueError`` if ``mu(k)``
     still decreases at the search limit; ``StiffnessError`` / ``RiccatiError`` if the integrator fails.
     """
     m = check_m(m)
+    if solve_for != "mu" or not axon.affine_in("mu"):
+        cp = general_critical_point(axon, m, solve_for, mu_min, k_limit=k_limit, settings=settings)
+        if cp.status == "stiff":
+            raise StiffnessError(f"the cortex is too stiff for the Riccati integrator ({axon.label()}, m = {m})")
+        if cp.status == "k_limit":
+            raise ValueError(f"the marginal curve still decreases at the search limit k = {k_limit:g} ({axon.label()})")
+        return cp
     k_cr, mu_cr, status, below = critical_points([axon], m, mu_min, k_limit=k_limit, settings=settings)
     st = status[0]
     if st == "below_mu_min":

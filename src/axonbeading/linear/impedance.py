@@ -29,8 +29,8 @@ import numpy as np
 from ..basestate import BaseState
 from .stroh import stroh_blocks, stroh_matrix
 
-__all__ = ["RiccatiSettings", "DEFAULT_RICCATI", "StiffnessError", "surface_impedance", "riccati_rhs", "gbs_nodes", "gbs_integrate",
-           "stiffness", "stroh_rate", "default_steps", "cortex_impedance"]
+__all__ = ["RiccatiSettings", "DEFAULT_RICCATI", "StiffnessError", "surface_matrix", "surface_impedance", "riccati_rhs", "gbs_nodes", "gbs_integrate",
+           "stiffness", "stroh_rate", "tension_rate", "default_steps", "cortex_impedance"]
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,8 @@ class RiccatiSettings:
     ``levels``: extrapolation levels (order ``2 levels``); ``step_scale``: macro-step size in
     units of the fastest decay length; ``m_step_factor``: macro steps per unit of the largest
     real part of the Stroh eigenvalues times ``|log rho|`` for m >= 1 (the m >= 1 equation needs
-    ~8x more than its eigenvalues suggest, measured); ``table_budget``: largest (wave numbers)
+    ~8x more than its eigenvalues suggest, measured); ``tension_step_factor``: macro steps per
+    unit of ``1 + tension_rate`` when ``Gamma > 0``; ``table_budget``: largest (wave numbers)
     x (abscissae) tabulated at once; ``max_steps``: above this the parameters are too stiff for
     this integrator (``StiffnessError``, not a hang).
     """
@@ -48,6 +49,7 @@ class RiccatiSettings:
     levels: int = 5
     step_scale: float = 1.0
     m_step_factor: float = 10.0
+    tension_step_factor: float = 4.0
     table_budget: int = 2_000_000
     max_steps: int = 20000
 
@@ -59,16 +61,43 @@ class StiffnessError(ValueError):
     """Parameters (very small active stretch, very large k) beyond the integrator's step budget."""
 
 
-def surface_impedance(state: BaseState, k, m: int, dtype=float) -> np.ndarray:
-    """``Z(1)``, the start value of eq. (A8): the outer surface's incremental traction ``S(1) = Z(1) U(1)``.
+def surface_matrix(k, m: int) -> np.ndarray:
+    """``M(k, m)``: the second variation of the area of the unit cylinder, ``S(1) = -Gamma M U(1)``.
 
-    A free surface gives ``Z(1) = 0`` (shape ``k.shape + (n, n)``).  A surface tension would add its
-    incremental traction here (the second variation of ``Gamma`` times the current area; not built yet).
+    For ``x = X + u`` on ``R = 1`` the area density to second order is (docs/derivations.md)::
+
+        a2 = u_R u_Z,Z + (u_T,T u_Z,Z - u_T,Z u_Z,T) + (u_R,T - u_T)^2 / 2 + u_R,Z^2 / 2,
+
+    the bracket a null Lagrangian; its Euler-Lagrange operator on the mode ``(U, V, W)`` is::
+
+        M = [[m^2 + k^2, m, k],
+             [m,         1, 0],
+             [k,         0, 0]]          ((U, W) block for m = 0),
+
+    symmetric (a Hessian).  ``k`` may be an array (or complex); the result has shape ``k.shape + (n, n)``.
     """
-    if state.gamma:
-        raise ValueError("the surface-tension boundary condition of the impedance is not implemented (gamma must be 0)")
+    k = np.asarray(k)
+    one, zero = np.ones_like(k), np.zeros_like(k)
+    if m == 0:
+        rows = [[k * k, k], [k, zero]]
+    else:
+        rows = [[m * m + k * k, m * one, k], [m * one, one, zero], [k, zero, zero]]
+    return np.stack([np.stack(r, -1) for r in rows], -2)
+
+
+def surface_impedance(state: BaseState, k, m: int, dtype=float) -> np.ndarray:
+    """``Z(1) = -Gamma M(k, m)``, the start value of eq. (A8) at the outer surface ``R = 1``.
+
+    The outer surface carries the tension ``Gamma`` on its current area: the nominal traction
+    there is ``P E_R = -Gamma kappa n (da/dA)``, whose linearisation about the unit cylinder is
+    ``S(1) = -Gamma M U(1)`` (``surface_matrix``).  A free surface (``Gamma = 0``) gives ``Z(1) = 0``.
+    ``Gamma`` may be an array broadcasting against ``k`` (or complex, for a complex step).
+    """
     n = 2 if m == 0 else 3
-    return np.zeros(np.shape(k) + (n, n), dtype=dtype)
+    gamma = np.asarray(state.gamma)
+    if not np.any(gamma):
+        return np.zeros(np.broadcast_shapes(np.shape(k), gamma.shape) + (n, n), dtype=dtype)
+    return (-gamma[..., None, None] * surface_matrix(k, m)).astype(np.result_type(dtype, gamma.dtype, np.asarray(k).dtype))
 
 
 def riccati_rhs(state: BaseState, k, m: int, s, Z):
@@ -187,11 +216,26 @@ def stroh_rate(state: BaseState, k, m: int) -> float:
     return rate * abs(math.log(rmin))
 
 
+def tension_rate(state: BaseState, k, m: int) -> float:
+    """``sqrt(Gamma / c) (1 + |k| + m) |log rho|``: how fast the impedance leaves its start value ``-Gamma M``.
+
+    The quadratic term ``Z N2 Z`` of eq. (A8) with ``Z ~ Gamma M`` and ``N2 ~ 1/c``; the square
+    root fits the steps needed for a 1e-13 impedance over rho in [0.5, 0.95], lambda_a in
+    [0.3, 1], Gamma/mu up to 100 (measured; benchmarks/calibrate_riccati.py covers Gamma = 0).
+    """
+    with np.errstate(all="ignore"):
+        c = np.abs(np.asarray(state.mu) * np.asarray(state.metric[0]))
+        q = np.sqrt(np.abs(np.asarray(state.gamma)) / c) * (1.0 + np.abs(np.asarray(k)) + m) * np.abs(np.log(state.rho))
+    return float(np.max(q)) if np.size(q) else 0.0
+
+
 def default_steps(state: BaseState, k, m: int, settings: RiccatiSettings = DEFAULT_RICCATI) -> int:
     """Number of GBS macro steps for ~1e-12 relative accuracy of the impedance (``StiffnessError`` beyond the budget)."""
     steps = stiffness(state, k, m) / settings.step_scale
     if m:
         steps = max(steps, settings.m_step_factor * stroh_rate(state, k, m))
+    if np.any(np.asarray(state.gamma) != 0):
+        steps = max(steps, settings.tension_step_factor * (1.0 + tension_rate(state, k, m)))
     if not math.isfinite(steps) or steps > settings.max_steps:
         lt, lz = float(np.min(state.metric[1])) ** -0.5, float(np.min(state.metric[2])) ** -0.5
         strain = f"lambda_a = {lt:.4g}" if math.isclose(lt, lz) else f"lambda_theta = {lt:.4g}, lambda_z = {lz:.4g}"
@@ -215,11 +259,9 @@ def cortex_impedance(state: BaseState, k, m: int, settings: RiccatiSettings = DE
         steps = default_steps(state, k, m, settings)
     t = gbs_nodes(0.0, 1.0, steps, levels)
     if k.size > 1 and k.size * t.size > settings.table_budget:  # bound the memory of the coefficient tables
-        flat_k, flat_r = k.reshape(-1), rho.reshape(-1)
-        mu = np.broadcast_to(state.mu, k.shape).reshape(-1) if np.ndim(state.mu) else state.mu
+        flat_k, flat = k.reshape(-1), state.flattened(k.shape)
         n = max(1, settings.table_budget // t.size)
-        parts = [cortex_impedance(BaseState(flat_r[j:j + n], state.metric, mu if np.ndim(mu) == 0 else mu[j:j + n], state.gamma),
-                                  flat_k[j:j + n], m, settings, steps) for j in range(0, flat_k.size, n)]
+        parts = [cortex_impedance(flat.take(slice(j, j + n)), flat_k[j:j + n], m, settings, steps) for j in range(0, flat_k.size, n)]
         return np.concatenate(parts).reshape(k.shape + parts[0].shape[1:])
     Z1 = surface_impedance(state, k, m, np.result_type(k.dtype, float))
     if m == 0:

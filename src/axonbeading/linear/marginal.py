@@ -18,13 +18,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..basestate import BaseState
-from ..constitutive import active_metric
 from ..model import Axon, Mode, ParameterError
+from . import general
 from .axoplasm import axoplasm_solutions
-from .condition import RiccatiError, determinant, determinant_coefficients, finite, interface_matrix, pencil, real_roots, smallest_above
+from .condition import RiccatiError, determinant_coefficients, finite, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError, default_steps
 
 __all__ = ["DEFAULT_K", "SOLVABLE", "neutral_mus", "neutral_values", "marginal_mu", "marginal_slope", "printed_marginal_mu",
@@ -35,19 +34,21 @@ _H = 1e-30  # complex-step size
 #: Wave numbers of a default marginal curve (200 points on (0, 2]).
 DEFAULT_K = np.linspace(0.01, 2.0, 200)
 
-#: Parameters the general path can solve for, with their default search interval.
-SOLVABLE = {"mu": (1e-3, 1e8), "lambda_a": (0.02, 1.0), "lambda_theta": (0.02, 1.0), "lambda_z": (0.02, 1.0)}
+#: Parameters the general path can solve for, with their default search interval and grid scale.
+SOLVABLE = general.SOLVABLE
 
 
-def require_supported(axon: Axon) -> Axon:
-    """The linear engine models ``gamma = 0`` only (the surface-tension boundary condition is not built yet)."""
-    axon.require_no_tension("the linear stability engine")
+def require_affine(axon: Axon) -> Axon:
+    """The fast path needs ``D`` polynomial in ``mu`` (``Axon.affine_in("mu")``: no surface tension)."""
+    if not axon.affine_in("mu"):
+        raise ValueError(f"the pencil (fast path) needs a model affine in mu, not {axon.label()}: use the general path "
+                         "(linear.general, neutral_values)")
     return axon
 
 
 def _state(axon: Axon) -> BaseState:
     """The mu-free base state (``mu = 1``) of the fast path."""
-    return BaseState.of(require_supported(axon), mu=1.0)
+    return BaseState.of(require_affine(axon), mu=1.0)
 
 
 def _fast_roots(state, k, m, settings):
@@ -88,8 +89,11 @@ def marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0, settings: RiccatiSe
     fails (a non-finite impedance, or more steps than ``settings.max_steps``) the value at that
     ``k`` comes from the Chebyshev collocation method instead.
     """
-    state = _state(axon)
     k = np.atleast_1d(np.asarray(mode.k, dtype=float))
+    if not axon.affine_in("mu"):
+        out = _general_marginal(axon, Mode(k, mode.m), mu_min, settings)
+        return float(out[0]) if np.ndim(mode.k) == 0 else out
+    state = _state(axon)
     out = np.full(k.shape, np.nan)
     try:
         default_steps(state, k, mode.m, settings)
@@ -108,6 +112,23 @@ def marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0, settings: RiccatiSe
         for i in np.flatnonzero(fallback):
             out[i] = collocation.marginal_mu(axon, Mode(float(k[i]), mode.m), mu_min)
     return float(out[0]) if np.ndim(mode.k) == 0 else out
+
+
+def _general_marginal(axon: Axon, mode: Mode, mu_min: float, settings: RiccatiSettings) -> np.ndarray:
+    """``mu(k)`` by the general path; the Chebyshev collocation where the impedance is not finite or too stiff."""
+    lower = general.lower_bound(axon, mode.m, "mu", mu_min)
+    try:
+        roots, finite_scan = general.neutral_table(axon, mode, "mu", (lower, SOLVABLE["mu"][1]), settings=settings, with_finite=True)
+        out = roots[:, 0]
+        redo = ~np.isfinite(out) & ~finite_scan
+    except StiffnessError:
+        out, redo = np.full(mode.ks.shape, np.nan), np.ones(mode.ks.shape, dtype=bool)
+    if redo.any():
+        from . import collocation
+
+        for i in np.flatnonzero(redo):
+            out[i] = collocation.marginal_mu(axon, Mode(float(mode.ks[i]), mode.m), lower)
+    return out
 
 
 def marginal_slope(axon: Axon, mode: Mode, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI):
@@ -138,45 +159,18 @@ def printed_marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0):
     return smallest_above(real_roots(determinant_coefficients(M0 / axon.rho, M1 + (1 - axon.rho) * q * S1)), mu_min)
 
 
-def _states_along(axon: Axon, solve_for: str, values: np.ndarray) -> BaseState:
-    """One batched base state per value of the solved parameter (the other parameters of ``axon`` fixed)."""
-    if solve_for == "mu":
-        return BaseState.of(axon, mu=values)
-    if axon.mu is None:
-        raise ParameterError(f"solving for {solve_for} needs the stiffness ratio: set Axon.mu")
-    lt = values if solve_for in ("lambda_a", "lambda_theta") else np.full_like(values, axon.lambda_theta)
-    lz = values if solve_for in ("lambda_a", "lambda_z") else np.full_like(values, axon.lambda_z)
-    return BaseState(axon.rho, active_metric(lt, lz), axon.mu, axon.gamma)
-
-
 def neutral_values(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, samples: int = 200,
                    settings: RiccatiSettings = DEFAULT_RICCATI, xtol: float = 1e-14) -> np.ndarray:
-    """Values of ``solve_for`` at which the mode ``(k, m)`` is neutral, by the general path (any model).
+    """Values of ``solve_for`` (``mu``, ``gamma``, an active stretch) at which the mode ``(k, m)`` is neutral (general path).
 
-    ``D = det(rho Sigma - Z Omega)`` is evaluated at ``samples`` values of the parameter over
-    ``bracket`` (geometric for ``mu``, uniform for an active stretch; defaults in
-    ``SOLVABLE``), and each sign change is refined by Brent's method to ``xtol`` (relative).
-    Roots closer than the sampling (a tangency) are not resolved.  ``mode.k`` is one wave
-    number.  Returns the sorted roots.
+    ``D = det(rho Sigma - Z Omega)`` on ``samples`` values over ``bracket`` (defaults in
+    ``general.SOLVABLE``), each sign change refined (``general.neutral_table``).  ``mode.k`` is one
+    wave number.  Returns the sorted roots.
     """
-    require_supported(axon)
-    if solve_for not in SOLVABLE:
-        raise ParameterError(f"solve_for must be one of {', '.join(SOLVABLE)}, got {solve_for!r}")
     if np.ndim(mode.k):
         raise ParameterError("neutral_values takes one wave number (Mode with a float k)")
-    lo, hi = SOLVABLE[solve_for] if bracket is None else bracket
-    grid = np.geomspace(lo, hi, samples) if solve_for == "mu" else np.linspace(lo, hi, samples)
-
-    def D(values):
-        values = np.asarray(values, dtype=float)
-        A = interface_matrix(_states_along(axon, solve_for, values), np.full(values.shape, mode.k), mode.m, settings)
-        return determinant(A)
-
-    d = D(grid)
-    roots = []
-    for i in np.flatnonzero(np.isfinite(d[:-1]) & np.isfinite(d[1:]) & (np.sign(d[:-1]) * np.sign(d[1:]) < 0)):
-        roots.append(brentq(lambda v: float(D(np.array([v]))[0]), grid[i], grid[i + 1], xtol=1e-300, rtol=max(xtol, 4e-16)))
-    return np.array(roots)
+    roots = general.neutral_table(axon, mode, solve_for, bracket, samples, settings, rtol=xtol)[0]
+    return roots[np.isfinite(roots)]
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,247 @@
+"""The general path: neutral values of any model, along any solved parameter (docs/derivations.md, "General path").
+
+When the interface condition is not a polynomial in the solved parameter (a surface tension
+``Gamma > 0`` breaks the homogeneity ``Z = mu Zhat``, and ``D`` is never polynomial in ``Gamma``
+or in an active stretch), the determinant ``D(v; k) = det(rho Sigma - Z Omega)``
+(``condition.interface_matrix``) is evaluated along the solved parameter ``v``:
+
+1. ``D`` on a grid of ``v`` for all wave numbers at once (one batched Riccati integration);
+2. every sign change refined by the Illinois variant of regula falsi, all brackets at once;
+   a sign change through a pole of the impedance (``|D|`` grows instead of vanishing) is
+   discarded;
+3. critical points: Newton's method on ``D = 0``, ``dD/dk = 0`` in ``(k, log v)``, with the
+   first derivatives by complex steps (exact to rounding) and the second ones by differences
+   of them.
+
+The long-wave limit ``k -> 0`` of the axisymmetric mode is known in closed form
+(``long_wave_gamma``): the straight axon is a family of homogeneous stretches
+``F = diag(lambda^-1/2, lambda^-1/2, lambda)`` whose energy per unit length,
+
+    e(lambda)/(2 pi) = rho^2/2 W_i + (1 - rho^2)/2 W_o + Gamma lambda^(1/2),
+
+loses convexity at ``lambda = 1`` when ``Gamma = 6 rho^2 + 2 (1 - rho^2) mu (B_RR + B_TT + B_ZZ)``
+(``6`` for the homogeneous cylinder: Mora et al. 2010).  The capillary (Rayleigh-Plateau)
+instability of the axon is this long-wave mode; activity ``mu B`` stabilises it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..basestate import BaseState
+from ..constitutive import active_metric
+from ..model import Axon, Mode, ParameterError
+from .condition import determinant, interface_matrix
+from .impedance import DEFAULT_RICCATI, RiccatiSettings
+
+__all__ = ["SOLVABLE", "states_along", "determinant_along", "neutral_table", "long_wave_gamma", "long_wave_mu",
+           "lower_bound", "marginal_values", "unstable_without_tension", "critical_newton"]
+
+_H = 1e-30  # complex-step size
+
+#: Parameters the general path can solve for: default search interval and scale of the grid.
+SOLVABLE = {"mu": (1e-3, 1e8, "log"), "gamma": (1e-6, 1e6, "log"), "lambda_a": (0.02, 1.0, "linear"),
+            "lambda_theta": (0.02, 1.0, "linear"), "lambda_z": (0.02, 1.0, "linear")}
+
+
+def check_solve_for(axon: Axon, solve_for: str) -> None:
+    """``ParameterError`` unless ``solve_for`` is solvable for this axon."""
+    if solve_for not in SOLVABLE:
+        raise ParameterError(f"solve_for must be one of {', '.join(SOLVABLE)}, got {solve_for!r}")
+    if solve_for != "mu" and axon.mu is None:
+        raise ParameterError(f"solving for {solve_for} needs the stiffness ratio mu (set Axon.mu, --mu)")
+    if solve_for == "lambda_a" and not axon.isotropic:
+        raise ParameterError("solving for lambda_a needs an isotropic axon (or solve for lambda_theta / lambda_z)")
+
+
+def states_along(axon: Axon, solve_for: str, values) -> BaseState:
+    """One base state per value of the solved parameter (any array shape; complex for ``mu``, ``gamma``)."""
+    values = np.asarray(values)
+    metric = active_metric(axon.lambda_theta, axon.lambda_z)
+    if solve_for == "mu":
+        return BaseState(axon.rho, metric, values, axon.gamma)
+    if solve_for == "gamma":
+        return BaseState(axon.rho, metric, axon.mu, values)
+    lt = values if solve_for in ("lambda_a", "lambda_theta") else np.full(values.shape, axon.lambda_theta)
+    lz = values if solve_for in ("lambda_a", "lambda_z") else np.full(values.shape, axon.lambda_z)
+    return BaseState(axon.rho, active_metric(lt, lz), axon.mu, axon.gamma)
+
+
+def determinant_along(axon: Axon, solve_for: str, values, k, m: int, settings: RiccatiSettings = DEFAULT_RICCATI):
+    """``D(v; k)`` for arrays ``values`` and ``k`` that broadcast (NaN where the impedance is not finite)."""
+    values, k = np.broadcast_arrays(np.asarray(values), np.asarray(k))
+    state = states_along(axon, solve_for, values)
+    with np.errstate(all="ignore"):
+        return determinant(interface_matrix(state.with_rho(np.full(k.shape, axon.rho)), k, m, settings))
+
+
+def _to_x(v, scale):
+    return np.log(v) if scale == "log" else v
+
+
+def _to_v(x, scale):
+    return np.exp(x) if scale == "log" else x
+
+
+def neutral_table(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, samples: int = 64,
+                  settings: RiccatiSettings = DEFAULT_RICCATI, rtol: float = 1e-14, max_iter: int = 60, with_finite: bool = False):
+    """All neutral values of ``solve_for`` in ``bracket`` at each wave number of ``mode``: shape ``(nk, n_max)``, sorted, NaN-padded.
+
+    ``bracket`` is ``(lo, hi)`` (default ``SOLVABLE``) or arrays of them per wave number.  Roots
+    closer together than the grid spacing (a tangency) are not resolved.  ``with_finite``: also
+    return, per wave number, whether ``D`` was finite on the whole grid (else roots may be missing).
+    """
+    check_solve_for(axon, solve_for)
+    lo_d, hi_d, scale = SOLVABLE[solve_for]
+    lo, hi = (lo_d, hi_d) if bracket is None else bracket
+    k = mode.ks
+    lo, hi = np.broadcast_to(np.asarray(lo, dtype=float), k.shape), np.broadcast_to(np.asarray(hi, dtype=float), k.shape)
+    t = np.linspace(0.0, 1.0, samples)[:, None]
+    xg = _to_x(lo, scale) + t * (_to_x(hi, scale) - _to_x(lo, scale))  # (samples, nk)
+    d = determinant_along(axon, solve_for, _to_v(xg, scale), k[None, :], mode.m, settings)
+    ok = np.isfinite(d[:-1]) & np.isfinite(d[1:]) & (np.sign(d[:-1]) * np.sign(d[1:]) < 0)
+    i, j = np.nonzero(ok)
+    finite_scan = np.all(np.isfinite(d), axis=0)
+    if i.size == 0:
+        empty = np.full((k.size, 1), np.nan)
+        return (empty, finite_scan) if with_finite else empty
+    a, b, fa, fb = xg[i, j], xg[i + 1, j], d[i, j], d[i + 1, j]
+    ends = np.maximum(np.abs(fa), np.abs(fb))
+    side = np.zeros(i.size)
+    x = a.copy()
+    live = np.ones(i.size, dtype=bool)
+    for _ in range(max_iter):  # Illinois: regula falsi halving the stale end's value
+        idx = np.flatnonzero(live)
+        if idx.size == 0:
+            break
+        x[idx] = (a[idx] * fb[idx] - b[idx] * fa[idx]) / (fb[idx] - fa[idx])
+        fx = determinant_along(axon, solve_for, _to_v(x[idx], scale), k[j[idx]], mode.m, settings)
+        bad = ~np.isfinite(fx)
+        left = np.sign(fx) == np.sign(fa[idx])
+        # the new point replaces the end of its own sign; the other end is halved if it was kept twice
+        ia, ib = idx[left & ~bad], idx[~left & ~bad]
+        a[ia], fa[ia] = x[ia], fx[left & ~bad]
+        fb[ia] *= np.where(side[ia] == -1, 0.5, 1.0)
+        side[ia] = -1
+        b[ib], fb[ib] = x[ib], fx[~left & ~bad]
+        fa[ib] *= np.where(side[ib] == 1, 0.5, 1.0)
+        side[ib] = 1
+        live[idx[bad]] = False
+        width = np.abs(b[idx] - a[idx])
+        tol = rtol * (np.abs(x[idx]) if scale == "linear" else 1.0)  # x = log v: relative in v
+        live[idx] &= (width > tol) & (fx != 0)
+    final = determinant_along(axon, solve_for, _to_v(x, scale), k[j], mode.m, settings)
+    root = np.isfinite(final) & (np.abs(final) <= 1e-6 * ends)  # a pole leaves |D| large
+    out = np.full((k.size, max(1, int(np.bincount(j[root], minlength=k.size).max(initial=0)))), np.nan)
+    fill = np.zeros(k.size, dtype=int)
+    for r, jj in sorted(zip(_to_v(x[root], scale), j[root])):
+        out[jj, fill[jj]] = r
+        fill[jj] += 1
+    return (out, finite_scan) if with_finite else out
+
+
+def sum_metric(axon: Axon) -> float:
+    """``B_RR + B_TT + B_ZZ`` of the cortex."""
+    return float(sum(active_metric(axon.lambda_theta, axon.lambda_z)))
+
+
+def long_wave_gamma(axon: Axon, mu=None) -> float:
+    """``Gamma`` at which the axisymmetric mode is neutral as ``k -> 0``: ``6 rho^2 + 2 (1 - rho^2) mu (B_RR + B_TT + B_ZZ)``."""
+    mu = axon.mu if mu is None else mu
+    return 6.0 * axon.rho**2 + 2.0 * (1.0 - axon.rho**2) * mu * sum_metric(axon)
+
+
+def long_wave_mu(axon: Axon) -> float | None:
+    """``mu`` below which the axon is unstable at long waves (capillary): ``(Gamma - 6 rho^2) / (2 (1 - rho^2) sum B)``, ``None`` if none."""
+    mu = (axon.gamma - 6.0 * axon.rho**2) / (2.0 * (1.0 - axon.rho**2) * sum_metric(axon))
+    return mu if mu > 0 else None
+
+
+def lower_bound(axon: Axon, m: int, solve_for: str, mu_min: float = 1.0) -> float:
+    """Lower end of the search for a destabilising value.
+
+    ``mu``: above ``mu_min`` and, for ``m = 0``, above the capillary band ``mu < long_wave_mu``
+    (its neutral values ``mu_c(k) <= long_wave_mu`` restabilise, they do not destabilise).
+    ``gamma``: ``SOLVABLE``'s lower end.
+    """
+    if solve_for == "mu":
+        lw = long_wave_mu(axon) if m == 0 and axon.gamma else None
+        return mu_min if lw is None else max(mu_min, lw * (1.0 + 1e-9))
+    return SOLVABLE[solve_for][0]
+
+
+def _gamma_upper(axon: Axon, m: int) -> float:
+    """Upper end of a ``Gamma`` search: 20 times the long-wave value (tension stabilises short waves; beyond, the
+    marginal curve is far from its minimum and the impedance needs many steps)."""
+    return 20.0 * max(long_wave_gamma(axon), 1.0) * (1 + m * m)
+
+
+def unstable_without_tension(axon: Axon, mode: Mode, settings: RiccatiSettings = DEFAULT_RICCATI) -> np.ndarray:
+    """Whether each wave number of ``mode`` is unstable at ``Gamma = 0`` and the axon's ``mu``.
+
+    The straight axon is stable as ``mu -> 0`` (a passive neo-Hookean cylinder), and each simple
+    neutral ``mu`` of the (fast) ``Gamma = 0`` pencil changes the stability: an odd number of them
+    in ``(0, mu)`` means unstable.
+    """
+    from .marginal import neutral_mus
+
+    roots = np.atleast_2d(neutral_mus(axon.replace(gamma=0.0, mu=None), Mode(mode.ks, mode.m), settings))
+    return (np.sum((roots > 0) & (roots < axon.mu), axis=-1) % 2) == 1
+
+
+def marginal_values(axon: Axon, mode: Mode, solve_for: str = "mu", mu_min: float = 1.0, samples: int = 64,
+                    settings: RiccatiSettings = DEFAULT_RICCATI, upper: float | None = None) -> np.ndarray:
+    """The destabilising threshold of ``solve_for`` at each wave number of ``mode`` (general path).
+
+    ``mu``: the smallest neutral ``mu`` above ``lower_bound``.  ``gamma``: 0 where the mode is
+    unstable without tension, else the smallest neutral ``Gamma > 0``; NaN where no value
+    destabilises (below ``upper``, default: ``SOLVABLE``, for ``Gamma`` 20 times its long-wave
+    value).  An active stretch: the largest neutral value below 1 (contraction destabilises).
+    """
+    check_solve_for(axon, solve_for)
+    lo, hi, _ = SOLVABLE[solve_for]
+    if solve_for == "mu":
+        roots = neutral_table(axon, mode, "mu", (lower_bound(axon, mode.m, "mu", mu_min), upper or hi), samples, settings)
+        return roots[:, 0]
+    if solve_for == "gamma":
+        hi = upper or _gamma_upper(axon, mode.m)
+        roots = neutral_table(axon, mode, "gamma", (min(lo, 1e-6 * hi), hi), samples, settings)
+        out = roots[:, 0].copy()
+        out[unstable_without_tension(axon, mode, settings)] = 0.0
+        return out
+    roots = neutral_table(axon, mode, solve_for, (lo, hi), samples, settings)
+    with np.errstate(all="ignore"):
+        return np.where(np.all(np.isnan(roots), -1), np.nan, np.nanmax(np.where(np.isnan(roots), -np.inf, roots), -1))
+
+
+def critical_newton(axon: Axon, m: int, solve_for: str, k0: float, v0: float, settings: RiccatiSettings = DEFAULT_RICCATI,
+                    max_iter: int = 30):
+    """Stationary point of the marginal curve: Newton on ``D(k, v) = 0``, ``D_k(k, v) = 0`` in ``(k, log v)``.
+
+    ``D_k`` and ``D_x`` (``x = log v``) by complex steps; ``D_kk`` and ``D_kx`` by central
+    differences of complex-step ``D_k``.  Returns ``(k, v)``, or ``None`` if Newton fails.
+    """
+    k, x = float(k0), math.log(v0)
+    for _ in range(max_iter):
+        dk, dx = 1e-4 * k, 1e-4
+        kk = np.array([k + 1j * _H, k, k + dk + 1j * _H, k - dk + 1j * _H, k + 1j * _H, k + 1j * _H])
+        xx = np.array([x, x + 1j * _H, x, x, x + dx, x - dx])
+        D = determinant_along(axon, solve_for, np.exp(xx), kk, m, settings)
+        if not np.all(np.isfinite(D)):
+            return None
+        f1, D_k, D_x = D[0].real, D[0].imag / _H, D[1].imag / _H
+        D_kk = (D[2].imag - D[3].imag) / _H / (2 * dk)
+        D_kx = (D[4].imag - D[5].imag) / _H / (2 * dx)
+        J = np.array([[D_k, D_x], [D_kk, D_kx]])
+        try:
+            step = np.linalg.solve(J, -np.array([f1, D_k]))
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(step)) or abs(step[0]) > 0.5 * k or abs(step[1]) > 1.0:
+            return None
+        k, x = k + step[0], x + step[1]
+        if abs(step[0]) <= 1e-12 * k and abs(step[1]) <= 1e-12:  # quadratic: the next step is at rounding
+            return k, math.exp(x)
+    return None

@@ -267,3 +267,41 @@ def test_onset_from_branch():
     shallow = [{"mu": m, "min_eigenvalue": 1.0 + 0.01 * math.log(m / 400.0) ** 2} for m in mu]  # no pronounced dip
     assert onset_from_branch(shallow, []) is None
     assert onset_from_branch(dip[:2], []) is None
+
+
+TENSE = Axon(0.8, lambda_theta=0.5, lambda_z=0.6, gamma=4.0)
+
+
+@pytest.fixture(scope="module")
+def tense():
+    cp = critical_point(TENSE)
+    return cp, AxonProblem(TENSE, Domain.cell(cp.mode), Discretisation(h=0.1, imperfection=0.0))
+
+
+def test_tense_anisotropic_straight_axon_is_exact(tense):
+    """With the surface energy Gamma int r |F t| dS and the tension in the base pressure, the straight axon is an
+    exact discrete solution: E_num/E_th = 1 (elastic + Gamma x area), no radial displacement."""
+    cp, problem = tense
+    for mu in (1.0, 50.0, 0.9 * cp.mu_cr):
+        solve(problem, mu)
+        assert abs(problem.energy() / problem.reference_energy() - 1.0) < 1e-9
+        assert problem.delta_r() < 1e-10
+
+
+def test_gamma_derivative_is_the_derivative_of_the_residual(k_cr):
+    """dF/dGamma (ufl.diff on the tension) against a central difference, on a displaced state."""
+    problem = AxonProblem(TENSE.replace(mu=200.0), Domain.cell(Mode(k_cr)), Discretisation(h=0.2, imperfection=0.0),
+                          parameter="gamma")
+    assert problem.columns[0] == "gamma" and problem.parameter.scale == "linear"
+    problem.set_state(1e-3 * np.random.default_rng(5).standard_normal(problem.get_state().size))
+    g, h = 4.0, 1e-3
+    exact = problem.parameter_derivative(g).getArray().copy()
+    fd = (problem.residual(g + h).getArray() - problem.residual(g - h).getArray()) / (2 * h)
+    assert np.abs(exact - fd).max() < 1e-7 * np.abs(exact).max()
+
+
+def test_tense_anisotropic_onset_against_the_linear_engine(tense, tmp_path):
+    """FEM onset at k_cr against the general path's mu_cr: -2.5e-4 at h = 0.1 (-4.5e-5 at the default h, measured)."""
+    cp, _ = tense
+    onset = fem_onset(TENSE, cp.mode, Discretisation(h=0.1), tmp_path, window=(0.98, 1.02))
+    assert onset / cp.mu_cr - 1 == pytest.approx(-2.5e-4, abs=5e-5)

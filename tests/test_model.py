@@ -104,8 +104,8 @@ def test_model_object():
     assert a.replace(lambda_a=0.4, mu=3.0) == Axon(0.5, 0.4, mu=3.0) and a.replace(gamma=2.0).affine_in("mu") is False
     with pytest.raises(ParameterError, match="rho"):
         a.replace(rho=2.0)
-    with pytest.raises(ParameterError, match="gamma must be 0 in the linear"):
-        a.replace(gamma=1.0).require_no_tension("the linear stability engine")
+    with pytest.raises(ParameterError, match="gamma must be >= 0"):
+        a.replace(gamma=-1.0)
     with pytest.raises(AttributeError):
         a.rho = 0.7  # frozen
 

@@ -126,9 +126,11 @@ class BaseState:
         return np.where(R < self.rho, strain_energy(identity, AXOPLASM_METRIC, AXOPLASM_MODULUS), cortex)
 
     def reference_energy(self, length: float):
-        """Exact elastic energy ``E_th`` of a straight axon of this length, per radian:
-        ``int_0^L int_rho^1 W R dR dZ = W_cortex (1 - rho^2) L / 2`` (times ``2 pi`` for the whole cylinder)."""
-        return strain_energy(np.eye(3), self.metric, self.mu) * 0.5 * (1.0 - self.rho**2) * length
+        """Exact energy ``E_th`` of a straight axon of this length, per radian: elastic
+        ``int_0^L int_rho^1 W R dR dZ = W_cortex (1 - rho^2) L / 2``, plus the surface energy ``Gamma L``
+        of the unit outer radius (times ``2 pi`` for the whole cylinder)."""
+        elastic = strain_energy(np.eye(3), self.metric, self.mu) * 0.5 * (1.0 - self.rho**2) * length
+        return elastic if _is_zero(self.gamma) else elastic + self.gamma * length
 
     def cortex_moduli(self, R):
         """``(c, d_T, d_Z, p)`` of the cortex at ``R``: the coefficients of the Stroh matrix."""

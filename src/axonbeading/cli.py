@@ -15,11 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .model import Axon, Mode, ParameterError, check_k, check_lambda_a, check_m, check_rho
+from .model import Axon, Mode, ParameterError, check_gamma, check_k, check_lambda_a, check_m, check_mu, check_rho, check_stretch
 
 MAX_GRID = 10_000
-RANGES = {"rho": "(0, 1)", "lambda_a": "(0, 1]", "k": "> 0", "m": "an integer >= 0"}
-CHECKS = {"rho": check_rho, "lambda_a": check_lambda_a, "k": lambda v: float(check_k(v)), "m": check_m}
+RANGES = {"rho": "(0, 1)", "lambda_a": "(0, 1]", "lambda_theta": "(0, 1]", "lambda_z": "(0, 1]", "k": "> 0",
+          "m": "an integer >= 0", "gamma": ">= 0", "mu": "> 0"}
+CHECKS = {"rho": check_rho, "lambda_a": check_lambda_a, "lambda_theta": lambda v: check_stretch(v, "lambda_theta"),
+          "lambda_z": lambda v: check_stretch(v, "lambda_z"), "k": lambda v: float(check_k(v)), "m": check_m,
+          "gamma": check_gamma, "mu": check_mu}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -90,9 +93,27 @@ def _grid(name):
     return conv
 
 
+def _strain(p, grid=False):
+    """``--lambda-a`` or ``--lambda-theta`` and ``--lambda-z`` (either defaults to ``--lambda-a``), and ``--gamma``."""
+    conv = _grid if grid else _param
+    what = "start:stop:count or a number" if grid else "in (0, 1]"
+    p.add_argument("--lambda-a", dest="lambda_a", type=conv("lambda_a"), help=f"isotropic active stretch, {what}")
+    p.add_argument("--lambda-theta", dest="lambda_theta", type=conv("lambda_theta"),
+                   help=f"hoop active stretch, {what} (default: --lambda-a)")
+    p.add_argument("--lambda-z", dest="lambda_z", type=conv("lambda_z"), help=f"axial active stretch, {what} (default: --lambda-a)")
+    p.add_argument("--gamma", type=conv("gamma"), default=[0.0] if grid else 0.0,
+                   help="surface tension Gamma = gamma/(mu_i Ro) >= 0 on the outer surface (default 0)")
+
+
+def _solve_for(p):
+    p.add_argument("--solve-for", dest="solve_for", choices=["mu", "gamma"], default="mu",
+                   help="the threshold to compute: mu at the given --gamma (default), or gamma at the given --mu")
+    p.add_argument("--mu", type=_param("mu"), help="stiffness ratio mu_o/mu_i > 0 (needed with --solve-for gamma)")
+
+
 def _common(p, json_flag=True):
     p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
-    p.add_argument("--lambda-a", dest="lambda_a", type=_param("lambda_a"), required=True, help="active stretch in (0, 1]")
+    _strain(p)
     p.add_argument("--m", type=_param("m"), default=0, help="azimuthal number (default 0, axisymmetric)")
     p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0,
                    help="marginal mu is the smallest neutral mu above this (default 1)")
@@ -105,17 +126,22 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"axonbeading {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    p = sub.add_parser("critical", help="critical wave number and stiffness ratio")
+    p = sub.add_parser("critical", help="critical wave number and stiffness ratio (or surface tension)")
     _common(p)
+    _solve_for(p)
 
-    p = sub.add_parser("marginal", help="marginal stability curve mu(k)")
+    p = sub.add_parser("marginal", help="marginal stability curve mu(k) (or Gamma(k))")
     _common(p)
+    _solve_for(p)
     p.add_argument("--k", type=_param("k"), nargs="+", help="wave numbers (default: 200 points on (0, 2] and a plot)")
     p.add_argument("--out", type=Path, default=Path("results"), help="folder for the plot (default: results)")
 
-    p = sub.add_parser("map", help="critical points over a (rho, lambda_a) grid (Fig. 4)")
-    p.add_argument("--rho", type=_grid("rho"), required=True, help="start:stop:count")
-    p.add_argument("--lambda-a", dest="lambda_a", type=_grid("lambda_a"), required=True, help="start:stop:count")
+    p = sub.add_parser("map", help="critical points over a grid of two parameters (Fig. 4: rho x lambda_a)")
+    p.add_argument("--rho", type=_grid("rho"), required=True, help="start:stop:count, or a number")
+    _strain(p, grid=True)
+    p.add_argument("--mu", type=_grid("mu"), help="stiffness ratio (with --solve-for gamma): a number")
+    p.add_argument("--solve-for", dest="solve_for", choices=["mu", "gamma"], default="mu",
+                   help="mu_cr at each point (default), or the capillary threshold gamma_cr at the given --mu")
     p.add_argument("--m", type=_param("m"), default=0)
     p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0)
     p.add_argument("--out", type=Path, required=True, help="output folder")
@@ -123,7 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("postbuckle", help="finite-element post-buckling by continuation in mu (Sec. IV)")
     p.add_argument("--rho", type=_param("rho"), required=True)
-    p.add_argument("--lambda-a", dest="lambda_a", type=_param("lambda_a"), required=True)
+    _strain(p)
     p.add_argument("--k", type=_param("k"), help="wave number (default: k_cr of the linear analysis)")
     p.add_argument("--h", type=_positive("h"), default=0.0354, help="maximum cell diameter (default 0.0354)")
     p.add_argument("--mu-max", dest="mu_max", type=_positive("mu-max"), default=2000.0)
@@ -144,6 +170,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("figures", help="Fig. 3, the critical mode shapes and the non-axisymmetric modes")
     p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--gamma", type=_param("gamma"), default=0.0, help="surface tension Gamma >= 0 (default 0: the paper)")
+    p.add_argument("--lambda-theta", dest="lambda_theta", type=_param("lambda_theta"),
+                   help="fix the hoop active stretch; the figures' lambda_a values become lambda_z")
+    p.add_argument("--lambda-z", dest="lambda_z", type=_param("lambda_z"),
+                   help="fix the axial active stretch; the figures' lambda_a values become lambda_theta")
 
     p = sub.add_parser("reproduce", help="every figure and table of the paper and a report checking its statements")
     p.add_argument("--out", type=Path, required=True, help="output folder (an interrupted run continues in it)")
@@ -152,7 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("units", help="bead spacing, critical moduli and stability of an axon in physical units")
     p.add_argument("--radius", required=True, help="outer radius Ro with a unit, e.g. 400nm or 0.4um")
     p.add_argument("--cortex", required=True, help="cortex thickness with a unit, e.g. 80nm")
-    p.add_argument("--lambda-a", dest="lambda_a", type=_param("lambda_a"), required=True, help="active stretch in (0, 1]")
+    _strain(p)
+    p.add_argument("--tension", help="membrane tension gamma with a unit, e.g. 50pN/um (needs the axoplasm modulus)")
     p.add_argument("--mu-axoplasm", dest="mu_axoplasm", help="axoplasm shear modulus mu_i with a unit, e.g. 10Pa")
     p.add_argument("--mu-cortex", dest="mu_cortex", help="cortex shear modulus mu_o with a unit, e.g. 5kPa")
     p.add_argument("--mu-ratio", dest="mu_ratio", type=_positive("mu-ratio"), help="mu_o/mu_i instead of one of the moduli")
@@ -164,22 +196,67 @@ def _fmt(x, spec=".10g"):
     return "none" if x is None else format(x, spec)
 
 
-def _axon(a) -> Axon:
-    return Axon(a.rho, a.lambda_a)
+def _strain_kwargs(lambda_a, lambda_theta, lambda_z) -> dict:
+    """The active strain of the command line: ``--lambda-a``, or ``--lambda-theta`` and ``--lambda-z``."""
+    if lambda_a is not None and lambda_theta is not None and lambda_z is not None:
+        raise ParameterError("give --lambda-a or (--lambda-theta, --lambda-z), not all three")
+    if lambda_a is None and (lambda_theta is None or lambda_z is None):
+        raise ParameterError("the active strain needs --lambda-a, or both --lambda-theta and --lambda-z (each in (0, 1])")
+    return {"lambda_a": lambda_a, "lambda_theta": lambda_theta, "lambda_z": lambda_z}
+
+
+def _axon(a, mu=None) -> Axon:
+    s = _strain_kwargs(a.lambda_a, a.lambda_theta, a.lambda_z)
+    return Axon(a.rho, s["lambda_a"], lambda_theta=s["lambda_theta"], lambda_z=s["lambda_z"], gamma=a.gamma, mu=mu)
+
+
+def _solved_axon(a) -> Axon:
+    """The axon of ``critical`` / ``marginal``: with ``mu`` when solving for ``gamma``."""
+    if a.solve_for == "gamma":
+        if a.mu is None:
+            raise ParameterError("--solve-for gamma needs --mu (the stiffness ratio mu_o/mu_i > 0)")
+        if a.gamma:
+            raise ParameterError("--solve-for gamma computes Gamma: do not give --gamma with it")
+    return _axon(a, a.mu if a.solve_for == "gamma" else None)
+
+
+REGIME_WORDS = {"finite-wavelength": "finite wavelength: periodic beads (the active mechanism)",
+                "long-wave": "long-wave (capillary, Rayleigh-Plateau): k_cr = 0, infinite wavelength; a localised bulge, "
+                             "not periodic beads"}
+
+
+def _print_critical(cp, solve_for):
+    if solve_for == "gamma":
+        if cp.status == "unstable_without_tension":
+            print(f"unstable without tension (mu = {cp.mu_cr:g} is above the tension-free mu_cr): gamma_cr = 0")
+            return
+        if cp.k_cr is None:
+            print("no surface tension destabilises the straight axon")
+            return
+        head = f"gamma_cr = {_fmt(cp.gamma_cr)}"
+    else:
+        if cp.k_cr is None:
+            print("stable for every mu: no critical point")
+            return
+        head = f"mu_cr = {_fmt(cp.mu_cr)}"
+    wl = "infinite" if cp.k_cr == 0 else f"{_fmt(cp.wavelength, '.6g')} Ro"
+    print(f"k_cr = {_fmt(cp.k_cr)}  {head}  wavelength = {wl}")
+    print(f"regime: {REGIME_WORDS[cp.regime]}")
+    if cp.mu_long_wave is not None:
+        print(f"also unstable at long waves (capillary) for mu < {cp.mu_long_wave:.8g}: the straight axon is stable for "
+              f"{cp.mu_long_wave:.6g} < mu < {cp.mu_cr:.6g}")
 
 
 def cmd_critical(a):
     from .linear import critical_point
 
-    cp = critical_point(_axon(a), a.m, a.mu_min)
+    axon = _solved_axon(a)
+    cp = critical_point(axon, a.m, a.mu_min, solve_for=a.solve_for)
     if a.json:
         print(json.dumps(cp.to_dict()))
     else:
         print(f"{cp.axon.label()}, m = {cp.m}")
-        if cp.k_cr is None:
-            print("stable for every mu: no critical point")
-        else:
-            print(f"k_cr = {_fmt(cp.k_cr)}  mu_cr = {_fmt(cp.mu_cr)}  wavelength = {_fmt(cp.wavelength, '.6g')} Ro")
+        _print_critical(cp, a.solve_for)
 
 
 def cmd_marginal(a):
@@ -188,51 +265,95 @@ def cmd_marginal(a):
     from .linear.marginal import DEFAULT_K
     from .plotting.linear import plot_marginal_curves, plot_mode_shape
 
-    axon = _axon(a)
-    curve = marginal_curve(axon, Mode(DEFAULT_K if a.k is None else a.k, a.m), a.mu_min)
+    axon = _solved_axon(a)
+    sf = a.solve_for
+    curve = marginal_curve(axon, Mode(DEFAULT_K if a.k is None else a.k, a.m), a.mu_min, solve_for=sf)
     if a.k is not None:
         if a.json:
             print(json.dumps(curve.to_dict()))
         else:
-            for k, mu in zip(curve.k, curve.mu):
-                print(f"k = {k:<10g} mu = {_fmt(mu if np.isfinite(mu) else None)}")
+            for k, v in zip(curve.k, curve.values):
+                print(f"k = {k:<10g} {sf} = {_fmt(v if np.isfinite(v) else None)}")
         return
-    cp = critical_point(axon, a.m, a.mu_min)
-    stem = f"marginal_rho{a.rho:g}_la{a.lambda_a:g}_m{a.m}"
-    fig = plot_marginal_curves({rf"$\rho={a.rho:g}$, m = {a.m}": [curve]}, {rf"$\rho={a.rho:g}$, m = {a.m}": [cp]})
+    cp = critical_point(axon, a.m, a.mu_min, solve_for=sf)
+    strain = "_".join(f"{key.replace('lambda_', 'l')}{val:g}" for key, val in axon.parameters().items() if key != "rho")
+    stem = f"marginal_{sf}_rho{a.rho:g}_{strain}_m{a.m}" if sf == "gamma" or axon.gamma or not axon.isotropic else \
+        f"marginal_rho{a.rho:g}_la{axon.lambda_a:g}_m{a.m}"
+    title = rf"$\rho={a.rho:g}$, m = {a.m}"
+    fig = plot_marginal_curves({title: [curve]}, {title: [cp]})
     files = [save_figure(fig, a.out / f"{stem}.{ext}") for ext in ("png", "pdf")]
     files.append(write_json(a.out / f"{stem}.json", {**curve.to_dict(), "critical": cp.to_dict()}))
-    if cp.k_cr is not None:
-        fig = plot_mode_shape(mode_shape(axon, cp.mode, cp.mu_cr))
+    if cp.mode is not None:
+        tense = axon.replace(gamma=cp.gamma_cr) if sf == "gamma" else axon
+        fig = plot_mode_shape(mode_shape(tense, cp.mode, cp.mu_cr))
         files += [save_figure(fig, a.out / f"mode_{stem[9:]}.{ext}") for ext in ("png", "pdf")]
     if a.json:
         print(json.dumps({**curve.to_dict(), "critical": cp.to_dict(), "files": [str(f) for f in files]}))
         return
     print(f"{axon.label()}, m = {a.m}")
-    if cp.k_cr is None:
-        print("stable for every mu at every k")
-    else:
-        print(f"critical point: k_cr = {_fmt(cp.k_cr)}  mu_cr = {_fmt(cp.mu_cr)}  wavelength = {_fmt(cp.wavelength, '.6g')} Ro")
+    _print_critical(cp, sf)
     for f in files:
         print(f"wrote {f}")
+
+
+def _map_axes(a):
+    """``(rows, columns, fixed)`` of ``map``: the parameters given as grids (at most two) are the axes."""
+    from .linear.critical import MAP_AXES
+
+    _strain_kwargs(a.lambda_a and a.lambda_a[0], a.lambda_theta and a.lambda_theta[0], a.lambda_z and a.lambda_z[0])
+    given = {name: getattr(a, name) for name in MAP_AXES if getattr(a, name) is not None}
+    if not given.get("gamma") or given["gamma"] == [0.0]:
+        given.pop("gamma", None)
+    if a.solve_for == "gamma":
+        if "mu" not in given:
+            raise ParameterError("--solve-for gamma needs --mu (the stiffness ratio mu_o/mu_i > 0)")
+        if "gamma" in given:
+            raise ParameterError("--solve-for gamma computes Gamma: do not give --gamma with it")
+    elif "mu" in given:
+        raise ParameterError("--mu is the fixed stiffness ratio of --solve-for gamma; a map of mu_cr takes no --mu")
+    varying = [n for n in MAP_AXES if n in given and len(given[n]) > 1]
+    if len(varying) > 2:
+        raise ParameterError(f"a map has two axes; {', '.join('--' + n.replace('_', '-') for n in varying)} are all grids")
+    if len(varying) < 2:
+        first = [n for n in ("lambda_a", "lambda_theta", "lambda_z", "gamma") if n in given]
+        pair = ["rho"] + [n for n in varying if n != "rho"]
+        for n in first:
+            if len(pair) == 2:
+                break
+            if n not in pair:
+                pair.append(n)
+        varying = pair
+    rows, cols = varying
+    fixed = {n: v[0] for n, v in given.items() if n not in varying}
+    return (rows, given[rows]), (cols, given[cols]), fixed
 
 
 def cmd_map(a):
     from tqdm import tqdm
 
     from .io import save_figure, write_csv
-    from .linear import CriticalMap, critical_map
+    from .linear.critical import parameter_map
     from .plotting.linear import plot_critical_map
 
-    total = len(a.rho) * len(a.lambda_a)
+    rows, cols, fixed = _map_axes(a)
+    total = len(rows[1]) * len(cols[1])
     with tqdm(total=total, unit="pt", desc="critical map", disable=a.no_progress, file=sys.stderr) as bar:
-        result = critical_map(a.rho, a.lambda_a, a.m, progress=bar.update, mu_min=a.mu_min)
-    files = [write_csv(a.out / "critical_map.csv", result.rows(), CriticalMap.COLUMNS)]
+        result = parameter_map(rows, cols, fixed, a.m, a.solve_for, progress=bar.update, mu_min=a.mu_min)
+    files = [write_csv(a.out / "critical_map.csv", result.rows(), result.columns)]
+    stem = "fig4_critical_map" if (rows[0], cols[0]) == ("rho", "lambda_a") and a.solve_for == "mu" else \
+        f"map_{a.solve_for}_{rows[0]}_{cols[0]}"
     fig = plot_critical_map(result)
-    files += [save_figure(fig, a.out / f"fig4_critical_map.{ext}") for ext in ("png", "pdf")]
+    files += [save_figure(fig, a.out / f"{stem}.{ext}") for ext in ("png", "pdf")]
+    name = "mu_cr" if a.solve_for == "mu" else "gamma_cr"
     with np.errstate(all="ignore"):
-        print(f"{total} grid points: k_cr in [{np.nanmin(result.k_cr):.6g}, {np.nanmax(result.k_cr):.6g}], "
-              f"mu_cr in [{np.nanmin(result.mu_cr):.6g}, {np.nanmax(result.mu_cr):.6g}]")
+        print(f"{total} grid points ({rows[0]} x {cols[0]}"
+              + (", " + ", ".join(f"{k} = {v:g}" for k, v in fixed.items()) if fixed else "") + "): "
+              f"k_cr in [{np.nanmin(result.k_cr):.6g}, {np.nanmax(result.k_cr):.6g}], "
+              f"{name} in [{np.nanmin(result.value_cr):.6g}, {np.nanmax(result.value_cr):.6g}]")
+    if a.solve_for == "gamma" or "gamma" in fixed:
+        regimes = result.regime
+        print(f"regime: {int(np.sum(regimes == 'finite-wavelength'))} finite-wavelength (periodic beads), "
+              f"{int(np.sum(regimes == 'long-wave'))} long-wave (capillary, k_cr = 0)")
     other = {k: v for k, v in result.counts().items() if k != "ok"}
     if other:
         print("points without a critical point (column status): " + ", ".join(f"{v} {k}" for k, v in sorted(other.items()))
@@ -248,8 +369,11 @@ def cmd_figures(a):
     from .plotting.linear import plot_azimuthal, plot_marginal_curves
     from .workflows.figures import azimuthal_k, azimuthal_roots, azimuthal_stem, marginal_panels, mode_figures
 
-    figures = {"fig3_marginal_curves": plot_marginal_curves(*marginal_panels(DEFAULT_K)), **mode_figures()}
-    axon, kk = paper.fem_axon(0.8), azimuthal_k(150)
+    if a.lambda_theta is not None and a.lambda_z is not None:
+        raise ParameterError("figures: fix at most one of --lambda-theta, --lambda-z (the other takes the figures' lambda_a values)")
+    fixed = {"gamma": a.gamma, "lambda_theta": a.lambda_theta, "lambda_z": a.lambda_z}
+    figures = {"fig3_marginal_curves": plot_marginal_curves(*marginal_panels(DEFAULT_K, **fixed)), **mode_figures(**fixed)}
+    axon, kk = paper.fem_axon(0.8, **fixed), azimuthal_k(150)
     figures[azimuthal_stem(axon)] = plot_azimuthal(kk, azimuthal_roots(axon, kk), axon)
     files = [save_figure(fig, a.out / f"{stem}.{ext}") for stem, fig in figures.items() for ext in ("png", "pdf")]
     for f in files:
@@ -349,22 +473,32 @@ def cmd_reproduce(a):
 def cmd_units(a):
     from .units import predict
 
-    r = predict(a.radius, a.cortex, a.lambda_a, mu_axoplasm=a.mu_axoplasm, mu_cortex=a.mu_cortex, mu_ratio=a.mu_ratio)
+    strain = _strain_kwargs(a.lambda_a, a.lambda_theta, a.lambda_z)
+    r = predict(a.radius, a.cortex, mu_axoplasm=a.mu_axoplasm, mu_cortex=a.mu_cortex, mu_ratio=a.mu_ratio, tension=a.tension,
+                **strain)
     if a.json:
         print(json.dumps(r.to_dict()))
         return
-    print(f"radius {r.radius_um:g} um, cortex {r.cortex_thickness_nm:g} nm: rho = {r.rho:.6g}, lambda_a = {r.lambda_a:g}")
+    strain_text = ", ".join(f"{k} = {v:g}" for k, v in r.strain.items())
+    print(f"radius {r.radius_um:g} um, cortex {r.cortex_thickness_nm:g} nm: rho = {r.rho:.6g}, {strain_text}"
+          + (f", Gamma = gamma/(mu_i Ro) = {r.gamma:.6g}" if r.gamma else ""))
     if r.k_cr is None:
         print("the straight axon is stable for every stiffness ratio: no beads")
-        return
-    print(f"k_cr = {r.k_cr:.8g}, mu_cr = {r.mu_cr:.8g} (beads form when mu_o/mu_i exceeds mu_cr)")
-    print(f"bead spacing = {r.bead_spacing_um:.6g} um")
-    if r.critical_axoplasm_modulus_Pa is not None:
-        print(f"critical axoplasm modulus = {r.critical_axoplasm_modulus_Pa:.6g} Pa (beads form below it)")
-    if r.critical_cortex_modulus_Pa is not None:
-        print(f"critical cortex modulus = {r.critical_cortex_modulus_Pa:.6g} Pa (beads form above it)")
+    else:
+        print(f"k_cr = {r.k_cr:.8g}, mu_cr = {r.mu_cr:.8g} (beads form when mu_o/mu_i exceeds mu_cr)")
+        print(f"bead spacing = {r.bead_spacing_um:.6g} um")
+        if r.critical_axoplasm_modulus_Pa is not None:
+            print(f"critical axoplasm modulus = {r.critical_axoplasm_modulus_Pa:.6g} Pa (beads form below it)")
+        if r.critical_cortex_modulus_Pa is not None:
+            print(f"critical cortex modulus = {r.critical_cortex_modulus_Pa:.6g} Pa (beads form above it)")
+    if r.mu_long_wave is not None:
+        print(f"capillary: the membrane tension also destabilises long waves for mu < {r.mu_long_wave:.6g}")
+    if r.critical_tension_pN_per_um is not None:
+        wl = "infinite (long-wave, a localised bulge)" if r.tension_regime == "long-wave" else f"{r.tension_spacing_um:.6g} um"
+        print(f"critical membrane tension = {r.critical_tension_pN_per_um:.6g} pN/um (Gamma_cr = {r.gamma_cr:.6g}); "
+              f"regime {r.tension_regime}, spacing {wl}")
     if r.stable is not None:
-        print(f"mu = {r.mu:.6g}: {'stable (straight)' if r.stable else 'unstable: beads'}")
+        print(f"mu = {r.mu:.6g}: {'stable (straight)' if r.stable else 'unstable: ' + r.mechanism}")
 
 
 COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle,

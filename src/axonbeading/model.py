@@ -12,10 +12,11 @@ frozen and validated once, on construction.  ``Mode`` is an incremental mode ``(
 axial wave number ``k`` (units 1/Ro; a float, or an array for a scan) and azimuthal number
 ``m``.
 
-Room for what comes next: ``gamma`` (surface tension ``Gamma = gamma/(mu_i Ro)`` on the outer
-surface) is validated and enters the base state (``basestate``); the incremental and FEM
-layers reject ``gamma > 0`` until its boundary condition is built.  An axoplasm modulus that
-varies along ``Z`` is a further field of this object (see ``docs/architecture.md``).
+``gamma`` is the surface tension ``Gamma = gamma/(mu_i Ro)`` of the outer surface, acting on
+its current area: it enters the base state (``basestate``), the incremental boundary condition
+(``linear.impedance.surface_impedance``) and the finite-element energy (``fem.forms``).  An
+axoplasm modulus that varies along ``Z`` is a further field of this object (see
+``docs/architecture.md``).
 """
 
 from __future__ import annotations
@@ -184,11 +185,6 @@ class Axon:
     def label(self) -> str:
         """A short human-readable description, e.g. ``rho = 0.8, lambda_a = 0.5``."""
         return ", ".join(f"{k} = {v:g}" for k, v in self.parameters(include_mu=True).items())
-
-    def require_no_tension(self, layer: str) -> None:
-        """``ParameterError`` if ``gamma > 0`` reaches a layer that does not model surface tension yet."""
-        if self.gamma:
-            raise ParameterError(f"gamma must be 0 in {layer} (surface tension is not implemented there yet), got {self.gamma:g}")
 
 
 @dataclass(frozen=True, eq=False)

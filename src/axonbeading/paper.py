@@ -26,11 +26,20 @@ AZIMUTHAL_K = (0.02, 3.0)
 MODES_M = (1, 2, 3)
 
 
-def figure_axons(rho: float) -> list:
-    """The axons of one panel of Fig. 3: ``rho`` at every ``FIGURE_LAMBDAS``."""
-    return [Axon(rho, la) for la in FIGURE_LAMBDAS]
+def _axon(rho: float, la: float, gamma: float = 0.0, lambda_theta=None, lambda_z=None) -> Axon:
+    """The paper's axon at ``(rho, la)``; with one stretch fixed, ``la`` is the other (anisotropic variants)."""
+    if lambda_theta is not None:
+        return Axon(rho, lambda_theta=lambda_theta, lambda_z=la, gamma=gamma)
+    if lambda_z is not None:
+        return Axon(rho, lambda_theta=la, lambda_z=lambda_z, gamma=gamma)
+    return Axon(rho, la, gamma=gamma)
 
 
-def fem_axon(rho: float) -> Axon:
-    """The axon of the finite-element figures (``lambda_a = LAMBDA_FEM``)."""
-    return Axon(rho, LAMBDA_FEM)
+def figure_axons(rho: float, **variant) -> list:
+    """The axons of one panel of Fig. 3: ``rho`` at every ``FIGURE_LAMBDAS`` (``variant``: ``gamma``, one fixed stretch)."""
+    return [_axon(rho, la, **variant) for la in FIGURE_LAMBDAS]
+
+
+def fem_axon(rho: float, **variant) -> Axon:
+    """The axon of the finite-element figures (``lambda_a = LAMBDA_FEM``; ``variant`` as ``figure_axons``)."""
+    return _axon(rho, LAMBDA_FEM, **variant)

@@ -8,11 +8,11 @@ cylindrical basis (R, Theta, Z)::
 and the Lagrangian per radian (``constitutive.strain_energy`` with the cortex indicator ``chi``
 blending the layers: modulus ``1 + chi (mu - 1)``, metric ``1 + chi (B_a - 1)``)::
 
-    Pi(u, q; mu) = int [ W(F) + (c mu / 2) (J - 1)^2 - p (J - 1) ] R dR dZ,
-    p = p_base(R; mu) + q,
+    Pi(u, q; mu, Gamma) = int [ W(F) + (c mu / 2) (J - 1)^2 - p (J - 1) ] R dR dZ + Gamma int_{R=1} r |F t| dZ,
+    p = p_base(R; mu, Gamma) + q,
 
 with ``p_base`` the exact base pressure (``BaseState``: ``C1`` in the axoplasm, ``mu (A log R +
-B_RR)`` in the cortex), so that the straight axon is a discrete solution (``E_num/E_th = 1`` up
+B_RR) + Gamma`` in the cortex) and the surface energy of the tension on the current area, so that the straight axon is a discrete solution (``E_num/E_th = 1`` up
 to quadrature error), and the augmented-Lagrangian term ``(c mu/2)(J - 1)^2``, zero with its
 first variation on every isochoric state, which removes the spurious negative modes that
 P2/P0 otherwise develops after onset under the axoplasm's large pressure (``p ~ 0.9 mu >> mu_i``;
@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import dolfinx.mesh
 import ufl
 from dolfinx import fem
 from petsc4py import PETSc
@@ -69,36 +70,57 @@ def kinematics(u, R):
     return F, J
 
 
+def surface_area(u, msh, ds):
+    """Current area per radian of the boundary ``ds``: ``int r |F t| dS`` (``t`` the unit tangent in (Z, R), ``r = R + u_R``)."""
+    n = ufl.FacetNormal(msh)
+    t = ufl.as_vector([n[1], -n[0]])
+    Ft = (ufl.Identity(2) + ufl.grad(u)) * t
+    return (ufl.SpatialCoordinate(msh)[1] + u[1]) * ufl.sqrt(ufl.inner(Ft, Ft)) * ds
+
+
 class AxonForms:
     """The compiled forms of one axon on the mixed space ``W`` (P2 x P0) with cortex indicator ``chi``.
 
-    ``parameters`` maps each model parameter the continuation may vary to its ``fem.Constant``
-    (now ``"mu"``); ``dF[name]`` is the compiled derivative of the residual in it.
+    ``constants`` maps each model parameter the continuation may vary (``"mu"``, ``"gamma"``) to
+    its ``fem.Constant``; ``dF[name]`` is the compiled derivative of the residual in it.  The
+    surface tension acts on the current area of the outer surface, the facets ``outer_facets``
+    (located on the unperturbed mesh)::
+
+        Pi += Gamma int_{R=1} r |F t| dS,
+
+    and enters the base pressure (``BaseState``: ``+ Gamma`` in both layers), so that the straight
+    axon stays an exact discrete solution.
     """
 
-    def __init__(self, W, axon: Axon, chi, quadrature_degree: int = 4, augmentation: float = 1.0):
-        axon.require_no_tension("the finite elements")
+    def __init__(self, W, axon: Axon, chi, outer_facets, quadrature_degree: int = 4, augmentation: float = 1.0):
         msh = W.mesh
         self.w = fem.Function(W)
-        self.constants = {"mu": fem.Constant(msh, PETSc.ScalarType(1.0))}
-        mu = ufl.variable(self.constants["mu"])
+        self.constants = {"mu": fem.Constant(msh, PETSc.ScalarType(1.0 if axon.mu is None else axon.mu)),
+                          "gamma": fem.Constant(msh, PETSc.ScalarType(axon.gamma))}
+        mu, gamma = ufl.variable(self.constants["mu"]), ufl.variable(self.constants["gamma"])
         u, q = ufl.split(self.w)
         R = ufl.SpatialCoordinate(msh)[1]
         F, J = kinematics(u, R)
         metric = active_metric(axon.lambda_theta, axon.lambda_z)
         blended = tuple(a + chi * (b - a) for a, b in zip(AXOPLASM_METRIC, metric))
-        base = BaseState(axon.rho, metric, mu)
+        base = BaseState(axon.rho, metric, mu, gamma)
         p = (1 - chi) * base.axoplasm_pressure() + chi * base.cortex_pressure(R, log=ufl.ln) + q
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)
+        fdim = msh.topology.dim - 1
+        facets = np.unique(np.asarray(outer_facets, dtype=np.int32))
+        tags = dolfinx.mesh.meshtags(msh, fdim, facets, np.ones(facets.size, dtype=np.int32))
+        ds_outer = ufl.Measure("ds", domain=msh, subdomain_data=tags, metadata=meta)(1)
         elastic = strain_energy(F, blended, AXOPLASM_MODULUS + chi * (mu - AXOPLASM_MODULUS)) * R * dx
-        Pi = elastic + (0.5 * augmentation * mu * (J - 1) ** 2 - p * (J - 1)) * R * dx
+        area = surface_area(u, msh, ds_outer)
+        Pi = elastic + gamma * area + (0.5 * augmentation * mu * (J - 1) ** 2 - p * (J - 1)) * R * dx
         v, dw = ufl.TestFunction(W), ufl.TrialFunction(W)
         residual = ufl.derivative(Pi, self.w, v)
         self.F = fem.form(residual)
         self.J = fem.form(ufl.derivative(residual, self.w, dw))
-        self.dF = {"mu": fem.form(parameter_derivative(residual, mu))}
+        self.dF = {name: fem.form(parameter_derivative(residual, var)) for name, var in (("mu", mu), ("gamma", gamma))}
         self.elastic_energy = fem.form(elastic)
+        self.area = fem.form(area)
         du, _ = ufl.split(dw)
         vu, _ = ufl.split(v)
         self.M = fem.form(ufl.inner(du, vu) * R * dx)

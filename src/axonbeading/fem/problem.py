@@ -18,6 +18,7 @@ import numpy as np
 
 import basix.ufl
 import dolfinx.fem.petsc
+import dolfinx.mesh
 from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
@@ -36,18 +37,34 @@ from .solver import LDLSolver
 __all__ = ["AxonProblem"]
 
 
-class AxonProblem:
-    """Mixed P2/P0 axisymmetric axon on ``domain``, continued in the stiffness ratio ``mu`` (log scale)."""
+#: The parameters an axon can be continued in: the stiffness ratio (log scale) and the surface tension (linear).
+PARAMETERS = {"mu": Parameter("mu", scale="log"), "gamma": Parameter("gamma", scale="linear")}
 
-    parameter = Parameter("mu", scale="log")
-    #: the layout of branch.csv: the parameter, the observables and the engine's columns
-    columns = ("mu", "delta_r", "energy_ratio", "min_eigenvalue", "stable", "negative_eigenvalues", "cortex_bulge", "cortex_neck",
+
+class AxonProblem:
+    """Mixed P2/P0 axisymmetric axon on ``domain``, continued in ``mu`` (log scale, default) or ``gamma`` (linear).
+
+    The parameter that is not continued is the axon's (``Axon.gamma``; ``Axon.mu``, required
+    when continuing in ``gamma``).
+    """
+
+    #: the layout of branch.csv after the parameter: the observables and the engine's columns
+    COLUMNS = ("delta_r", "energy_ratio", "min_eigenvalue", "stable", "negative_eigenvalues", "cortex_bulge", "cortex_neck",
                "newton_iterations", "step", "eigenvalues")
 
-    def __init__(self, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), comm=None, prefix: str = "axon_"):
+    def __init__(self, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), comm=None, prefix: str = "axon_",
+                 parameter: str = "mu"):
+        if parameter not in PARAMETERS:
+            raise ValueError(f"parameter must be one of {', '.join(PARAMETERS)}, got {parameter!r}")
+        if parameter == "gamma" and axon.mu is None:
+            raise ValueError("continuing in gamma needs the stiffness ratio: set Axon.mu (--mu)")
+        self.parameter = PARAMETERS[parameter]
+        self.columns = (parameter, *self.COLUMNS)
         self.axon, self.domain, self.disc = axon, domain, disc
         self.comm = comm = MPI.COMM_WORLD if comm is None else comm
         self.mesh = msh = build_mesh(comm, axon.rho, domain, disc.h)
+        msh.topology.create_connectivity(msh.topology.dim - 1, msh.topology.dim)
+        outer = dolfinx.mesh.locate_entities_boundary(msh, msh.topology.dim - 1, lambda x: np.isclose(x[1], 1.0))
         P2 = basix.ufl.element("Lagrange", msh.basix_cell(), 2, shape=(2,))
         P0 = basix.ufl.element("DG", msh.basix_cell(), 0)
         self.W = W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P0]))
@@ -62,9 +79,10 @@ class AxonProblem:
             self.curves.record()
         elif disc.imperfection:
             raise ValueError("a tethered axon takes no cosine imperfection (imperfection = 0)")
-        self.forms = AxonForms(W, axon, self.chi, disc.quadrature_degree, disc.augmentation)
+        self.forms = AxonForms(W, axon, self.chi, outer, disc.quadrature_degree, disc.augmentation)
         self.w = self.forms.w
-        self.mu = self.forms.constants["mu"]
+        self.mu, self.gamma = self.forms.constants["mu"], self.forms.constants["gamma"]
+        self.value = self.forms.constants[parameter]  # the continued parameter
         self.solver = LDLSolver(comm, prefix)
         self.J = dolfinx.fem.petsc.create_matrix(self.forms.J)
         self._F = dolfinx.fem.petsc.create_vector(W)
@@ -109,9 +127,10 @@ class AxonProblem:
     def allreduce(self, value: float) -> float:
         return self.comm.allreduce(value)
 
-    def residual_scale(self, mu: float) -> float:
-        """The residual scales like ``mu`` (the cortex stresses): Newton's absolute tolerance follows it."""
-        return max(1.0, mu)
+    def residual_scale(self, value: float) -> float:
+        """The residual scales like ``mu`` (the cortex stresses) and ``Gamma``: Newton's absolute tolerance follows them."""
+        self.value.value = value
+        return max(1.0, float(self.mu.value), float(self.gamma.value))
 
     def _assemble_reduced(self, form):
         vec = self._F
@@ -121,16 +140,16 @@ class AxonProblem:
         vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         return self.red.reduce_vector(vec)
 
-    def residual(self, mu: float):
-        self.mu.value = mu
+    def residual(self, value: float):
+        self.value.value = value
         return self._assemble_reduced(self.forms.F)
 
     def norm(self, r) -> float:
         return r.norm()
 
-    def jacobian(self, mu: float):
+    def jacobian(self, value: float):
         """The reduced Jacobian ``P^T J P`` at the current state."""
-        self.mu.value = mu
+        self.value.value = value
         self.J.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(self.J, self.forms.J)
         self.J.assemble()
@@ -138,8 +157,8 @@ class AxonProblem:
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         return A
 
-    def factorize(self, mu: float) -> None:
-        self.solver.factorize(self.jacobian(mu))
+    def factorize(self, value: float) -> None:
+        self.solver.factorize(self.jacobian(value))
 
     def solve(self, r) -> np.ndarray:
         x_r = self.red.vector()
@@ -148,9 +167,9 @@ class AxonProblem:
         with self._dx.localForm() as loc:
             return loc.array.copy()
 
-    def parameter_derivative(self, mu: float):
-        self.mu.value = mu
-        return self._assemble_reduced(self.forms.dF["mu"])
+    def parameter_derivative(self, value: float):
+        self.value.value = value
+        return self._assemble_reduced(self.forms.dF[self.parameter.name])
 
     def observables(self) -> dict:
         outer, inner = self.curve("outer"), self.curve("interface")
@@ -182,13 +201,16 @@ class AxonProblem:
         return delta_r(self.curve("outer"))
 
     def energy(self) -> float:
-        """Elastic energy per radian of the current state."""
-        return assemble_energy(self.forms.elastic_energy, self.comm)
+        """Energy per radian of the current state: elastic, plus ``Gamma`` times the current outer area."""
+        elastic = assemble_energy(self.forms.elastic_energy, self.comm)
+        gamma = float(self.gamma.value)
+        return elastic + gamma * assemble_energy(self.forms.area, self.comm) if gamma else elastic
 
     def reference_energy(self) -> float:
-        """Elastic energy of the straight axon at the current mu (``BaseState.reference_energy``)."""
-        return BaseState.of(self.axon, mu=float(self.mu.value)).reference_energy(self.domain.length)
+        """Energy of the straight axon at the current parameters (``BaseState.reference_energy``)."""
+        state = BaseState.of(self.axon.replace(gamma=float(self.gamma.value)), mu=float(self.mu.value))
+        return state.reference_energy(self.domain.length)
 
-    def write_xdmf(self, path, mu: float):
-        """The current fields to ``path``, labelled with the stiffness ratio ``mu`` of the state."""
-        return write_xdmf(self.w, path, mu, self.comm)
+    def write_xdmf(self, path, value: float):
+        """The current fields to ``path``, labelled with the continued parameter's ``value`` at the state."""
+        return write_xdmf(self.w, path, value, self.comm)

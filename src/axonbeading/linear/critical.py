@@ -18,21 +18,21 @@ command line reports.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
 from ..basestate import BaseState
-from ..model import Axon, Mode, check_m
+from ..model import Axon, Mode, ParameterError, check_m
 from .condition import RiccatiError, determinant_coefficients, finite, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
 from .general import check_solve_for, critical_newton, long_wave_gamma, long_wave_mu, marginal_values
 from .marginal import _marginal_slope, marginal_mu
 
 __all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "k_max", "REGIMES",
-           "CriticalMap", "critical_map"]
+           "CriticalMap", "MAP_AXES", "critical_map", "parameter_map"]
 
 STATUSES = ("ok", "stable", "below_mu_min", "k_limit", "stiff", "riccati_failed", "unstable_without_tension")
 
@@ -353,27 +353,66 @@ def k_max(axon: Axon, m: int = 0, mu_min: float = 1.0, k_hi: float = 50.0, tol: 
 
 @dataclass(frozen=True)
 class CriticalMap:
-    """Critical points over a grid of ``(rho, lambda_a)``: arrays of shape ``(len(rho), len(lambda_a))``."""
+    """Critical points over a grid of two model parameters: arrays of shape ``(len(rows), len(columns))``.
 
-    rho: np.ndarray
-    lambda_a: np.ndarray
+    ``axes = ((name, values), (name, values))`` names the grid (``rho`` x ``lambda_a``, Fig. 4;
+    ``lambda_theta`` x ``lambda_z``; ...), ``fixed`` the other parameters.  ``solve_for`` is ``"mu"``
+    (``value_cr = mu_cr``) or ``"gamma"`` (``value_cr = gamma_cr`` at the fixed ``mu``; the regime
+    ``"long-wave"`` where ``k_cr = 0``).
+    """
+
+    axes: tuple
     m: int
     k_cr: np.ndarray
-    mu_cr: np.ndarray
+    value_cr: np.ndarray
     status: np.ndarray
+    fixed: dict = field(default_factory=dict)
+    solve_for: str = "mu"
+
+    def axis(self, name: str) -> np.ndarray:
+        for n, values in self.axes:
+            if n == name:
+                return values
+        raise AttributeError(f"this map has no axis {name!r} (axes: {', '.join(n for n, _ in self.axes)})")
+
+    @property
+    def rho(self):
+        return self.axis("rho")
+
+    @property
+    def lambda_a(self):
+        return self.axis("lambda_a")
+
+    @property
+    def mu_cr(self):
+        return self.value_cr if self.solve_for == "mu" else np.full(self.k_cr.shape, self.fixed.get("mu", np.nan))
 
     @property
     def wavelength(self):
-        return 2.0 * np.pi / self.k_cr
+        with np.errstate(divide="ignore"):
+            return np.where(self.k_cr == 0, np.inf, 2.0 * np.pi / self.k_cr)
 
-    COLUMNS = ("rho", "lambda_a", "k_cr", "mu_cr", "wavelength", "status")
+    @property
+    def regime(self) -> np.ndarray:
+        return np.where(np.isnan(self.k_cr), "", np.where(self.k_cr == 0, "long-wave", "finite-wavelength"))
+
+    @property
+    def columns(self) -> tuple:
+        """The CSV columns of ``rows`` (Fig. 4's map keeps the columns of the paper's reproduction)."""
+        value = "mu_cr" if self.solve_for == "mu" else "gamma_cr"
+        extra = ("regime",) if self.solve_for == "gamma" or self.fixed.get("gamma") else ()
+        return (self.axes[0][0], self.axes[1][0], "k_cr", value, "wavelength", "status", *extra)
 
     def rows(self):
-        """One dict per grid point, with the CSV columns ``COLUMNS``."""
-        for i, r in enumerate(self.rho):
-            for j, la in enumerate(self.lambda_a):
-                yield {"rho": float(r), "lambda_a": float(la), "k_cr": float(self.k_cr[i, j]), "mu_cr": float(self.mu_cr[i, j]),
-                       "wavelength": float(self.wavelength[i, j]), "status": str(self.status[i, j])}
+        """One dict per grid point, with the CSV columns ``columns``."""
+        (n0, v0), (n1, v1) = self.axes
+        value = "mu_cr" if self.solve_for == "mu" else "gamma_cr"
+        wl, regime = self.wavelength, self.regime
+        for i, a in enumerate(v0):
+            for j, b in enumerate(v1):
+                row = {n0: float(a), n1: float(b), "k_cr": float(self.k_cr[i, j]), value: float(self.value_cr[i, j]),
+                       "wavelength": float(wl[i, j]), "status": str(self.status[i, j]), "regime": str(regime[i, j])}
+                yield {c: row[c] for c in self.columns}
 
     def counts(self) -> dict:
         """How many grid points have each status."""
@@ -381,21 +420,62 @@ class CriticalMap:
         return dict(zip(values.tolist(), counts.tolist()))
 
 
-def critical_map(rho, lambda_a, m: int = 0, progress=None, mu_min: float = 1.0) -> CriticalMap:
-    """Critical points on the grid ``rho x lambda_a`` of isotropic axons (vectorised over ``rho``).
+MAP_AXES = ("rho", "lambda_a", "lambda_theta", "lambda_z", "gamma", "mu")
 
-    ``progress(n)`` is called after each ``lambda_a`` column with the number of grid points
-    done in it.  Points that cannot be computed carry their status (``critical_points``).
+
+def _map_axon(params: dict) -> Axon:
+    p = dict(params)
+    return Axon(p.pop("rho"), p.pop("lambda_a", None), **p)
+
+
+def critical_map(rho, lambda_a, m: int = 0, progress=None, mu_min: float = 1.0, gamma: float = 0.0) -> CriticalMap:
+    """Critical points on the grid ``rho x lambda_a`` of isotropic axons (Fig. 4; vectorised over ``rho`` when ``gamma = 0``)."""
+    return parameter_map(("rho", rho), ("lambda_a", lambda_a), {"gamma": gamma} if gamma else {}, m, "mu", progress, mu_min)
+
+
+def parameter_map(rows, columns, fixed: dict | None = None, m: int = 0, solve_for: str = "mu", progress=None,
+                  mu_min: float = 1.0) -> CriticalMap:
+    """Critical points over the grid ``rows x columns``, each ``(name, values)`` with ``name`` in ``MAP_AXES``.
+
+    ``fixed`` gives the other parameters (e.g. ``{"rho": 0.9}`` for ``lambda_theta x lambda_z``;
+    ``{"mu": 300}`` with ``solve_for="gamma"``).  Columns of ``rho`` at ``gamma = 0`` go through the
+    vectorised ``critical_points``; otherwise point by point (the general path when ``gamma > 0``
+    or solving for ``gamma``).  ``progress(n)`` is called after each column with its point count.
+    Points that cannot be computed carry their status.
     """
-    rho = np.atleast_1d(np.asarray(rho, dtype=float))
-    lam = np.atleast_1d(np.asarray(lambda_a, dtype=float))
+    (n0, v0), (n1, v1) = rows, columns
+    fixed = dict(fixed or {})
+    for name in (n0, n1, *fixed):
+        if name not in MAP_AXES:
+            raise ParameterError(f"a map axis must be one of {', '.join(MAP_AXES)}, got {name!r}")
+    if n0 == n1 or n0 in fixed or n1 in fixed:
+        raise ParameterError("the two map axes and the fixed parameters must be different parameters")
+    v0 = np.atleast_1d(np.asarray(v0, dtype=float))
+    v1 = np.atleast_1d(np.asarray(v1, dtype=float))
     m = check_m(m)
-    columns = [[Axon(r, la) for r in rho] for la in lam]  # validates every grid value
-    k_cr = np.full((len(rho), len(lam)), np.nan)
-    mu_cr = np.full_like(k_cr, np.nan)
+    grid = [[_map_axon({**fixed, n0: a, n1: b}) for a in v0] for b in v1]  # validates every grid value
+    k_cr = np.full((len(v0), len(v1)), np.nan)
+    value = np.full_like(k_cr, np.nan)
     status = np.full(k_cr.shape, "", dtype=object)
-    for j, axons in enumerate(columns):
-        k_cr[:, j], mu_cr[:, j], status[:, j], _ = critical_points(axons, m, mu_min)
+    for j, axons in enumerate(grid):
+        if solve_for == "mu" and n0 == "rho" and all(a.affine_in("mu") for a in axons):
+            k_cr[:, j], value[:, j], status[:, j], _ = critical_points(axons, m, mu_min)
+        else:
+            for i, axon in enumerate(axons):
+                k_cr[i, j], value[i, j], status[i, j] = _one_point(axon, m, solve_for, mu_min)
         if progress is not None:
-            progress(len(rho))
-    return CriticalMap(rho, lam, m, k_cr, mu_cr, status)
+            progress(len(v0))
+    return CriticalMap(((n0, v0), (n1, v1)), m, k_cr, value, status, fixed, solve_for)
+
+
+def _one_point(axon: Axon, m: int, solve_for: str, mu_min: float):
+    """``(k_cr, value_cr, status)`` of one axon, never raising for a per-point failure."""
+    if solve_for == "mu" and axon.affine_in("mu"):
+        k, mu, st, _ = critical_points([axon], m, mu_min)
+        return k[0], mu[0], st[0]
+    try:
+        cp = general_critical_point(axon, m, solve_for, mu_min)
+    except (StiffnessError, RiccatiError, FloatingPointError):
+        return np.nan, np.nan, "stiff"
+    value = cp.gamma_cr if solve_for == "gamma" else cp.mu_cr
+    return (np.nan if cp.k_cr is None else cp.k_cr), (np.nan if value is None else value), cp.status

@@ -175,19 +175,30 @@ def neutral_values(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, 
 
 @dataclass(frozen=True)
 class MarginalCurve:
-    """A marginal stability curve ``mu(k)`` of an axon (NaN where no mu destabilises)."""
+    """A marginal stability curve ``mu(k)`` (or ``Gamma(k)``) of an axon (NaN where no value destabilises)."""
 
     axon: Axon
     m: int
     k: np.ndarray = field(repr=False)
-    mu: np.ndarray = field(repr=False)
+    values: np.ndarray = field(repr=False)
+    solve_for: str = "mu"
+
+    @property
+    def mu(self) -> np.ndarray:
+        """``mu(k)`` (solved for ``mu``), or the axon's ``mu`` at every ``k`` (solved for ``gamma``)."""
+        return self.values if self.solve_for == "mu" else np.full(self.k.shape, self.axon.mu)
 
     def to_dict(self):
-        return {**self.axon.parameters(), "m": self.m, "k": [float(x) for x in self.k],
-                "mu": [None if not np.isfinite(x) else float(x) for x in self.mu]}
+        out = {**self.axon.parameters(include_mu=self.solve_for != "mu"), "m": self.m, "k": [float(x) for x in self.k]}
+        out[self.solve_for] = [None if not np.isfinite(x) else float(x) for x in self.values]
+        return out
 
 
-def marginal_curve(axon: Axon, mode: Mode | None = None, mu_min: float = 1.0) -> MarginalCurve:
-    """The marginal curve over the wave numbers of ``mode`` (default: ``DEFAULT_K``, m = 0)."""
+def marginal_curve(axon: Axon, mode: Mode | None = None, mu_min: float = 1.0, solve_for: str = "mu") -> MarginalCurve:
+    """The marginal curve over the wave numbers of ``mode`` (default: ``DEFAULT_K``, m = 0), in ``mu`` or ``gamma``."""
     mode = Mode(DEFAULT_K, 0) if mode is None else mode
-    return MarginalCurve(axon, mode.m, mode.ks, np.atleast_1d(marginal_mu(axon, mode, mu_min)))
+    if solve_for == "mu":
+        values = np.atleast_1d(marginal_mu(axon, mode, mu_min))
+    else:
+        values = general.marginal_values(axon, Mode(mode.ks, mode.m), solve_for, mu_min)
+    return MarginalCurve(axon, mode.m, mode.ks, values, solve_for)

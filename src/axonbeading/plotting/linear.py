@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["plot_marginal_curves", "plot_critical_map", "plot_mode_shape", "plot_azimuthal"]
+__all__ = ["plot_marginal_curves", "plot_critical_map", "plot_regime_map", "plot_mode_shape", "plot_azimuthal"]
 
 
 def plot_marginal_curves(panels, critical=None):
@@ -24,12 +24,17 @@ def plot_marginal_curves(panels, critical=None):
     for ax, (title, curves) in zip(axes[:, 0], panels.items()):
         cmap = plt.get_cmap("viridis")
         for i, c in enumerate(curves):
-            ax.plot(c.k, c.mu, color=cmap(i / max(1, len(curves) - 1)), label=_strain_label(c.axon))
+            ax.plot(c.k, c.values, color=cmap(i / max(1, len(curves) - 1)), label=_strain_label(c.axon))
         for cp in (critical or {}).get(title, []):
-            if cp.k_cr is not None:
-                ax.plot(cp.k_cr, cp.mu_cr, "o", color="tab:orange", ms=4)
+            value = cp.gamma_cr if cp.gamma_cr is not None else cp.mu_cr
+            if cp.k_cr is not None and value:
+                if cp.k_cr == 0:  # long-wave: the threshold is the limit k -> 0
+                    ax.axhline(value, color="tab:orange", ls=":", lw=1, label=r"long-wave limit ($k_{cr}=0$)")
+                else:
+                    ax.plot(cp.k_cr, value, "o", color="tab:orange", ms=4)
+        gamma = bool(curves) and curves[0].solve_for == "gamma"
         ax.set_yscale("log")
-        ax.set_ylabel(r"$\mu=\mu_o/\mu_i$")
+        ax.set_ylabel(r"$\Gamma=\gamma/(\mu_i R_o)$" if gamma else r"$\mu=\mu_o/\mu_i$")
         ax.set_title(title)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
@@ -39,33 +44,85 @@ def plot_marginal_curves(panels, critical=None):
 
 
 def _strain_label(axon):
-    if axon.isotropic:
-        return rf"$\lambda_a={axon.lambda_a:g}$"
-    return rf"$\lambda_\theta={axon.lambda_theta:g}$, $\lambda_z={axon.lambda_z:g}$"
+    label = rf"$\lambda_a={axon.lambda_a:g}$" if axon.isotropic else rf"$\lambda_\theta={axon.lambda_theta:g}$, $\lambda_z={axon.lambda_z:g}$"
+    return label + (rf", $\Gamma={axon.gamma:g}$" if axon.gamma else "")
+
+
+AXIS_LABELS = {"rho": r"$\rho = R_i/R_o$", "lambda_a": r"$\lambda_a$", "lambda_theta": r"$\lambda_\theta$",
+               "lambda_z": r"$\lambda_z$", "gamma": r"$\Gamma = \gamma/(\mu_i R_o)$", "mu": r"$\mu = \mu_o/\mu_i$"}
 
 
 def plot_critical_map(cmap_result):
-    """Fig. 4: ``mu_cr``, ``k_cr`` and the wavelength over ``(lambda_a, rho)``."""
-    r, la = cmap_result.rho, cmap_result.lambda_a
-    LA, RH = np.meshgrid(la, r)
-    fields = [
-        (np.log10(cmap_result.mu_cr), r"$\log_{10}\mu_{cr}$"),
-        (cmap_result.k_cr, r"$k_{cr}$"),
-        (cmap_result.wavelength, r"wavelength $2\pi/k_{cr}$ ($R_o$)"),
-    ]
+    """Fig. 4: ``mu_cr`` (or ``Gamma_cr``), ``k_cr`` and the wavelength over the map's two axes (columns on x)."""
+    if cmap_result.solve_for == "gamma":
+        return plot_regime_map(cmap_result)
+    (ny, y), (nx, x) = cmap_result.axes
+    X, Y = np.meshgrid(x, y)
+    with np.errstate(all="ignore"):
+        fields = [
+            (np.log10(cmap_result.value_cr), r"$\log_{10}\mu_{cr}$"),
+            (cmap_result.k_cr, r"$k_{cr}$"),
+            (cmap_result.wavelength, r"wavelength $2\pi/k_{cr}$ ($R_o$)"),
+        ]
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     for ax, (Fv, label) in zip(axes, fields):
-        if len(r) > 1 and len(la) > 1:
-            cs = ax.contourf(LA, RH, Fv, levels=20, cmap="viridis")
-            ax.contour(LA, RH, Fv, levels=10, colors="k", linewidths=0.4)
+        if len(y) > 1 and len(x) > 1 and np.isfinite(Fv).sum() > 3:
+            cs = ax.contourf(X, Y, Fv, levels=20, cmap="viridis")
+            ax.contour(X, Y, Fv, levels=10, colors="k", linewidths=0.4)
             fig.colorbar(cs, ax=ax)
         else:
-            ax.scatter(LA.ravel(), RH.ravel(), c=Fv.ravel(), cmap="viridis")
-        ax.set_xlabel(r"$\lambda_a$")
-        ax.set_ylabel(r"$\rho = R_i/R_o$")
+            ax.scatter(X.ravel(), Y.ravel(), c=Fv.ravel(), cmap="viridis")
+        ax.set_xlabel(AXIS_LABELS[nx])
+        ax.set_ylabel(AXIS_LABELS[ny])
         ax.set_title(label)
     fig.tight_layout()
     return fig
+
+
+def plot_regime_map(cmap_result):
+    """Which mechanism sets the threshold: over the map's column axis (e.g. ``lambda_a``) at each row (e.g. ``rho``),
+    the capillary threshold ``Gamma_cr`` (below: stable) coloured by regime, its long-wave value, and ``k_cr``."""
+    from ..linear.general import long_wave_gamma
+    from ..model import Axon
+
+    (ny, y), (nx, x) = cmap_result.axes
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    cmap = plt.get_cmap("viridis")
+    for i, yv in enumerate(y):
+        g, k = cmap_result.value_cr[i], cmap_result.k_cr[i]
+        color = cmap(i / max(1, len(y) - 1))
+        lab = f"{ny} = {yv:g}" if len(y) > 1 else None
+        ax1.plot(x, g, "-", color=color, label=lab)
+        lw = [long_wave_gamma(Axon(**_map_params(cmap_result, {ny: yv, nx: xv}))) for xv in x]
+        ax1.plot(x, lw, ":", color=color)
+        long = k == 0
+        ax1.plot(x[long], g[long], "s", color=color, ms=4, mfc="white")
+        ax1.plot(x[k > 0], g[k > 0], "o", color=color, ms=4)
+        ax1.fill_between(x, 0, np.where(np.isfinite(g), g, np.nan), color=color, alpha=0.08)
+        ax2.plot(x, np.where(k > 0, k, np.nan), "o-", color=color, ms=3, label=lab)
+    ax1.set_yscale("log")
+    ax1.set_xlabel(AXIS_LABELS[nx])
+    ax1.set_ylabel(r"$\Gamma_{cr}$")
+    fixed = ", ".join(f"{k} = {v:g}" for k, v in cmap_result.fixed.items())
+    ax1.set_title(f"capillary threshold ({fixed}): stable below; o periodic beads,\n"
+                  "square long-wave (k_cr = 0); dotted: long-wave limit", fontsize=8)
+    ax2.set_xlabel(AXIS_LABELS[nx])
+    ax2.set_ylabel(r"$k_{cr}$ (finite-wavelength points)")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3, which="both")
+        if len(y) > 1:
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def _map_params(cmap_result, point: dict) -> dict:
+    params = {**cmap_result.fixed, **point}
+    out = {"rho": params.pop("rho")}
+    for name in ("lambda_a", "lambda_theta", "lambda_z", "mu", "gamma"):
+        if name in params:
+            out[name] = params[name]
+    return out
 
 
 def plot_mode_shape(ms):

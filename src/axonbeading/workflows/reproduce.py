@@ -22,7 +22,7 @@ import numpy as np
 from .. import paper
 from ..continuation import has_checkpoint
 from ..io import save_figure, write_csv, write_json
-from ..linear import CriticalMap, critical_map, critical_point, marginal_mu, printed_marginal_mu
+from ..linear import critical_map, critical_point, marginal_mu, printed_marginal_mu
 from ..model import Axon, Mode
 from .figures import azimuthal_k, azimuthal_roots, azimuthal_stem, marginal_panels, mode_figures
 
@@ -116,7 +116,7 @@ def step_map(plan: Plan, out: Path, progress) -> dict:
     rho = np.linspace(*plan.map_rho[:2], int(plan.map_rho[2]))
     lam = np.linspace(*plan.map_lambda_a[:2], int(plan.map_lambda_a[2]))
     cm = critical_map(rho, lam)
-    write_csv(out / "tables" / "critical_map.csv", cm.rows(), CriticalMap.COLUMNS)
+    write_csv(out / "tables" / "critical_map.csv", cm.rows(), cm.columns)
     files = _figure(plot_critical_map(cm), out, "fig4_critical_map")
     dev = []  # largest relative distance of k_cr(rho) from its least-squares line, per lambda_a
     for j in range(len(lam)):

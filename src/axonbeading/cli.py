@@ -164,6 +164,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     p.add_argument("--json", action="store_true")
 
+    p = sub.add_parser("capillary", help="the capillary regime: a long tethered axon continued in the surface tension Gamma")
+    p.add_argument("--rho", type=_param("rho"), required=True)
+    _strain(p)
+    p.add_argument("--mu", type=_param("mu"), required=True, help="stiffness ratio mu_o/mu_i > 0 (fixed)")
+    p.add_argument("--length", type=_positive("length"), default=30.0, help="axon length in Ro (default 30)")
+    p.add_argument("--gamma-max", dest="gamma_max", type=_positive("gamma-max"), required=True, help="end of the continuation")
+    p.add_argument("--gamma-start", dest="gamma_start", type=_positive("gamma-start"),
+                   help="start (default 0.9 x the linear onset of the tethered axon)")
+    p.add_argument("--h", type=_positive("h"), default=0.2, help="maximum cell diameter (default 0.2)")
+    p.add_argument("--ds", type=_positive("ds"), default=0.05, help="arclength step (default 0.05)")
+    p.add_argument("--out", type=Path, required=True, help="run folder")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+    p.add_argument("--json", action="store_true")
+
     p = sub.add_parser("postbuckle-figures", help="Figs. 5-8 and the animation from postbuckle run folders")
     p.add_argument("runs", type=Path, nargs="+", help="run folders (e.g. rho = 0.8 and 0.9)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
@@ -427,6 +441,39 @@ def cmd_postbuckle(a):
         raise RuntimeError(summary["error"])
 
 
+def cmd_capillary(a):
+    from mpi4py import MPI
+
+    from .io import save_figure
+    from .workflows.capillary import run_capillary
+
+    if a.gamma:
+        raise ParameterError("capillary continues in gamma: give --gamma-start / --gamma-max, not --gamma")
+    rank0 = MPI.COMM_WORLD.rank == 0
+
+    def progress(row):
+        if rank0 and not a.json:
+            print(f"gamma = {row['gamma']:.6g}  delta_r = {row['delta_r']:.4g}  unstable = {row['negative_eigenvalues']}", flush=True)
+
+    summary = run_capillary(_axon(a, a.mu), a.out, a.length, a.gamma_max, a.gamma_start, a.h, a.ds, a.resume, progress)
+    if not rank0:
+        return
+    if summary["points"]:
+        from .plotting.capillary import plot_capillary
+
+        fig = plot_capillary(a.out)
+        summary["figures"] = [str(save_figure(fig, a.out / f"capillary.{ext}")) for ext in ("png", "pdf")]
+    if a.json:
+        print(json.dumps(summary))
+    else:
+        keys = ("onset_gamma", "linear_onset_gamma", "fold_gamma", "convexity_threshold", "gamma_reached", "radius_bulge",
+                "radius_neck", "radius_bulge_error", "radius_neck_error", "branch_csv")
+        for key in keys:
+            print(f"{key} = {summary.get(key)}")
+    if summary["error"]:
+        raise RuntimeError(summary["error"])
+
+
 def cmd_postbuckle_figures(a):
     from .plotting.postbuckling import load_run, write_figures
 
@@ -501,7 +548,7 @@ def cmd_units(a):
         print(f"mu = {r.mu:.6g}: {'stable (straight)' if r.stable else 'unstable: ' + r.mechanism}")
 
 
-COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle,
+COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle, "capillary": cmd_capillary,
             "postbuckle-figures": cmd_postbuckle_figures, "figures": cmd_figures, "reproduce": cmd_reproduce, "units": cmd_units}
 
 

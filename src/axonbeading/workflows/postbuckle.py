@@ -49,13 +49,14 @@ def onset_from_branch(rows, bifurcations) -> float | None:
 class Profiles:
     """Deformed outer surface and interface at every accepted point.
 
-    Appended to ``profiles.npy`` (one record ``[mu, outer, interface]`` per point, O(1) each) and
-    exported to ``profiles.npz`` (``mu``, ``outer``, ``interface``) by ``export``.  Appended before
+    Appended to ``profiles.npy`` (one record ``[value, outer, interface]`` per point, O(1) each) and
+    exported to ``profiles.npz`` (``name`` (the continued parameter, ``mu`` by default), ``outer``,
+    ``interface``) by ``export``.  Appended before
     the point's checkpoint, so after a crash the store may hold one point more than the
     checkpoint: a resume keeps the first ``keep`` (the checkpointed points)."""
 
-    def __init__(self, out: Path, n_outer: int, n_interface: int, rank: int, keep: int = 0):
-        self.out, self.rank, self.n = Path(out), rank, (n_outer, n_interface)
+    def __init__(self, out: Path, n_outer: int, n_interface: int, rank: int, keep: int = 0, name: str = "mu"):
+        self.out, self.rank, self.n, self.name = Path(out), rank, (n_outer, n_interface), name
         self.store = None
         if rank == 0:
             path = self.out / "profiles.npy"
@@ -74,7 +75,7 @@ class Profiles:
             return
         rec = self.store.read()
         n_o, n_i = self.n
-        save_npz(self.out / "profiles.npz", mu=rec[:, 0], outer=rec[:, 1:1 + 2 * n_o].reshape(-1, n_o, 2),
+        save_npz(self.out / "profiles.npz", **{self.name: rec[:, 0]}, outer=rec[:, 1:1 + 2 * n_o].reshape(-1, n_o, 2),
                  interface=rec[:, 1 + 2 * n_o:].reshape(-1, n_i, 2))
 
 

@@ -36,7 +36,7 @@ def test_every_step_and_the_report(tiny):
     assert 0.45 < res["postbuckle_rho0.9"]["final"]["delta_r"] < 0.55
     assert 0.45 < res["pitchfork"]["beta"] < 0.55
     verdicts = {c.statement: c.holds for c in checks(res)}
-    assert len(verdicts) == 14 and all(v is True for v in verdicts.values()), verdicts
+    assert len(verdicts) == 16 and all(v is True for v in verdicts.values()), verdicts
     md = (out / "report.md").read_text()
     assert "det(rho Sigma - Z Omega)" in md and "| 0.8 | 0.5 | 0.6915435833 |" in md
     html = (out / "report.html").read_text()
@@ -49,7 +49,7 @@ def test_a_second_call_continues(tiny):
     lines = []
     again = reproduce(out, TINY, log=lines.append)
     assert any(line.startswith("map: ") and "kept" not in line for line in lines)
-    assert sum("kept" in line for line in lines) == 6
+    assert sum("kept" in line for line in lines) == 7
     assert again["postbuckle_rho0.8"] == json.loads(json.dumps(res["postbuckle_rho0.8"]))
 
 
@@ -73,12 +73,12 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     def find(prefix):
         return next(c for c in cs if c.statement.startswith(prefix))
 
-    assert len(cs) == 13
+    assert len(cs) == 15
     k = find("k_cr of the figures' parameters")
     assert k.holds is False and k.verdict == "does not hold" and "0.9000]" in k.computed
     assert find("k_cr depends (about) linearly on rho").verdict == "not checked"
-    assert sum(c.holds is True for c in cs) == 11
+    assert sum(c.holds is True for c in cs) == 13
     write_report(tmp_path, TINY, bad, {name: 60.0 for name in bad}, {"axonbeading": "test"})
     md = (tmp_path / "report.md").read_text()
-    assert "11 of 13 statements hold, the others are discussed below." in md
+    assert "13 of 15 statements hold, the others are discussed below." in md
     assert "| **does not hold** |" in md and "| **not checked** |" in md

@@ -162,13 +162,14 @@ def long_wave_mu(axon: Axon) -> float | None:
 def lower_bound(axon: Axon, m: int, solve_for: str, mu_min: float = 1.0) -> float:
     """Lower end of the search for a destabilising value.
 
-    ``mu``: above ``mu_min`` and, for ``m = 0``, above the capillary band ``mu < long_wave_mu``
+    ``mu``: above ``mu_min`` (and ``SOLVABLE``'s lower end) and, for ``m = 0``, above the capillary band ``mu < long_wave_mu``
     (its neutral values ``mu_c(k) <= long_wave_mu`` restabilise, they do not destabilise).
     ``gamma``: ``SOLVABLE``'s lower end.
     """
     if solve_for == "mu":
         lw = long_wave_mu(axon) if m == 0 and axon.gamma else None
-        return mu_min if lw is None else max(mu_min, lw * (1.0 + 1e-9))
+        lower = max(mu_min, SOLVABLE["mu"][0])
+        return lower if lw is None else max(lower, lw * (1.0 + 1e-9))
     return SOLVABLE[solve_for][0]
 
 

@@ -98,6 +98,22 @@ def checks(results: dict) -> list[Check]:
         out.append(Check("every computed state is stable (supercritical branch)", "(implied)",
                          ", ".join(f"rho = {f['summary']['rho']:g}: {'all stable' if f['stable_all'] else 'some unstable'}" for f in fem),
                          all(f["stable_all"] for f in fem)))
+    ten = results.get("tension")
+    if ten:
+        mora, cap = ten["mora"], ten["capillary"]
+        agree = max(abs(a / b - 1) for a, b in zip(mora["impedance"], mora["collocation"]))
+        rising = all(a < b for a, b in zip(mora["impedance"], mora["impedance"][1:]))
+        out.append(Check("the elastic Rayleigh-Plateau instability (Mora et al. 2010) has an infinite critical wavelength",
+                         "Gamma > 6, k_cr = 0", f"homogeneous cylinder: Gamma_cr = {mora['gamma_cr']:.12g} at k_cr = {mora['k_cr']:g}; "
+                         f"marginal Gamma(k) rising with k, impedance and collocation within {agree:.1e}",
+                         mora["k_cr"] == 0 and abs(mora["gamma_cr"] - 6) < 1e-12 and rising and agree < 1e-8))
+        radii = max(abs(cap["radius_bulge_error"]), abs(cap["radius_neck_error"]))
+        out.append(Check("the capillary buckled state is a single localised swelling, not periodic beads (Sec. I)",
+                         "localised (Xuan & Biggins 2017)", f"tethered axon, L = {cap['length']:g}: one neck and one bulge; "
+                         f"radii {cap['radius_neck']:.5f}, {cap['radius_bulge']:.5f} against the Maxwell construction "
+                         f"{cap['maxwell']['radius_neck']:.5f}, {cap['maxwell']['radius_bulge']:.5f} (within {radii:.1e}); "
+                         f"subcritical (fold at Gamma = {cap['fold_gamma']:.5g} below the onset {cap['onset_gamma']:.5g})",
+                         radii < 5e-3 and cap["fold_gamma"] is not None and cap["fold_gamma"] < cap["onset_gamma"]))
     pf = results.get("pitchfork")
     if pf:
         out.append(Check("supercritical pitchfork: Delta r ~ (mu - mu_c)^(1/2)", "continuous growth at onset",
@@ -146,6 +162,8 @@ def _markdown(plan, results, timings, versions) -> str:
           "",
           "![azimuthal](figures/azimuthal_rho0.8_la0.5.png)",
           ""]
+    if results.get("tension"):
+        md += _tension_section(results["tension"])
     fem = [results.get(f"postbuckle_rho{rho:g}") for rho in paper.FIGURE_RHOS]
     if all(fem):
         md += ["## Post-buckling by finite elements (Figs. 5 - 8)", "",
@@ -184,6 +202,50 @@ def _markdown(plan, results, timings, versions) -> str:
            _table([(k, f"{v:.1f} s") for k, v in timings.items()] + [("total", f"{sum(timings.values()):.1f} s")], ["step", "run time"]),
            "", "Tables behind the figures: `tables/*.csv`; per-step results: `data/*.json`.", ""]
     return "\n".join(md)
+
+
+def _tension_section(ten: dict) -> list:
+    """Surface tension and the Rayleigh-Plateau limit (beyond the paper)."""
+    mora, cap = ten["mora"], ten["capillary"]
+    finite = [r for r in ten["regime_map"] if r["regime"] == "finite-wavelength"]
+    long = [r for r in ten["regime_map"] if r["regime"] == "long-wave"]
+    md = ["## Surface tension and the Rayleigh-Plateau limit (beyond the paper)", "",
+          "A tension Gamma = gamma/(mu_i Ro) on the current area of the outer surface: its incremental condition is "
+          "S(1) = -Gamma M U(1), with M the second variation of the area (checked symbolically), the start value of the "
+          "impedance; the straight axon's energy per length e(lambda) under homogeneous stretch gives the exact long-wave "
+          "limit Gamma = 6 rho^2 + 2 (1 - rho^2) mu (B_RR + B_TT + B_ZZ): activity stabilises long waves.", "",
+          "**Homogeneous cylinder** (lambda_a = 1, mu = 1; Mora et al., PRL 105, 214301, 2010): threshold "
+          f"Gamma_cr = {mora['gamma_cr']:.12g} at k_cr = {mora['k_cr']:g} ({mora['regime']}).", "",
+          _table([(f"{k:g}", f"{a:.10f}", f"{b:.10f}", f"{a / b - 1:+.1e}") for k, a, b in
+                  zip(mora["k"], mora["impedance"], mora["collocation"])],
+                 ["k", "Gamma(k), impedance", "Gamma(k), collocation", "difference"]), "",
+          "**Which mechanism sets the threshold** (rho = 0.9, solving for the tension at fixed mu): "
+          f"{len(finite)} points have a finite k_cr (periodic beads: the activity's mode, destabilised further by the "
+          f"tension), {len(long)} the long-wave capillary mode (k_cr = 0: a localised bulge). Weak activity (small mu, "
+          "lambda_a near 1) is capillary; strong activity is beading. Table `tables/regime_map.csv`.", "",
+          "![regime map](figures/regime_map.png)", "",
+          f"**Real axons** (Ro = {ten['units_axon'][0]}, cortex {ten['units_axon'][1]}: rho = {ten['rho_units']:.3g}, lambda_a = {ten['units_axon'][2]}; "
+          "membrane tension of neurons ~10 pN/um, BioNumbers 110849 from Hochmuth et al. 1996 and Dai et al. 1998; "
+          "axon shear moduli ~1 kPa from AFM, Zhang et al. 2017, softer after microtubule loss). "
+          f"Without tension mu_cr = {ten['mu_cr_free']:.6g}.", "",
+          _table([(r["tension"], r["mu_axoplasm"], f"{r['gamma']:.3g}", f"{r['mu_cr']:.6g}",
+                   f"{(r['mu_cr'] / ten['mu_cr_free'] - 1) * 100:+.2g} %", _f(r["mu_long_wave"], ".4g"),
+                   "yes" if r["capillary_possible"] else "no") for r in ten["physical"]],
+                 ["membrane tension", "mu_i", "Gamma", "mu_cr (active)", "shift by the tension", "capillary below mu",
+                  "Gamma > 6 rho^2"]), "",
+          "The capillary mechanism needs Gamma > 6 rho^2 whatever the cortex (its threshold only rises with activity), "
+          "i.e. an axoplasm softer than gamma/(6 rho^2 Ro) ~ a few Pa for these tensions: at measured tensions and "
+          "moduli the active mechanism sets the threshold and the tension only shifts mu_cr slightly.", "",
+          f"**The capillary regime on a long axon** (FEM, tethered, L = {cap['length']:g} Ro, h = {cap['h']:g}, {cap['dofs']} dofs; "
+          f"rho = {cap['rho']:g}, lambda_a = {cap['lambda_a']:g}, mu = {cap['mu']:g}; continuation in Gamma): onset at "
+          f"Gamma = {cap['onset_gamma']:.8g} against the linear {cap['linear_onset_gamma']:.8g} (mode n = {cap['linear_mode_n']}, "
+          f"{cap['relative_difference']:+.1e}); the branch is subcritical and turns at a fold, Gamma = {cap['fold_gamma']:.6g} "
+          f"(hysteresis; e(lambda) loses convexity at {cap['convexity_threshold']:.6g}); at Gamma = {cap['gamma_reached']:g} the "
+          f"axon has separated into a neck of radius {cap['radius_neck']:.6f} and a bulge of radius {cap['radius_bulge']:.6f}, "
+          f"against {cap['maxwell']['radius_neck']:.6f} and {cap['maxwell']['radius_bulge']:.6f} from the Maxwell construction "
+          "(Xuan & Biggins, PRE 95, 053106, 2017).", "",
+          "![capillary](figures/capillary.png)", ""]
+    return md
 
 
 def _html(md_text: str, out: Path) -> str:

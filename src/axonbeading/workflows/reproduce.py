@@ -42,13 +42,25 @@ class Plan:
     azimuthal_points: int  # k samples per non-axisymmetric check
     mu_max: float = 2000.0
     save_at: tuple = (1000.0, 2000.0)
+    tension_lambda_a: tuple = (0.3, 1.0, 8)  # (start, stop, count) of the regime map (rho = 0.9)
+    tension_mus: tuple = (2.0, 20.0, 300.0)  # its rows: the fixed stiffness ratios
+    capillary_length: float = 30.0  # the tethered axon of the capillary FEM run (units of Ro)
+    capillary_h: float = 0.3
     expected_minutes: float = 0.0
 
 
 QUICK = Plan("quick", h=0.1, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
-             azimuthal_points=40, expected_minutes=2)
+             azimuthal_points=40, expected_minutes=2.5)
 FULL = Plan("full", h=0.0354, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
-            azimuthal_points=150, expected_minutes=10)
+            azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0),
+            capillary_length=40.0, capillary_h=0.2, expected_minutes=11)
+
+#: The axon of the capillary FEM run (weak activity) and the end of its continuation in Gamma.
+CAPILLARY_AXON, CAPILLARY_GAMMA = Axon(0.9, 0.9, mu=2.0), 8.0
+#: Physical scenarios of the tension section: Ro, cortex thickness, membrane tensions, axoplasm moduli.
+UNITS_AXON = ("0.5um", "50nm", 0.5)
+UNITS_TENSIONS = ("10pN/um", "50pN/um")
+UNITS_MODULI = ("1kPa", "100Pa", "10Pa", "1Pa")
 
 
 def software_versions() -> dict:
@@ -90,7 +102,7 @@ def step_linear(plan: Plan, out: Path, progress) -> dict:
         for c in panels[title]:
             curves += [{**c.axon.parameters(), "k": float(kk), "mu": float(m)} for kk, m in zip(c.k, c.mu)]
         progress()
-    write_csv(out / "tables" / "critical_points.csv", rows, ["rho", "lambda_a", "m", "k_cr", "mu_cr", "wavelength"])
+    write_csv(out / "tables" / "critical_points.csv", rows, ["rho", "lambda_a", "m", "k_cr", "mu_cr", "wavelength", "regime"])
     write_csv(out / "tables" / "marginal_curves.csv", curves, ["rho", "lambda_a", "k", "mu"])
     files = _figure(plot_marginal_curves(panels, crit), out, "fig3_marginal_curves")
     for stem, fig in mode_figures().items():
@@ -194,8 +206,55 @@ def step_figures(plan: Plan, out: Path, progress) -> dict:
     return {"files": [str(Path(f).relative_to(out)) for f in files]}
 
 
+def step_tension(plan: Plan, out: Path, progress) -> dict:
+    """Surface tension (beyond the paper): the Rayleigh-Plateau limit Gamma = 6 by two methods, the regime map,
+    physical tensions and moduli, and the capillary regime on a long tethered axon (FEM) against the Maxwell construction."""
+    from ..linear import collocation
+    from ..linear.critical import parameter_map
+    from ..linear.general import marginal_values
+    from ..plotting.capillary import plot_capillary
+    from ..plotting.linear import plot_critical_map
+    from ..units import predict
+    from .capillary import run_capillary
+
+    cyl = Axon(0.8, 1.0, mu=1.0)
+    cp = critical_point(cyl, solve_for="gamma")
+    ks = [0.05, 0.3, 0.6]
+    impedance = marginal_values(cyl, Mode(np.array(ks)), "gamma").tolist()
+    colloc = [float(collocation.neutral_values(cyl, Mode(k), "gamma", n_core=24, n_cortex=40, v_max=1e4)[0]) for k in ks]
+    mora = {"gamma_cr": cp.gamma_cr, "k_cr": cp.k_cr, "regime": cp.regime, "k": ks, "impedance": impedance, "collocation": colloc}
+    progress()
+    lam = np.linspace(*plan.tension_lambda_a[:2], int(plan.tension_lambda_a[2]))
+    cm = parameter_map(("mu", plan.tension_mus), ("lambda_a", lam), {"rho": 0.9}, solve_for="gamma")
+    write_csv(out / "tables" / "regime_map.csv", cm.rows(), cm.columns)
+    files = _figure(plot_critical_map(cm), out, "regime_map")
+    regime = [{"mu": float(mu), "lambda_a": float(la), "gamma_cr": float(cm.value_cr[i, j]), "k_cr": float(cm.k_cr[i, j]),
+               "regime": str(cm.regime[i, j]), "status": str(cm.status[i, j])}
+              for i, mu in enumerate(plan.tension_mus) for j, la in enumerate(lam)]
+    progress()
+    physical = []
+    radius, cortex, la = UNITS_AXON
+    for tension in UNITS_TENSIONS:
+        for mu_i in UNITS_MODULI:
+            r = predict(radius, cortex, la, mu_axoplasm=mu_i, tension=tension)
+            physical.append({"tension": tension, "mu_axoplasm": mu_i, "gamma": r.gamma, "mu_cr": r.mu_cr, "k_cr": r.k_cr,
+                             "mu_long_wave": r.mu_long_wave, "capillary_possible": r.gamma > 6 * r.rho**2})
+    free = predict(radius, cortex, la)
+    progress()
+    run_dir = out / "runs" / "capillary"
+    summary = run_capillary(CAPILLARY_AXON, run_dir, plan.capillary_length, CAPILLARY_GAMMA, h=plan.capillary_h,
+                            resume=has_checkpoint(run_dir))
+    if summary["error"]:
+        raise RuntimeError(summary["error"])
+    files += _figure(plot_capillary(run_dir), out, "capillary")
+    progress()
+    return {"mora": mora, "regime_map": regime, "physical": physical, "mu_cr_free": free.mu_cr, "rho_units": free.rho,
+            "units_axon": list(UNITS_AXON),
+            "capillary": summary, "capillary_run_dir": str(run_dir.relative_to(out)), "files": files}
+
+
 def _steps(plan):
-    steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2)]
+    steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 4)]
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("pitchfork", step_pitchfork, 1), ("figures", step_figures, 1)]
     return steps

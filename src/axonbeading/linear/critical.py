@@ -28,7 +28,7 @@ from ..basestate import BaseState
 from ..model import Axon, Mode, ParameterError, check_m
 from .condition import RiccatiError, determinant_coefficients, finite, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
-from .general import check_solve_for, critical_newton, long_wave_gamma, long_wave_mu, marginal_values
+from .general import check_solve_for, critical_newton, determinant_along, long_wave_gamma, long_wave_mu, lower_bound, marginal_values
 from .marginal import _marginal_slope, marginal_mu
 
 __all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "k_max", "REGIMES",
@@ -235,15 +235,33 @@ def _minimum_newton(axon, m, solve_for, kg, v, i, settings):
     bracket ``[kg[i-1], kg[i+1]]``, Brent's method on the marginal value itself.
     """
     found = critical_newton(axon, m, solve_for, kg[i], v[i], settings)
-    if found is not None and kg[i - 1] < found[0] < kg[i + 1] and found[1] <= v[i] * (1 + 1e-9):
-        return found
+    if found is not None and kg[i - 1] < found[0] < kg[i + 1] and found[1] <= v[i] * (1 + 1e-9) and found[2] > 0:
+        return found[:2]
     f = lambda k: float(marginal_values(axon, Mode(np.array([k]), m), solve_for, settings=settings)[0])  # noqa: E731
     res = minimize_scalar(f, bounds=(kg[i - 1], kg[i + 1]), method="bounded", options={"xatol": 1e-10 * kg[i]})
     return float(res.x), float(res.fun)
 
 
+def _seeded_minimum(axon, m, seed, mu_min, settings):
+    """Newton on ``D = D_k = 0`` from the tension-free critical point ``seed = (k, mu)``, accepted only if the marginal
+    curvature of ``mu(k)`` is positive there and ``D`` keeps its sign from the lower bound up to it (no smaller
+    destabilising ``mu`` at that ``k``)."""
+    found = critical_newton(axon, m, "mu", seed[0], seed[1], settings)
+    if found is None or not found[2] > 0:  # not a minimum of mu(k)
+        return None
+    k, mu, _ = found
+    lower = lower_bound(axon, m, "mu", mu_min)
+    if not mu > lower:
+        return None
+    grid = np.geomspace(lower, mu * (1 - 1e-6), 16)
+    d = determinant_along(axon, "mu", grid, np.full(grid.shape, k), m, settings)
+    if np.all(np.isfinite(d)) and np.all(np.sign(d) == np.sign(d[0])):  # no smaller destabilising mu at k_cr
+        return k, mu
+    return None
+
+
 def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min: float = 1.0, k_floor: float = 1e-3,
-                           k_limit: float = 1000.0, settings: RiccatiSettings = DEFAULT_RICCATI) -> CriticalPoint:
+                           k_limit: float = 1000.0, settings: RiccatiSettings = DEFAULT_RICCATI, seed=None) -> CriticalPoint:
     """The minimum over ``k`` of the destabilising ``mu`` or ``Gamma`` by the general path (any model).
 
     The marginal values (``general.marginal_values``) on ``K_GRID``, extended while the minimum
@@ -252,6 +270,9 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
     below it, the threshold is that limit at ``k_cr = 0`` (the capillary, long-wave regime).
     Statuses as ``critical_points``, plus ``"unstable_without_tension"`` (solving for ``Gamma``
     with ``mu`` above the tension-free threshold: ``gamma_cr = 0``).
+
+    Solving for ``mu`` with a tension, Newton starts first from the tension-free critical point
+    (``seed``, default: the pencil's), and the scan runs only if that is not confirmed.
     """
     check_solve_for(axon, solve_for)
     mu_lw = long_wave_mu(axon) if solve_for == "mu" and m == 0 else None
@@ -261,6 +282,14 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
         if solve_for == "gamma":
             return CriticalPoint(axon, m, k_cr, axon.mu, status, gamma_cr=value)
         return CriticalPoint(axon, m, k_cr, value, status, mu_long_wave=mu_lw)
+
+    if solve_for == "mu" and axon.gamma:
+        if seed is None:
+            k0, mu0, st0, _ = critical_points([axon.replace(gamma=0.0)], m, mu_min, settings=settings)
+            seed = (k0[0], mu0[0]) if st0[0] == "ok" else None
+        found = _seeded_minimum(axon, m, seed, mu_min, settings) if seed is not None else None
+        if found is not None:
+            return point(*found)
 
     kg = np.array(K_GRID, dtype=float)
     while True:
@@ -461,20 +490,24 @@ def parameter_map(rows, columns, fixed: dict | None = None, m: int = 0, solve_fo
         if solve_for == "mu" and n0 == "rho" and all(a.affine_in("mu") for a in axons):
             k_cr[:, j], value[:, j], status[:, j], _ = critical_points(axons, m, mu_min)
         else:
+            seeds = [None] * len(axons)
+            if solve_for == "mu" and n0 == "rho":  # tension-free critical points of the column, vectorised: Newton's start
+                k0, mu0, st0, _ = critical_points([a.replace(gamma=0.0) for a in axons], m, mu_min)
+                seeds = [(k0[i], mu0[i]) if st0[i] == "ok" else None for i in range(len(axons))]
             for i, axon in enumerate(axons):
-                k_cr[i, j], value[i, j], status[i, j] = _one_point(axon, m, solve_for, mu_min)
+                k_cr[i, j], value[i, j], status[i, j] = _one_point(axon, m, solve_for, mu_min, seeds[i])
         if progress is not None:
             progress(len(v0))
     return CriticalMap(((n0, v0), (n1, v1)), m, k_cr, value, status, fixed, solve_for)
 
 
-def _one_point(axon: Axon, m: int, solve_for: str, mu_min: float):
+def _one_point(axon: Axon, m: int, solve_for: str, mu_min: float, seed=None):
     """``(k_cr, value_cr, status)`` of one axon, never raising for a per-point failure."""
     if solve_for == "mu" and axon.affine_in("mu"):
         k, mu, st, _ = critical_points([axon], m, mu_min)
         return k[0], mu[0], st[0]
     try:
-        cp = general_critical_point(axon, m, solve_for, mu_min)
+        cp = general_critical_point(axon, m, solve_for, mu_min, seed=seed)
     except (StiffnessError, RiccatiError, FloatingPointError):
         return np.nan, np.nan, "stiff"
     value = cp.gamma_cr if solve_for == "gamma" else cp.mu_cr

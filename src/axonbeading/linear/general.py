@@ -6,7 +6,8 @@ or in an active stretch), the determinant ``D(v; k) = det(rho Sigma - Z Omega)``
 (``condition.interface_matrix``) is evaluated along the solved parameter ``v``:
 
 1. ``D`` on a grid of ``v`` for all wave numbers at once (one batched Riccati integration);
-2. every sign change refined by the Illinois variant of regula falsi, all brackets at once;
+2. every sign change refined, all brackets at once: safeguarded Newton (``dD/dv`` by a complex
+   step) for ``mu`` and ``Gamma``, the Illinois variant of regula falsi for an active stretch;
    a sign change through a pole of the impedance (``|D|`` grows instead of vanishing) is
    discarded;
 3. critical points: Newton's method on ``D = 0``, ``dD/dk = 0`` in ``(k, log v)``, with the
@@ -100,7 +101,9 @@ def neutral_table(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, s
     lo, hi = np.broadcast_to(np.asarray(lo, dtype=float), k.shape), np.broadcast_to(np.asarray(hi, dtype=float), k.shape)
     t = np.linspace(0.0, 1.0, samples)[:, None]
     xg = _to_x(lo, scale) + t * (_to_x(hi, scale) - _to_x(lo, scale))  # (samples, nk)
-    d = determinant_along(axon, solve_for, _to_v(xg, scale), k[None, :], mode.m, settings)
+    # in blocks of rows: the integrator's step count is set by the stiffest point of a call (a tension with a small mu)
+    d = np.concatenate([determinant_along(axon, solve_for, _to_v(xg[r:r + 8], scale), k[None, :], mode.m, settings)
+                        for r in range(0, samples, 8)])
     ok = np.isfinite(d[:-1]) & np.isfinite(d[1:]) & (np.sign(d[:-1]) * np.sign(d[1:]) < 0)
     i, j = np.nonzero(ok)
     finite_scan = np.all(np.isfinite(d), axis=0)
@@ -109,15 +112,60 @@ def neutral_table(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, s
         return (empty, finite_scan) if with_finite else empty
     a, b, fa, fb = xg[i, j], xg[i + 1, j], d[i, j], d[i + 1, j]
     ends = np.maximum(np.abs(fa), np.abs(fb))
-    side = np.zeros(i.size)
-    x = a.copy()
-    live = np.ones(i.size, dtype=bool)
-    for _ in range(max_iter):  # Illinois: regula falsi halving the stale end's value
+    refine = _newton_brackets if solve_for in ("mu", "gamma") else _illinois_brackets
+    x, fx = refine(lambda xs, jj, h=0.0: determinant_along(axon, solve_for, _to_v(xs + 1j * h if h else xs, scale), k[jj],
+                                                           mode.m, settings), a, b, fa, fb, j, rtol * (1.0 if scale == "log" else
+                                                                                                     np.abs(a)), max_iter)
+    root = np.isfinite(fx) & (np.abs(fx) <= 1e-6 * ends)  # a pole leaves |D| large
+    out = np.full((k.size, max(1, int(np.bincount(j[root], minlength=k.size).max(initial=0)))), np.nan)
+    fill = np.zeros(k.size, dtype=int)
+    for r, jj in sorted(zip(_to_v(x[root], scale), j[root])):
+        out[jj, fill[jj]] = r
+        fill[jj] += 1
+    return (out, finite_scan) if with_finite else out
+
+
+def _newton_brackets(D, a, b, fa, fb, j, tol, max_iter):
+    """Safeguarded Newton on every bracket ``[a, b]`` at once: ``D_x`` by a complex step, bisection when Newton leaves the
+    bracket.  Returns the roots and ``D`` at the last iterate."""
+    x = (a * fb - b * fa) / (fb - fa)
+    fx = np.full(x.shape, np.nan)
+    live = np.ones(x.size, dtype=bool)
+    for _ in range(max_iter):
+        idx = np.flatnonzero(live)
+        if idx.size == 0:
+            break
+        z = D(x[idx], j[idx], _H)
+        f, df = z.real, z.imag / _H
+        fx[idx] = f
+        bad = ~np.isfinite(f)
+        left = np.sign(f) == np.sign(fa[idx])
+        a[idx[left]], fa[idx[left]] = x[idx[left]], f[left]
+        b[idx[~left]], fb[idx[~left]] = x[idx[~left]], f[~left]
+        with np.errstate(all="ignore"):
+            nx = x[idx] - f / df
+        outside = ~np.isfinite(nx) | (nx < np.minimum(a[idx], b[idx])) | (nx > np.maximum(a[idx], b[idx]))
+        nx = np.where(outside, 0.5 * (a[idx] + b[idx]), np.where(f == 0, x[idx], nx))
+        step = np.abs(nx - x[idx])
+        x[idx] = nx
+        live[idx[bad]] = False
+        # a Newton step of size s leaves an error ~ s^2: stop at 1e-10 (or tol), below it the steps are rounding noise
+        live[idx] &= (step > np.maximum(np.broadcast_to(tol, x.shape)[idx], 1e-10 * np.maximum(1.0, np.abs(x[idx])))) & (f != 0)
+    return x, fx
+
+
+def _illinois_brackets(D, a, b, fa, fb, j, tol, max_iter):
+    """Illinois (regula falsi halving the stale end's value) on every bracket at once; ``D`` at the last iterate."""
+    side = np.zeros(a.size)
+    x, fxs = a.copy(), np.full(a.size, np.nan)
+    live = np.ones(a.size, dtype=bool)
+    for _ in range(max_iter):
         idx = np.flatnonzero(live)
         if idx.size == 0:
             break
         x[idx] = (a[idx] * fb[idx] - b[idx] * fa[idx]) / (fb[idx] - fa[idx])
-        fx = determinant_along(axon, solve_for, _to_v(x[idx], scale), k[j[idx]], mode.m, settings)
+        fx = D(x[idx], j[idx])
+        fxs[idx] = fx
         bad = ~np.isfinite(fx)
         left = np.sign(fx) == np.sign(fa[idx])
         # the new point replaces the end of its own sign; the other end is halved if it was kept twice
@@ -129,17 +177,8 @@ def neutral_table(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, s
         fa[ib] *= np.where(side[ib] == 1, 0.5, 1.0)
         side[ib] = 1
         live[idx[bad]] = False
-        width = np.abs(b[idx] - a[idx])
-        tol = rtol * (np.abs(x[idx]) if scale == "linear" else 1.0)  # x = log v: relative in v
-        live[idx] &= (width > tol) & (fx != 0)
-    final = determinant_along(axon, solve_for, _to_v(x, scale), k[j], mode.m, settings)
-    root = np.isfinite(final) & (np.abs(final) <= 1e-6 * ends)  # a pole leaves |D| large
-    out = np.full((k.size, max(1, int(np.bincount(j[root], minlength=k.size).max(initial=0)))), np.nan)
-    fill = np.zeros(k.size, dtype=int)
-    for r, jj in sorted(zip(_to_v(x[root], scale), j[root])):
-        out[jj, fill[jj]] = r
-        fill[jj] += 1
-    return (out, finite_scan) if with_finite else out
+        live[idx] &= (np.abs(b[idx] - a[idx]) > np.broadcast_to(tol, x.shape)[idx]) & (fx != 0)
+    return x, fxs
 
 
 def sum_metric(axon: Axon) -> float:
@@ -222,7 +261,8 @@ def critical_newton(axon: Axon, m: int, solve_for: str, k0: float, v0: float, se
     """Stationary point of the marginal curve: Newton on ``D(k, v) = 0``, ``D_k(k, v) = 0`` in ``(k, log v)``.
 
     ``D_k`` and ``D_x`` (``x = log v``) by complex steps; ``D_kk`` and ``D_kx`` by central
-    differences of complex-step ``D_k``.  Returns ``(k, v)``, or ``None`` if Newton fails.
+    differences of complex-step ``D_k``.  Returns ``(k, v, curvature)`` with ``curvature = -D_kk / D_x``, the sign of
+    ``d^2 v / dk^2`` at the stationary point (> 0: a minimum), or ``None`` if Newton fails.
     """
     k, x = float(k0), math.log(v0)
     for _ in range(max_iter):
@@ -244,5 +284,5 @@ def critical_newton(axon: Axon, m: int, solve_for: str, k0: float, v0: float, se
             return None
         k, x = k + step[0], x + step[1]
         if abs(step[0]) <= 1e-12 * k and abs(step[1]) <= 1e-12:  # quadratic: the next step is at rounding
-            return k, math.exp(x)
+            return k, math.exp(x), -D_kk / D_x
     return None

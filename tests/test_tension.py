@@ -153,3 +153,21 @@ def test_mode_shape_with_tension_against_the_collocation_null_vector():
     assert shape.W[-1] == pytest.approx(cortex[n_cortex] / cortex[0], rel=1e-6)
     free = mode_shape(axon.replace(gamma=0.0), cp.mode, marginal_mu(axon.replace(gamma=0.0), cp.mode))
     assert abs(shape.W[-1] / free.W[-1] - 1) > 1e-3
+
+
+def test_stability_between_the_capillary_and_the_active_neutral_values():
+    """Gamma = 10, k = 0.5: neutral mu 0.8556 (capillary, restabilising) and 691.3 (active); the parity along Gamma from the
+    tension-free pencil says unstable below the first, stable between, unstable above the second."""
+    from axonbeading.linear.general import unstable_at
+
+    axon, mode = Axon(0.9, 0.5, gamma=10.0), Mode(np.array([0.5, 0.5, 0.5]))
+    assert unstable_at(axon, mode, np.array([0.5, 1.0, 700.0])).tolist() == [True, False, True]
+
+
+def test_a_liquid_like_cortex_does_not_hide_the_active_threshold():
+    """With a tension a very soft cortex (mu << Gamma) is itself capillary-unstable at finite k; searched from mu = 0
+    (as `units` does) the threshold is still the active one, the same as from mu_min = 1."""
+    axon = Axon(0.9, 0.5, gamma=2.0)
+    a, b = critical_point(axon, mu_min=0.0), critical_point(axon)
+    assert a.k_cr == pytest.approx(b.k_cr, rel=1e-12) and a.mu_cr == pytest.approx(b.mu_cr, rel=1e-12)
+    assert a.mu_cr == pytest.approx(588.954718121, rel=1e-10)

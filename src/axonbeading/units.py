@@ -37,10 +37,10 @@ ureg = pint.UnitRegistry()
 
 def quantity(value, kind: str, name: str) -> pint.Quantity:
     """``value`` (a string like ``"400nm"`` or a pint quantity) as a quantity of ``kind``
-    (``"length"`` or ``"pressure"``); ``ParameterError`` if it has no unit, the wrong one, or is
-    not a finite positive number."""
-    dim = {"length": "[length]", "pressure": "[pressure]"}[kind]
-    example = {"length": "400nm", "pressure": "100Pa"}[kind]
+    (``"length"``, ``"pressure"`` or ``"tension"``, a force per length); ``ParameterError`` if it has
+    no unit, the wrong one, or is not a finite positive number."""
+    dim = {"length": "[length]", "pressure": "[pressure]", "tension": "[force]/[length]"}[kind]
+    example = {"length": "400nm", "pressure": "100Pa", "tension": "50pN/um"}[kind]
     if isinstance(value, pint.Quantity):
         q = value
     else:
@@ -87,22 +87,6 @@ class BeadingPrediction:
         return asdict(self)
 
 
-def _tension(value) -> pint.Quantity:
-    """A membrane tension (force per length, e.g. ``50pN/um``)."""
-    if isinstance(value, pint.Quantity):
-        q = value
-    else:
-        try:
-            q = ureg.Quantity(str(value).strip())
-        except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError, TokenError):
-            raise ParameterError(f"tension: cannot read {value!r} as a force per length (e.g. 50pN/um)") from None
-    if not isinstance(q, pint.Quantity) or not q.check("[force]/[length]"):
-        raise ParameterError(f"tension must be a force per length, got {value!r} (e.g. 50pN/um)")
-    if not math.isfinite(float(q.magnitude)) or q.magnitude < 0:
-        raise ParameterError(f"tension must be >= 0 and finite, got {value!r}")
-    return q
-
-
 def predict(radius, cortex_thickness, lambda_a=None, mu_axoplasm=None, mu_cortex=None, mu_ratio=None, tension=None,
             lambda_theta=None, lambda_z=None) -> BeadingPrediction:
     """Bead spacing, critical moduli and stability of an axon (see the module docstring).
@@ -133,7 +117,7 @@ def predict(radius, cortex_thickness, lambda_a=None, mu_axoplasm=None, mu_cortex
             mu_i = mu_o / mu
     gamma, tension_q = 0.0, None
     if tension is not None:
-        tension_q = _tension(tension)
+        tension_q = quantity(tension, "tension", "tension")
         if mu_i is None:
             raise ParameterError("tension needs the axoplasm modulus (--mu-axoplasm, or --mu-cortex with --mu-ratio): "
                                  "Gamma = gamma/(mu_i Ro)")

@@ -28,7 +28,8 @@ from ..basestate import BaseState
 from ..model import Axon, Mode, ParameterError, check_m
 from .condition import RiccatiError, determinant_coefficients, finite, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
-from .general import check_solve_for, critical_newton, determinant_along, long_wave_gamma, long_wave_mu, lower_bound, marginal_values
+from .general import (check_solve_for, critical_newton, determinant_along, long_wave_gamma, long_wave_mu, lower_bound,
+                      marginal_values, unstable_at)
 from .marginal import _marginal_slope, marginal_mu
 
 __all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "k_max", "REGIMES",
@@ -255,9 +256,13 @@ def _seeded_minimum(axon, m, seed, mu_min, settings):
         return None
     grid = np.geomspace(lower, mu * (1 - 1e-6), 16)
     d = determinant_along(axon, "mu", grid, np.full(grid.shape, k), m, settings)
-    if np.all(np.isfinite(d)) and np.all(np.sign(d) == np.sign(d[0])):  # no smaller destabilising mu at k_cr
-        return k, mu
-    return None
+    if not np.all(np.isfinite(d)):
+        return None
+    # the parity of the neutral values from the lower bound up to mu_cr: stable just below it, so it destabilises
+    crossings = int(np.sum(np.sign(d[:-1]) * np.sign(d[1:]) < 0))
+    if bool(unstable_at(axon, Mode(np.array([k]), m), lower, settings)[0]) ^ (crossings % 2 == 1):
+        return None
+    return k, mu
 
 
 def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min: float = 1.0, k_floor: float = 1e-3,

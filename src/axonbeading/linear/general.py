@@ -42,6 +42,11 @@ __all__ = ["SOLVABLE", "states_along", "determinant_along", "neutral_table", "lo
 
 _H = 1e-30  # complex-step size
 
+#: A cortex softer than ``Gamma / MAX_TENSION_RATIO`` (units of mu_i) is a liquid-like film under the tension, itself
+#: capillary-unstable at finite k; the impedance route is not validated there (its Riccati solutions pass through
+#: poles) and the search for a destabilising mu starts above it.
+MAX_TENSION_RATIO = 30.0
+
 #: Parameters the general path can solve for: default search interval and scale of the grid.
 SOLVABLE = {"mu": (1e-3, 1e8, "log"), "gamma": (1e-6, 1e6, "log"), "lambda_a": (0.02, 1.0, "linear"),
             "lambda_theta": (0.02, 1.0, "linear"), "lambda_z": (0.02, 1.0, "linear")}
@@ -201,13 +206,14 @@ def long_wave_mu(axon: Axon) -> float | None:
 def lower_bound(axon: Axon, m: int, solve_for: str, mu_min: float = 1.0) -> float:
     """Lower end of the search for a destabilising value.
 
-    ``mu``: above ``mu_min`` (and ``SOLVABLE``'s lower end) and, for ``m = 0``, above the capillary band ``mu < long_wave_mu``
-    (its neutral values ``mu_c(k) <= long_wave_mu`` restabilise, they do not destabilise).
+    ``mu``: above ``mu_min``, ``SOLVABLE``'s lower end and ``Gamma / MAX_TENSION_RATIO`` and, for ``m = 0``, above the
+    capillary band ``mu < long_wave_mu`` (its neutral values ``mu_c(k) <= long_wave_mu`` restabilise, they do not
+    destabilise).
     ``gamma``: ``SOLVABLE``'s lower end.
     """
     if solve_for == "mu":
         lw = long_wave_mu(axon) if m == 0 and axon.gamma else None
-        lower = max(mu_min, SOLVABLE["mu"][0])
+        lower = max(mu_min, SOLVABLE["mu"][0], axon.gamma / MAX_TENSION_RATIO)
         return lower if lw is None else max(lower, lw * (1.0 + 1e-9))
     return SOLVABLE[solve_for][0]
 
@@ -218,8 +224,8 @@ def _gamma_upper(axon: Axon, m: int) -> float:
     return 20.0 * max(long_wave_gamma(axon), 1.0) * (1 + m * m)
 
 
-def unstable_without_tension(axon: Axon, mode: Mode, settings: RiccatiSettings = DEFAULT_RICCATI) -> np.ndarray:
-    """Whether each wave number of ``mode`` is unstable at ``Gamma = 0`` and the axon's ``mu``.
+def unstable_without_tension(axon: Axon, mode: Mode, settings: RiccatiSettings = DEFAULT_RICCATI, mu=None) -> np.ndarray:
+    """Whether each wave number of ``mode`` is unstable at ``Gamma = 0`` and ``mu`` (default the axon's; or one per ``k``).
 
     The straight axon is stable as ``mu -> 0`` (a passive neo-Hookean cylinder), and each simple
     neutral ``mu`` of the (fast) ``Gamma = 0`` pencil changes the stability: an odd number of them
@@ -227,15 +233,57 @@ def unstable_without_tension(axon: Axon, mode: Mode, settings: RiccatiSettings =
     """
     from .marginal import neutral_mus
 
+    mu = np.broadcast_to(axon.mu if mu is None else np.asarray(mu, dtype=float), mode.ks.shape)
     roots = np.atleast_2d(neutral_mus(axon.replace(gamma=0.0, mu=None), Mode(mode.ks, mode.m), settings))
-    return (np.sum((roots > 0) & (roots < axon.mu), axis=-1) % 2) == 1
+    return (np.sum((roots > 0) & (roots < mu[:, None]), axis=-1) % 2) == 1
+
+
+def unstable_at(axon: Axon, mode: Mode, mu, settings: RiccatiSettings = DEFAULT_RICCATI, samples: int = 48) -> np.ndarray:
+    """Whether each wave number of ``mode`` is unstable at ``mu`` (one per ``k``) and the axon's ``Gamma``.
+
+    From ``Gamma = 0`` (``unstable_without_tension``) along the tension: each sign change of ``D`` on
+    ``[0, Gamma]`` at that ``mu`` is a simple neutral ``Gamma``, and changes the stability.  Needed
+    because with a tension a very soft cortex is itself unstable (the capillary instability of a
+    liquid-like film at finite ``k``, and the long-wave mode): the first neutral ``mu`` above it
+    restabilises, the next one destabilises.
+    """
+    mu = np.broadcast_to(np.asarray(mu, dtype=float), mode.ks.shape)
+    out = unstable_without_tension(axon, mode, settings, mu)
+    if not axon.gamma:
+        return out
+    g = np.concatenate([[0.0], np.geomspace(1e-8 * axon.gamma, axon.gamma, samples)])
+    d = _determinant_mu_gamma(axon, mu, g, mode, settings)
+    ok = np.isfinite(d[:-1]) & np.isfinite(d[1:])
+    changes = np.sum(ok & (np.sign(d[:-1]) * np.sign(d[1:]) < 0), axis=0)
+    return out ^ (changes % 2 == 1)
+
+
+def _determinant_mu_gamma(axon: Axon, mu, g, mode: Mode, settings):
+    """``D`` at ``mu`` (one per ``k``) for each tension of ``g``: shape ``(len(g), nk)``."""
+    shape = (g.size, mode.ks.size)
+    state = BaseState(np.full(shape, axon.rho), active_metric(axon.lambda_theta, axon.lambda_z), np.broadcast_to(mu, shape),
+                      np.broadcast_to(g[:, None], shape))
+    with np.errstate(all="ignore"):
+        return determinant(interface_matrix(state, np.broadcast_to(mode.ks, shape), mode.m, settings))
+
+
+def first_destabilising(roots: np.ndarray, unstable_below: np.ndarray) -> np.ndarray:
+    """Per row of sorted ``roots`` (NaN-padded): the first root at which the mode becomes unstable, given whether it is
+    already unstable below the first (then the first restabilises and the second destabilises)."""
+    roots = np.atleast_2d(roots)
+    idx = np.where(unstable_below, 1, 0)
+    out = np.full(roots.shape[0], np.nan)
+    has = idx < roots.shape[1]
+    out[has] = roots[np.flatnonzero(has), idx[has]]
+    return out
 
 
 def marginal_values(axon: Axon, mode: Mode, solve_for: str = "mu", mu_min: float = 1.0, samples: int = 64,
                     settings: RiccatiSettings = DEFAULT_RICCATI, upper: float | None = None) -> np.ndarray:
     """The destabilising threshold of ``solve_for`` at each wave number of ``mode`` (general path).
 
-    ``mu``: the smallest neutral ``mu`` above ``lower_bound``.  ``gamma``: 0 where the mode is
+    ``mu``: the first neutral ``mu`` above ``lower_bound`` at which the mode destabilises (``unstable_at``
+    says whether it is already unstable at the lower bound).  ``gamma``: 0 where the mode is
     unstable without tension, else the smallest neutral ``Gamma > 0``; NaN where no value
     destabilises (below ``upper``, default: ``SOLVABLE``, for ``Gamma`` 20 times its long-wave
     value).  An active stretch: the largest neutral value below 1 (contraction destabilises).
@@ -243,8 +291,11 @@ def marginal_values(axon: Axon, mode: Mode, solve_for: str = "mu", mu_min: float
     check_solve_for(axon, solve_for)
     lo, hi, _ = SOLVABLE[solve_for]
     if solve_for == "mu":
-        roots = neutral_table(axon, mode, "mu", (lower_bound(axon, mode.m, "mu", mu_min), upper or hi), samples, settings)
-        return roots[:, 0]
+        lower = lower_bound(axon, mode.m, "mu", mu_min)
+        roots = neutral_table(axon, mode, "mu", (lower, upper or hi), samples, settings)
+        if not axon.gamma:
+            return roots[:, 0]
+        return first_destabilising(roots, unstable_at(axon, mode, lower, settings))
     if solve_for == "gamma":
         hi = upper or _gamma_upper(axon, mode.m)
         roots = neutral_table(axon, mode, "gamma", (min(lo, 1e-6 * hi), hi), samples, settings)

@@ -119,7 +119,7 @@ def _general_marginal(axon: Axon, mode: Mode, mu_min: float, settings: RiccatiSe
     lower = general.lower_bound(axon, mode.m, "mu", mu_min)
     try:
         roots, finite_scan = general.neutral_table(axon, mode, "mu", (lower, SOLVABLE["mu"][1]), settings=settings, with_finite=True)
-        out = roots[:, 0]
+        out = general.first_destabilising(roots, general.unstable_at(axon, mode, lower, settings))
         redo = ~np.isfinite(out) & ~finite_scan
     except StiffnessError:
         out, redo = np.full(mode.ks.shape, np.nan), np.ones(mode.ks.shape, dtype=bool)

@@ -101,11 +101,16 @@ def plot_regime_map(cmap_result):
         ax1.fill_between(x, 0, np.where(np.isfinite(g), g, np.nan), color=color, alpha=0.08)
         ax2.plot(x, np.where(k > 0, k, np.nan), "o-", color=color, ms=3, label=lab)
     ax1.set_yscale("log")
+    bottom = ax1.get_ylim()[0]
+    for i in range(len(y)):  # unstable without tension: Gamma_cr = 0, drawn on the axis
+        zero = cmap_result.status[i] == "unstable_without_tension"
+        ax1.plot(x[zero], np.full(zero.sum(), bottom), "v", color=cmap(i / max(1, len(y) - 1)), ms=5, clip_on=False)
+    ax1.set_ylim(bottom, None)
     ax1.set_xlabel(AXIS_LABELS[nx])
     ax1.set_ylabel(r"$\Gamma_{cr}$")
     fixed = ", ".join(f"{k} = {v:g}" for k, v in cmap_result.fixed.items())
-    ax1.set_title(f"capillary threshold ({fixed}): stable below; o periodic beads,\n"
-                  "square long-wave (k_cr = 0); dotted: long-wave limit", fontsize=8)
+    ax1.set_title(f"capillary threshold ({fixed}): stable below; o periodic beads, square long-wave\n"
+                  "(k_cr = 0), v unstable without tension; dotted: long-wave limit", fontsize=8)
     ax2.set_xlabel(AXIS_LABELS[nx])
     ax2.set_ylabel(r"$k_{cr}$ (finite-wavelength points)")
     for ax in (ax1, ax2):

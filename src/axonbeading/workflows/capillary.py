@@ -171,13 +171,13 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
 
     from mpi4py import MPI
 
-    from ..continuation import ContinuationError, Settings, checkpointed_rows, continuation
+    from ..continuation import Settings
     from ..continuation.newton import Correctors, NewtonSettings
     from ..fem.forms import Discretisation
     from ..fem.geometry import Domain
     from ..fem.problem import AxonProblem
     from ..io import write_json
-    from .postbuckle import Profiles
+    from .postbuckle import continue_with_profiles
 
     if axon.mu is None:
         raise ValueError("the capillary run continues in gamma at a fixed stiffness ratio: give mu (--mu)")
@@ -208,21 +208,7 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
     Correctors(problem, problem.parameter, NewtonSettings()).natural(gamma_start)
     settings = Settings(start=gamma_start, stop=gamma_stop, ds=ds, ds_max=2 * ds, method="arclength", switch_amplitude=0.05,
                         max_points=1000)
-    done = checkpointed_rows(out, comm.rank) if resume else []
-    outer, inner = problem.curve("outer"), problem.curve("interface")
-    profiles = Profiles(out, len(outer), len(inner), comm.rank, keep=len(done), name="gamma")
-
-    def on_point(row):
-        profiles.add(row["gamma"], problem.curve("outer"), problem.curve("interface"))
-        if progress is not None:
-            progress(row)
-
-    error = None
-    try:
-        branch = continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=problem.columns, progress=on_point)
-    except ContinuationError as exc:
-        error, branch = str(exc), exc.branch
-    profiles.export()
+    branch, error = continue_with_profiles(problem, settings, out, resume, comm, progress)
     rows = branch.points
     folds = [e.value for e in branch.events if e.kind == "fold" and e.located]
     final = problem.curve("outer") if rows else None

@@ -26,7 +26,7 @@ from ..model import Axon, Mode
 
 from .onset import fem_onset
 
-__all__ = ["run_postbuckle", "onset_from_branch", "Profiles"]
+__all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "continue_with_profiles"]
 
 
 def onset_from_branch(rows, bifurcations) -> float | None:
@@ -79,6 +79,31 @@ class Profiles:
                  interface=rec[:, 1 + 2 * n_o:].reshape(-1, n_i, 2))
 
 
+def continue_with_profiles(problem, settings: Settings, out: Path, resume: bool, comm, progress=None, extra=None):
+    """Run the engine on ``problem`` into ``out``, recording the surfaces at every point (``Profiles``, keyed by the
+    continued parameter); ``extra(row)`` runs at each point before ``progress(row)``.  Returns ``(branch, error)``:
+    a ``ContinuationError`` is kept as its message with the points accepted so far."""
+    name = problem.parameter.name
+    done = checkpointed_rows(out, comm.rank) if resume else []
+    outer, inner = problem.curve("outer"), problem.curve("interface")
+    profiles = Profiles(out, len(outer), len(inner), comm.rank, keep=len(done), name=name)
+
+    def on_point(row):
+        profiles.add(row[name], problem.curve("outer"), problem.curve("interface"))
+        if extra is not None:
+            extra(row)
+        if progress is not None:
+            progress(row)
+
+    error = None
+    try:
+        branch = continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=problem.columns, progress=on_point)
+    except ContinuationError as exc:
+        error, branch = str(exc), exc.branch
+    profiles.export()
+    return branch, error
+
+
 def _check_resume(params_file: Path, mine: dict, k):
     saved = json.loads(params_file.read_text())["parameters"]
     diff = [key for key, v in mine.items() if key not in saved or not math.isclose(saved[key], v)]
@@ -123,24 +148,14 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     settings = Settings(start=1.0, stop=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5,
                         switch_amplitude=2e-2 if disc.imperfection == 0 else 0.0)
     done = checkpointed_rows(out, comm.rank) if resume else []  # the points a resume keeps
-    outer, inner = problem.curve("outer"), problem.curve("interface")
-    profiles = Profiles(out, len(outer), len(inner), comm.rank, keep=len(done))
     # fields at mu up to the last kept point were written before the interruption
     pending = [v for v in sorted(float(v) for v in save_at) if not done or v > done[-1]["mu"] * (1 + 1e-9)]
 
-    def on_point(row):
-        profiles.add(row["mu"], problem.curve("outer"), problem.curve("interface"))
+    def save_fields(row):
         while pending and row["mu"] >= pending[0] * (1 - 1e-9):
             problem.write_xdmf(out / f"state_mu{pending.pop(0):g}.xdmf", row["mu"])
-        if progress is not None:
-            progress(row)
 
-    error = None
-    try:
-        branch = continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=problem.columns, progress=on_point)
-    except ContinuationError as exc:
-        error, branch = str(exc), exc.branch
-    profiles.export()
+    branch, error = continue_with_profiles(problem, settings, out, resume, comm, progress, save_fields)
     rows = branch.points
     linear = marginal_mu(axon, mode, mu_min)
     onset = onset_from_branch(rows, branch.bifurcations)

@@ -224,6 +224,9 @@ def _tension_section(ten: dict) -> list:
           f"tension), {len(long)} the long-wave capillary mode (k_cr = 0: a localised bulge). Weak activity (small mu, "
           "lambda_a near 1) is capillary; strong activity is beading. Table `tables/regime_map.csv`.", "",
           "![regime map](figures/regime_map.png)", "",
+          "**Anisotropic active strain** (rho = 0.9, Gamma = 0; the axonal cortex is organised in circumferential rings): "
+          + _anisotropy_text(ten["anisotropy"]), "",
+          "![anisotropy map](figures/anisotropy_map.png)", "",
           f"**Real axons** (Ro = {ten['units_axon'][0]}, cortex {ten['units_axon'][1]}: rho = {ten['rho_units']:.3g}, lambda_a = {ten['units_axon'][2]}; "
           "membrane tension of neurons ~10 pN/um, BioNumbers 110849 from Hochmuth et al. 1996 and Dai et al. 1998; "
           "axon shear moduli ~1 kPa from AFM, Zhang et al. 2017, softer after microtubule loss). "
@@ -246,6 +249,18 @@ def _tension_section(ten: dict) -> list:
           "(Xuan & Biggins, PRE 95, 053106, 2017).", "",
           "![capillary](figures/capillary.png)", ""]
     return md
+
+
+def _anisotropy_text(an: dict) -> str:
+    hoop = an["hoop_half"]
+    ends = [r for r in hoop["by_lambda_z"] if r["mu_cr"] == r["mu_cr"]]
+    text = (f"at lambda_theta = {hoop['lambda_theta']:.3g}, mu_cr and k_cr go from {ends[0]['mu_cr']:.4g}, {ends[0]['k_cr']:.4f} "
+            f"(lambda_z = {ends[0]['lambda_z']:.3g}) to {ends[-1]['mu_cr']:.4g}, {ends[-1]['k_cr']:.4f} (lambda_z = "
+            f"{ends[-1]['lambda_z']:.3g}): the hoop contraction drives the beading, and an axial contraction on top of it "
+            "raises the threshold and lengthens the beads. ")
+    text += ("Axial contraction with a weak hoop one (lambda_theta >= 0.8) is stable for every mu. " if an["axial_only_stable"]
+             else "Some points with lambda_theta >= 0.8 are unstable. ")
+    return text + "Table `tables/anisotropy_map.csv`."
 
 
 def _html(md_text: str, out: Path) -> str:

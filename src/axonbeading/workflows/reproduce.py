@@ -44,6 +44,7 @@ class Plan:
     save_at: tuple = (1000.0, 2000.0)
     tension_lambda_a: tuple = (0.3, 1.0, 8)  # (start, stop, count) of the regime map (rho = 0.9)
     tension_mus: tuple = (2.0, 20.0, 300.0)  # its rows: the fixed stiffness ratios
+    strain_grid: tuple = (0.3, 1.0, 8)  # (start, stop, count) of lambda_theta and of lambda_z (rho = 0.9, Gamma = 0)
     capillary_length: float = 30.0  # the tethered axon of the capillary FEM run (units of Ro)
     capillary_h: float = 0.3
     expected_minutes: float = 0.0
@@ -52,7 +53,7 @@ class Plan:
 QUICK = Plan("quick", h=0.1, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
              azimuthal_points=40, expected_minutes=2.5)
 FULL = Plan("full", h=0.0354, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
-            azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0),
+            azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
             capillary_length=40.0, capillary_h=0.2, expected_minutes=11)
 
 #: The axon of the capillary FEM run (weak activity) and the end of its continuation in Gamma.
@@ -231,6 +232,16 @@ def step_tension(plan: Plan, out: Path, progress) -> dict:
     regime = [{"mu": float(mu), "lambda_a": float(la), "gamma_cr": float(cm.value_cr[i, j]), "k_cr": float(cm.k_cr[i, j]),
                "regime": str(cm.regime[i, j]), "status": str(cm.status[i, j])}
               for i, mu in enumerate(plan.tension_mus) for j, la in enumerate(lam)]
+    strain = np.linspace(*plan.strain_grid[:2], int(plan.strain_grid[2]))
+    am = parameter_map(("lambda_theta", strain), ("lambda_z", strain), {"rho": 0.9})
+    write_csv(out / "tables" / "anisotropy_map.csv", am.rows(), am.columns)
+    files += _figure(plot_critical_map(am), out, "anisotropy_map")
+    i_half = int(np.argmin(np.abs(strain - 0.5)))
+    anisotropy = {"lambda": strain.tolist(), "hoop_half": {"lambda_theta": float(strain[i_half]),
+                  "by_lambda_z": [{"lambda_z": float(lz), "mu_cr": float(am.mu_cr[i_half, j]), "k_cr": float(am.k_cr[i_half, j])}
+                                  for j, lz in enumerate(strain)]},
+                  "axial_only_stable": bool(np.all(am.status[strain >= 0.8 - 1e-12, :] == "stable")),
+                  "counts": am.counts()}
     progress()
     physical = []
     radius, cortex, la = UNITS_AXON
@@ -248,13 +259,13 @@ def step_tension(plan: Plan, out: Path, progress) -> dict:
         raise RuntimeError(summary["error"])
     files += _figure(plot_capillary(run_dir), out, "capillary")
     progress()
-    return {"mora": mora, "regime_map": regime, "physical": physical, "mu_cr_free": free.mu_cr, "rho_units": free.rho,
+    return {"mora": mora, "regime_map": regime, "anisotropy": anisotropy, "physical": physical, "mu_cr_free": free.mu_cr, "rho_units": free.rho,
             "units_axon": list(UNITS_AXON),
             "capillary": summary, "capillary_run_dir": str(run_dir.relative_to(out)), "files": files}
 
 
 def _steps(plan):
-    steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 4)]
+    steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5)]
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("pitchfork", step_pitchfork, 1), ("figures", step_figures, 1)]
     return steps

@@ -170,4 +170,5 @@ def test_a_liquid_like_cortex_does_not_hide_the_active_threshold():
     axon = Axon(0.9, 0.5, gamma=2.0)
     a, b = critical_point(axon, mu_min=0.0), critical_point(axon)
     assert a.k_cr == pytest.approx(b.k_cr, rel=1e-12) and a.mu_cr == pytest.approx(b.mu_cr, rel=1e-12)
-    assert a.mu_cr == pytest.approx(588.954718121, rel=1e-10)
+    col = collocation.neutral_values(axon, Mode(a.k_cr), n_core=24, n_cortex=40)
+    assert col[0] < 0.01 and col[-1] == pytest.approx(a.mu_cr, rel=1e-9)  # the film's neutral mu, and the active one

@@ -172,3 +172,17 @@ def test_a_liquid_like_cortex_does_not_hide_the_active_threshold():
     assert a.k_cr == pytest.approx(b.k_cr, rel=1e-12) and a.mu_cr == pytest.approx(b.mu_cr, rel=1e-12)
     col = collocation.neutral_values(axon, Mode(a.k_cr), n_core=24, n_cortex=40)
     assert col[0] < 0.01 and col[-1] == pytest.approx(a.mu_cr, rel=1e-9)  # the film's neutral mu, and the active one
+
+
+def test_tense_map_vectorised_column_equals_point_by_point():
+    """A map with Gamma > 0 runs each rho column at once (Newton from the column's tension-free critical points); it
+    equals the single-axon general path without the seed (scan, then Newton) point by point."""
+    from axonbeading.linear import critical_map
+    from axonbeading.linear.critical import general_critical_point
+
+    cm = critical_map([0.75, 0.9], [0.3, 0.55], gamma=5.0)
+    assert cm.counts() == {"ok": 4} and cm.columns[-1] == "regime"
+    for i, rho in enumerate(cm.rho):
+        for j, la in enumerate(cm.lambda_a):
+            cp = general_critical_point(Axon(rho, la, gamma=5.0), seed=False)
+            assert cm.mu_cr[i, j] == pytest.approx(cp.mu_cr, rel=1e-11) and cm.k_cr[i, j] == pytest.approx(cp.k_cr, rel=1e-10)

@@ -25,11 +25,12 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from ..basestate import BaseState
+from ..constitutive import active_metric
 from ..model import Axon, Mode, ParameterError, check_m
-from .condition import RiccatiError, determinant_coefficients, finite, pencil, real_roots, smallest_above
+from .condition import RiccatiError, determinant, determinant_coefficients, finite, interface_matrix, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
-from .general import (check_solve_for, critical_newton, determinant_along, long_wave_gamma, long_wave_mu, lower_bound,
-                      marginal_values, unstable_at)
+from .general import (check_solve_for, critical_newton, critical_newton_batch, long_wave_gamma, long_wave_mu, lower_bound,
+                      marginal_values, tension_crossings_odd)
 from .marginal import _marginal_slope, marginal_mu
 
 __all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "k_max", "REGIMES",
@@ -243,26 +244,37 @@ def _minimum_newton(axon, m, solve_for, kg, v, i, settings):
     return float(res.x), float(res.fun)
 
 
-def _seeded_minimum(axon, m, seed, mu_min, settings):
-    """Newton on ``D = D_k = 0`` from the tension-free critical point ``seed = (k, mu)``, accepted only if the marginal
-    curvature of ``mu(k)`` is positive there and ``D`` keeps its sign from the lower bound up to it (no smaller
-    destabilising ``mu`` at that ``k``)."""
-    found = critical_newton(axon, m, "mu", seed[0], seed[1], settings)
-    if found is None or not found[2] > 0:  # not a minimum of mu(k)
-        return None
-    k, mu, _ = found
-    lower = lower_bound(axon, m, "mu", mu_min)
-    if not mu > lower:
-        return None
-    grid = np.geomspace(lower, mu * (1 - 1e-6), 16)
-    d = determinant_along(axon, "mu", grid, np.full(grid.shape, k), m, settings)
-    if not np.all(np.isfinite(d)):
-        return None
-    # the parity of the neutral values from the lower bound up to mu_cr: stable just below it, so it destabilises
-    crossings = int(np.sum(np.sign(d[:-1]) * np.sign(d[1:]) < 0))
-    if bool(unstable_at(axon, Mode(np.array([k]), m), lower, settings)[0]) ^ (crossings % 2 == 1):
-        return None
-    return k, mu
+def _seeded_minima(axons, m, seeds, mu_min, settings):
+    """Newton on ``D = D_k = 0`` from the tension-free critical points ``seeds = (k, mu)`` (arrays) of axons that share the
+    strain and the tension (vectorised over ``rho``).  A result is accepted where the curvature of ``mu(k)`` is positive
+    and the parity of the neutral values from the lower bound (``general.unstable_at``) up to it says that the mode is
+    stable just below it: the first destabilising ``mu`` at ``k_cr``.  Returns ``(k, mu)`` arrays, NaN where not accepted."""
+    first = axons[0]
+    rho = np.array([a.rho for a in axons], dtype=float)
+    metric, gamma = active_metric(first.lambda_theta, first.lambda_z), first.gamma
+
+    def D(vv, kk, idx):
+        state = BaseState(np.broadcast_to(rho[idx], vv.shape), metric, vv, gamma)
+        with np.errstate(all="ignore"):
+            return determinant(interface_matrix(state, kk, m, settings))
+
+    k, mu, curv = critical_newton_batch(D, seeds[0], seeds[1])
+    lower = np.array([lower_bound(a, m, "mu", mu_min) for a in axons])
+    ok = np.isfinite(k) & (curv > 0) & (mu > lower)
+    idx = np.flatnonzero(ok)
+    if idx.size:
+        t = np.linspace(0.0, 1.0, 16)[:, None]
+        grid = np.exp(np.log(lower[idx]) + t * (np.log(mu[idx] * (1 - 1e-6)) - np.log(lower[idx])))
+        d = D(grid, np.broadcast_to(k[idx], grid.shape), idx)
+        crossings = np.sum(np.sign(d[:-1]) * np.sign(d[1:]) < 0, axis=0)
+        M0, M1 = pencil(BaseState(rho[idx], metric, 1.0), k[idx], m, settings)
+        roots = real_roots(determinant_coefficients(M0, M1))
+        unstable = (np.sum((roots > 0) & (roots < lower[idx, None]), axis=-1) % 2) == 1
+        if gamma:
+            unstable ^= tension_crossings_odd(rho[idx], metric, gamma, k[idx], lower[idx], m, settings)
+        good = np.all(np.isfinite(d), axis=0) & finite(M0, M1) & ~(unstable ^ (crossings % 2 == 1))
+        ok[idx[~good]] = False
+    return np.where(ok, k, np.nan), np.where(ok, mu, np.nan)
 
 
 def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min: float = 1.0, k_floor: float = 1e-3,
@@ -277,7 +289,7 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
     with ``mu`` above the tension-free threshold: ``gamma_cr = 0``).
 
     Solving for ``mu`` with a tension, Newton starts first from the tension-free critical point
-    (``seed``, default: the pencil's), and the scan runs only if that is not confirmed.
+    (``seed``, default: the pencil's; ``False``: scan only), and the scan runs only if that is not confirmed.
     """
     check_solve_for(axon, solve_for)
     mu_lw = long_wave_mu(axon) if solve_for == "mu" and m == 0 else None
@@ -288,13 +300,14 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
             return CriticalPoint(axon, m, k_cr, axon.mu, status, gamma_cr=value)
         return CriticalPoint(axon, m, k_cr, value, status, mu_long_wave=mu_lw)
 
-    if solve_for == "mu" and axon.gamma:
+    if solve_for == "mu" and axon.gamma and seed is not False:
         if seed is None:
             k0, mu0, st0, _ = critical_points([axon.replace(gamma=0.0)], m, mu_min, settings=settings)
             seed = (k0[0], mu0[0]) if st0[0] == "ok" else None
-        found = _seeded_minimum(axon, m, seed, mu_min, settings) if seed is not None else None
-        if found is not None:
-            return point(*found)
+        if seed is not None:
+            k1, mu1 = _seeded_minima([axon], m, (np.array([seed[0]]), np.array([seed[1]])), mu_min, settings)
+            if np.isfinite(k1[0]):
+                return point(float(k1[0]), float(mu1[0]))
 
     kg = np.array(K_GRID, dtype=float)
     while True:
@@ -495,24 +508,27 @@ def parameter_map(rows, columns, fixed: dict | None = None, m: int = 0, solve_fo
         if solve_for == "mu" and n0 == "rho" and all(a.affine_in("mu") for a in axons):
             k_cr[:, j], value[:, j], status[:, j], _ = critical_points(axons, m, mu_min)
         else:
-            seeds = [None] * len(axons)
-            if solve_for == "mu" and n0 == "rho":  # tension-free critical points of the column, vectorised: Newton's start
+            todo = np.arange(len(axons))
+            if solve_for == "mu" and n0 == "rho":  # the column at once: Newton from its tension-free critical points
                 k0, mu0, st0, _ = critical_points([a.replace(gamma=0.0) for a in axons], m, mu_min)
-                seeds = [(k0[i], mu0[i]) if st0[i] == "ok" else None for i in range(len(axons))]
-            for i, axon in enumerate(axons):
-                k_cr[i, j], value[i, j], status[i, j] = _one_point(axon, m, solve_for, mu_min, seeds[i])
+                k1, mu1 = _seeded_minima(axons, m, (np.where(st0 == "ok", k0, np.nan), mu0), mu_min, DEFAULT_RICCATI)
+                found = np.isfinite(k1)
+                k_cr[found, j], value[found, j], status[found, j] = k1[found], mu1[found], "ok"
+                todo = np.flatnonzero(~found)
+            for i in todo:
+                k_cr[i, j], value[i, j], status[i, j] = _one_point(axons[i], m, solve_for, mu_min)
         if progress is not None:
             progress(len(v0))
     return CriticalMap(((n0, v0), (n1, v1)), m, k_cr, value, status, fixed, solve_for)
 
 
-def _one_point(axon: Axon, m: int, solve_for: str, mu_min: float, seed=None):
+def _one_point(axon: Axon, m: int, solve_for: str, mu_min: float):
     """``(k_cr, value_cr, status)`` of one axon, never raising for a per-point failure."""
     if solve_for == "mu" and axon.affine_in("mu"):
         k, mu, st, _ = critical_points([axon], m, mu_min)
         return k[0], mu[0], st[0]
     try:
-        cp = general_critical_point(axon, m, solve_for, mu_min, seed=seed)
+        cp = general_critical_point(axon, m, solve_for, mu_min)
     except (StiffnessError, RiccatiError, FloatingPointError):
         return np.nan, np.nan, "stiff"
     value = cp.gamma_cr if solve_for == "gamma" else cp.mu_cr

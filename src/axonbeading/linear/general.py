@@ -38,7 +38,8 @@ from .condition import determinant, interface_matrix
 from .impedance import DEFAULT_RICCATI, RiccatiSettings
 
 __all__ = ["SOLVABLE", "states_along", "determinant_along", "neutral_table", "long_wave_gamma", "long_wave_mu",
-           "lower_bound", "marginal_values", "unstable_without_tension", "critical_newton"]
+           "lower_bound", "marginal_values", "unstable_without_tension", "unstable_at", "tension_crossings_odd",
+           "first_destabilising", "critical_newton", "critical_newton_batch", "MAX_TENSION_RATIO"]
 
 _H = 1e-30  # complex-step size
 
@@ -251,20 +252,21 @@ def unstable_at(axon: Axon, mode: Mode, mu, settings: RiccatiSettings = DEFAULT_
     out = unstable_without_tension(axon, mode, settings, mu)
     if not axon.gamma:
         return out
-    g = np.concatenate([[0.0], np.geomspace(1e-8 * axon.gamma, axon.gamma, samples)])
-    d = _determinant_mu_gamma(axon, mu, g, mode, settings)
-    ok = np.isfinite(d[:-1]) & np.isfinite(d[1:])
-    changes = np.sum(ok & (np.sign(d[:-1]) * np.sign(d[1:]) < 0), axis=0)
-    return out ^ (changes % 2 == 1)
+    rho = np.full(mode.ks.shape, axon.rho)
+    return out ^ tension_crossings_odd(rho, active_metric(axon.lambda_theta, axon.lambda_z), axon.gamma, mode.ks, mu, mode.m,
+                                       settings, samples)
 
 
-def _determinant_mu_gamma(axon: Axon, mu, g, mode: Mode, settings):
-    """``D`` at ``mu`` (one per ``k``) for each tension of ``g``: shape ``(len(g), nk)``."""
-    shape = (g.size, mode.ks.size)
-    state = BaseState(np.full(shape, axon.rho), active_metric(axon.lambda_theta, axon.lambda_z), np.broadcast_to(mu, shape),
-                      np.broadcast_to(g[:, None], shape))
+def tension_crossings_odd(rho, metric, gamma: float, k, mu, m: int, settings: RiccatiSettings = DEFAULT_RICCATI,
+                          samples: int = 48) -> np.ndarray:
+    """Per point ``(rho, k, mu)`` (1-D arrays): whether ``D`` changes sign an odd number of times on ``[0, Gamma]``."""
+    g = np.concatenate([[0.0], np.geomspace(1e-8 * gamma, gamma, samples)])
+    shape = (g.size, np.size(k))
+    state = BaseState(np.broadcast_to(rho, shape), metric, np.broadcast_to(mu, shape), np.broadcast_to(g[:, None], shape))
     with np.errstate(all="ignore"):
-        return determinant(interface_matrix(state, np.broadcast_to(mode.ks, shape), mode.m, settings))
+        d = determinant(interface_matrix(state, np.broadcast_to(k, shape), m, settings))
+    ok = np.isfinite(d[:-1]) & np.isfinite(d[1:])
+    return (np.sum(ok & (np.sign(d[:-1]) * np.sign(d[1:]) < 0), axis=0) % 2) == 1
 
 
 def first_destabilising(roots: np.ndarray, unstable_below: np.ndarray) -> np.ndarray:
@@ -307,33 +309,49 @@ def marginal_values(axon: Axon, mode: Mode, solve_for: str = "mu", mu_min: float
         return np.where(np.all(np.isnan(roots), -1), np.nan, np.nanmax(np.where(np.isnan(roots), -np.inf, roots), -1))
 
 
+def critical_newton_batch(D, k0, v0, max_iter: int = 30):
+    """Stationary points of marginal curves: Newton on ``D(k, v) = 0``, ``D_k(k, v) = 0`` in ``(k, log v)``, for a batch.
+
+    ``D(v, k)`` evaluates the interface determinant for arrays of shape ``(6, n)`` (the batch's points
+    in the columns).  ``D_k`` and ``D_x`` (``x = log v``) by complex steps; ``D_kk`` and ``D_kx`` by
+    central differences of complex-step ``D_k``.  Returns arrays ``(k, v, curvature)`` with
+    ``curvature = -D_kk / D_x``, the sign of ``d^2 v / dk^2`` (> 0: a minimum); NaN where Newton failed.
+    """
+    k, x = np.array(k0, dtype=float), np.log(np.array(v0, dtype=float))
+    curv = np.full(k.shape, np.nan)
+    live = np.isfinite(k) & np.isfinite(x)
+    done = np.zeros(k.shape, dtype=bool)
+    for _ in range(max_iter):
+        idx = np.flatnonzero(live)
+        if idx.size == 0:
+            break
+        ki, xi = k[idx], x[idx]
+        dk, dx = 1e-4 * ki, 1e-4
+        h = 1j * _H
+        kk = np.stack([ki + h, ki + 0j, ki + dk + h, ki - dk + h, ki + h, ki + h])
+        xx = np.stack([xi + 0j, xi + h, xi + 0j, xi + 0j, xi + dx + 0j, xi - dx + 0j])
+        Dv = D(np.exp(xx), kk, idx)
+        f1, D_k, D_x = Dv[0].real, Dv[0].imag / _H, Dv[1].imag / _H
+        D_kk = (Dv[2].imag - Dv[3].imag) / _H / (2 * dk)
+        D_kx = (Dv[4].imag - Dv[5].imag) / _H / (2 * dx)
+        det = D_k * D_kx - D_x * D_kk
+        with np.errstate(all="ignore"):
+            sk = -(f1 * D_kx - D_x * D_k) / det
+            sx = -(D_k * D_k - f1 * D_kk) / det
+        bad = ~(np.all(np.isfinite(Dv), axis=0) & np.isfinite(sk) & np.isfinite(sx)) | (np.abs(sk) > 0.5 * ki) | (np.abs(sx) > 1.0)
+        live[idx[bad]] = False
+        good = ~bad
+        k[idx[good]] += sk[good]
+        x[idx[good]] += sx[good]
+        conv = good & (np.abs(sk) <= 1e-12 * k[idx]) & (np.abs(sx) <= 1e-12)  # quadratic: the next step is at rounding
+        done[idx[conv]] = True
+        curv[idx[conv]] = -D_kk[conv] / D_x[conv]
+        live[idx[conv]] = False
+    return np.where(done, k, np.nan), np.where(done, np.exp(x), np.nan), curv
+
+
 def critical_newton(axon: Axon, m: int, solve_for: str, k0: float, v0: float, settings: RiccatiSettings = DEFAULT_RICCATI,
                     max_iter: int = 30):
-    """Stationary point of the marginal curve: Newton on ``D(k, v) = 0``, ``D_k(k, v) = 0`` in ``(k, log v)``.
-
-    ``D_k`` and ``D_x`` (``x = log v``) by complex steps; ``D_kk`` and ``D_kx`` by central
-    differences of complex-step ``D_k``.  Returns ``(k, v, curvature)`` with ``curvature = -D_kk / D_x``, the sign of
-    ``d^2 v / dk^2`` at the stationary point (> 0: a minimum), or ``None`` if Newton fails.
-    """
-    k, x = float(k0), math.log(v0)
-    for _ in range(max_iter):
-        dk, dx = 1e-4 * k, 1e-4
-        kk = np.array([k + 1j * _H, k, k + dk + 1j * _H, k - dk + 1j * _H, k + 1j * _H, k + 1j * _H])
-        xx = np.array([x, x + 1j * _H, x, x, x + dx, x - dx])
-        D = determinant_along(axon, solve_for, np.exp(xx), kk, m, settings)
-        if not np.all(np.isfinite(D)):
-            return None
-        f1, D_k, D_x = D[0].real, D[0].imag / _H, D[1].imag / _H
-        D_kk = (D[2].imag - D[3].imag) / _H / (2 * dk)
-        D_kx = (D[4].imag - D[5].imag) / _H / (2 * dx)
-        J = np.array([[D_k, D_x], [D_kk, D_kx]])
-        try:
-            step = np.linalg.solve(J, -np.array([f1, D_k]))
-        except np.linalg.LinAlgError:
-            return None
-        if not np.all(np.isfinite(step)) or abs(step[0]) > 0.5 * k or abs(step[1]) > 1.0:
-            return None
-        k, x = k + step[0], x + step[1]
-        if abs(step[0]) <= 1e-12 * k and abs(step[1]) <= 1e-12:  # quadratic: the next step is at rounding
-            return k, math.exp(x), -D_kk / D_x
-    return None
+    """``critical_newton_batch`` for one axon: ``(k, v, curvature)``, or ``None`` if Newton fails."""
+    k, v, c = critical_newton_batch(lambda vv, kk, _: determinant_along(axon, solve_for, vv, kk, m, settings), [k0], [v0], max_iter)
+    return None if not np.isfinite(k[0]) else (float(k[0]), float(v[0]), float(c[0]))

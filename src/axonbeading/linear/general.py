@@ -27,7 +27,6 @@ instability of the axon is this long-wave mode; activity ``mu B`` stabilises it.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 

@@ -301,7 +301,7 @@ def test_gamma_derivative_is_the_derivative_of_the_residual(k_cr):
 
 
 def test_tense_anisotropic_onset_against_the_linear_engine(tense, tmp_path):
-    """FEM onset at k_cr against the general path's mu_cr: -2.5e-4 at h = 0.1 (-4.5e-5 at the default h, measured)."""
+    """FEM onset at k_cr against the general path's mu_cr within 1e-4 (h = 0.05: -7.9e-5; -4.5e-5 at the default h, measured)."""
     cp, _ = tense
-    onset = fem_onset(TENSE, cp.mode, Discretisation(h=0.1), tmp_path, window=(0.98, 1.02))
-    assert onset / cp.mu_cr - 1 == pytest.approx(-2.5e-4, abs=5e-5)
+    onset = fem_onset(TENSE, cp.mode, Discretisation(h=0.05), tmp_path, window=(0.98, 1.02))
+    assert abs(onset / cp.mu_cr - 1) < 1e-4

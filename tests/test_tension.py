@@ -186,3 +186,14 @@ def test_tense_map_vectorised_column_equals_point_by_point():
         for j, la in enumerate(cm.lambda_a):
             cp = general_critical_point(Axon(rho, la, gamma=5.0), seed=False)
             assert cm.mu_cr[i, j] == pytest.approx(cp.mu_cr, rel=1e-11) and cm.k_cr[i, j] == pytest.approx(cp.k_cr, rel=1e-10)
+
+
+@pytest.mark.parametrize("axon,solve_for,k", [(Axon(0.6, lambda_theta=0.3, lambda_z=0.9, mu=50.0), "gamma", 1.0),
+                                              (Axon(0.7, lambda_theta=0.4, lambda_z=1.0, gamma=5.0), "mu", 0.3)])
+def test_non_axisymmetric_neutral_values_with_tension_by_both_methods(axon, solve_for, k):
+    """m = 1 with the 3x3 surface matrix (U, V, W): a strong hoop contraction has neutral values; both routes agree."""
+    a = neutral_table(axon, Mode(np.array([k]), 1), solve_for, (1e-3, 1e6))[0]
+    b = collocation.neutral_values(axon, Mode(k, 1), solve_for, n_core=24, n_cortex=40, v_max=1e6)
+    a = a[np.isfinite(a)]
+    assert a.size == b.size >= 1
+    np.testing.assert_allclose(a, b, rtol=1e-9)

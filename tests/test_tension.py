@@ -197,3 +197,17 @@ def test_non_axisymmetric_neutral_values_with_tension_by_both_methods(axon, solv
     a = a[np.isfinite(a)]
     assert a.size == b.size >= 1
     np.testing.assert_allclose(a, b, rtol=1e-9)
+
+
+def test_axial_force_of_the_straight_axon():
+    """N = int P_ZZ R dR + Gamma in closed form against quadrature of the base stresses; isotropic contraction pulls,
+    a hoop-dominated one (lambda_z = 1) compresses the tethered axon."""
+    from scipy.integrate import quad
+
+    from axonbeading.basestate import BaseState
+
+    for axon, sign in ((Axon(0.8, 0.5, mu=100.0), 1), (Axon(0.7, lambda_theta=0.4, lambda_z=1.0, mu=100.0, gamma=3.0), -1)):
+        st = BaseState.of(axon)
+        f = lambda R: float(st.nominal_stress(R)[2]) * R  # noqa: E731
+        N = quad(f, 0, axon.rho)[0] + quad(f, axon.rho, 1)[0] + axon.gamma
+        assert st.axial_force() == pytest.approx(N, rel=1e-12) and np.sign(N) == sign

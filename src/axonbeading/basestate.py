@@ -118,6 +118,22 @@ class BaseState:
         c, d_t, d_z = tangent_moduli(self.metric, self.mu)
         return tuple(np.where(inner, a, m) - p for a, m in zip(AXOPLASM_TANGENT, (c, d_t, d_z)))
 
+    def axial_force(self):
+        """Net axial force per radian ``N = int_0^1 P_ZZ R dR + Gamma`` (the membrane's tension at ``R = 1`` included).
+
+        ``P_ZZ = 1 - C1`` in the axoplasm, ``mu (B_ZZ - A log R - B_RR) - Gamma`` in the cortex, with
+        ``int_rho^1 R log R dR = -(1 - rho^2)/4 - rho^2 log(rho)/2``.  ``N > 0``: the straight axon
+        pulls on its tethers (isotropic contraction); ``N < 0``: it is compressed and, at fixed length,
+        prone to Euler (m = 1, long-wave) buckling, as under a hoop-dominated contraction.
+        """
+        rho, mu = self.rho, self.mu
+        B_rr, _, B_zz = self.metric
+        gamma = 0.0 if _is_zero(self.gamma) else self.gamma
+        core = rho**2 / 2 * (AXOPLASM_TANGENT[2] - self.axoplasm_pressure())
+        log_moment = -(1 - rho**2) / 4 - rho**2 * np.log(rho) / 2
+        cortex = (1 - rho**2) / 2 * (mu * (B_zz - B_rr) - gamma) - mu * self.pressure_slope * log_moment
+        return core + cortex + gamma
+
     def energy_density(self, R):
         """Strain energy density ``W(I)`` at ``R``: 0 in the axoplasm, ``mu/2 (tr B - 3)`` in the cortex."""
         R = np.asarray(R, dtype=float)

@@ -220,9 +220,10 @@ def _tension_section(ten: dict) -> list:
                   zip(mora["k"], mora["impedance"], mora["collocation"])],
                  ["k", "Gamma(k), impedance", "Gamma(k), collocation", "difference"]), "",
           "**Which mechanism sets the threshold** (rho = 0.9, solving for the tension at fixed mu): "
-          f"{len(finite)} points have a finite k_cr (periodic beads: the activity's mode, destabilised further by the "
-          f"tension), {len(long)} the long-wave capillary mode (k_cr = 0: a localised bulge). Weak activity (small mu, "
-          "lambda_a near 1) is capillary; strong activity is beading. Table `tables/regime_map.csv`.", "",
+          f"{len(finite)} points have a finite k_cr (periodic beads), {len(long)} the long-wave capillary mode (k_cr = 0: "
+          f"a localised bulge). By row: {_regime_rows(ten['regime_map'])}. A soft, weakly contracted cortex is capillary; "
+          "strong contraction, or a stiff cortex even without contraction (a stiff shell on a soft core under tension), "
+          "selects a finite wavelength. Table `tables/regime_map.csv`.", "",
           "![regime map](figures/regime_map.png)", "",
           "**Anisotropic active strain** (rho = 0.9, Gamma = 0; the axonal cortex is organised in circumferential rings): "
           + _anisotropy_text(ten["anisotropy"]), "",
@@ -251,6 +252,23 @@ def _tension_section(ten: dict) -> list:
     return md
 
 
+def _regime_rows(rows: list) -> str:
+    """Per fixed mu: the lambda_a range of each regime, e.g. ``mu = 2: finite-wavelength for lambda_a <= 0.3, long-wave above``."""
+    parts = []
+    for mu in sorted({r["mu"] for r in rows}):
+        row = [r for r in rows if r["mu"] == mu]
+        long = [r["lambda_a"] for r in row if r["regime"] == "long-wave"]
+        fin = [r["lambda_a"] for r in row if r["regime"] == "finite-wavelength"]
+        zero = [r["lambda_a"] for r in row if r["status"] == "unstable_without_tension"]
+        text = f"mu = {mu:g}: "
+        text += ", ".join(w for w in (
+            f"long-wave for lambda_a in [{min(long):.3g}, {max(long):.3g}]" if long else "",
+            f"finite wavelength for lambda_a in [{min(fin):.3g}, {max(fin):.3g}]" if fin else "",
+            f"unstable without tension for lambda_a <= {max(zero):.3g}" if zero else "") if w)
+        parts.append(text)
+    return "; ".join(parts)
+
+
 def _anisotropy_text(an: dict) -> str:
     hoop = an["hoop_half"]
     ends = [r for r in hoop["by_lambda_z"] if r["mu_cr"] == r["mu_cr"]]
@@ -260,6 +278,10 @@ def _anisotropy_text(an: dict) -> str:
             "raises the threshold and lengthens the beads. ")
     text += ("Axial contraction with a weak hoop one (lambda_theta >= 0.8) is stable for every mu. " if an["axial_only_stable"]
              else "Some points with lambda_theta >= 0.8 are unstable. ")
+    n_c, n_ok = an.get("compressed_unstable", 0), an["counts"].get("ok", 0)
+    text += (f"Caveat: at {n_c} of the {n_ok} unstable points the net axial force of the straight axon is compressive "
+             "(hoop-dominated contraction; `BaseState.axial_force`): a tethered axon there is also prone to Euler "
+             "buckling (m = 1, long wave), which this axisymmetric map does not follow. ")
     return text + "Table `tables/anisotropy_map.csv`."
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import paper
+from ..basestate import BaseState
 from ..continuation import has_checkpoint
 from ..io import save_figure, write_csv, write_json
 from ..linear import critical_map, critical_point, marginal_mu, printed_marginal_mu
@@ -241,6 +242,10 @@ def step_tension(plan: Plan, out: Path, progress) -> dict:
                   "by_lambda_z": [{"lambda_z": float(lz), "mu_cr": float(am.mu_cr[i_half, j]), "k_cr": float(am.k_cr[i_half, j])}
                                   for j, lz in enumerate(strain)]},
                   "axial_only_stable": bool(np.all(am.status[strain >= 0.8 - 1e-12, :] == "stable")),
+                  # sign of the net axial force (proportional to mu at Gamma = 0): < 0 is compression of the tethered axon
+                  "compressed_unstable": int(sum(BaseState.of(Axon(0.9, lambda_theta=lt, lambda_z=lz, mu=1.0)).axial_force() < 0
+                                                 for i, lt in enumerate(strain) for j, lz in enumerate(strain)
+                                                 if am.status[i, j] == "ok")),
                   "counts": am.counts()}
     progress()
     physical = []

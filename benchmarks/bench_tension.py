@@ -57,10 +57,14 @@ def main():
     print()
     print("| map (26 x 21 = 546 points, rho 0.7-0.95 x lambda_a 0.2-0.6) | time | points ok | target |")
     print("|---|---|---|---|")
-    for name, gamma in (("Gamma = 0 (pencil, vectorised over rho)", 0.0), ("Gamma = 5 (general path, point by point)", 5.0)):
+    for name, gamma in (("Gamma = 0 (pencil, vectorised over rho)", 0.0), ("Gamma = 5 (general path, each rho column at once)", 5.0)):
         t, cm = median_time(lambda: critical_map(RHO_GRID, LA_GRID, gamma=gamma), 1)
         ok = cm.counts().get("ok", 0)
         print(f"| {name} | {_fmt(t)} | {ok} | <= 20 s: {'yes' if t <= 20 else 'NO'} |")
+    for name, fixed in (("rho x lambda_theta (0.2-0.6) at lambda_z = 0.7, Gamma = 0", {"lambda_z": 0.7}),
+                        ("rho x lambda_theta (0.2-0.6) at lambda_z = 0.7, Gamma = 5", {"lambda_z": 0.7, "gamma": 5.0})):
+        t, cm = median_time(lambda: parameter_map(("rho", RHO_GRID), ("lambda_theta", LA_GRID), fixed), 1)
+        print(f"| {name} | {_fmt(t)} | {cm.counts().get('ok', 0)} | <= 20 s: {'yes' if t <= 20 else 'NO'} |")
     t, cm = median_time(lambda: parameter_map(("lambda_theta", np.linspace(0.3, 1.0, 15)), ("lambda_z", np.linspace(0.3, 1.0, 15)),
                                               {"rho": 0.9}), 1)
     print(f"| lambda_theta x lambda_z 15 x 15 at rho = 0.9, Gamma = 0 | {_fmt(t)} | {cm.counts().get('ok', 0)} | - |")

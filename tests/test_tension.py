@@ -211,3 +211,16 @@ def test_axial_force_of_the_straight_axon():
         f = lambda R: float(st.nominal_stress(R)[2]) * R  # noqa: E731
         N = quad(f, 0, axon.rho)[0] + quad(f, axon.rho, 1)[0] + axon.gamma
         assert st.axial_force() == pytest.approx(N, rel=1e-12) and np.sign(N) == sign
+
+
+def test_a_mode_unstable_at_the_start_of_the_search_is_reported():
+    """rho = 0.7, lambda_theta = 0.2, lambda_z = 0.7, Gamma = 5: a mode is neutral below mu = 1, so the minimum of the
+    destabilising mu above 1 would be 1 itself; the general path says below_mu_min (as the pencil does at Gamma = 0),
+    and from mu_min = 0 it finds the threshold, confirmed by collocation."""
+    from axonbeading.linear import BelowMuMinError
+
+    axon = Axon(0.7, lambda_theta=0.2, lambda_z=0.7, gamma=5.0)
+    with pytest.raises(BelowMuMinError):
+        critical_point(axon)
+    cp = critical_point(axon, mu_min=0.0)
+    assert cp.mu_cr < 1 and collocation.marginal_mu(axon, cp.mode, 0.1, n_core=24, n_cortex=48) == pytest.approx(cp.mu_cr, rel=1e-8)

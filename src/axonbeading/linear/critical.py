@@ -30,7 +30,7 @@ from ..model import Axon, Mode, ParameterError, check_m
 from .condition import RiccatiError, determinant, determinant_coefficients, finite, interface_matrix, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
 from .general import (check_solve_for, critical_newton, critical_newton_batch, long_wave_gamma, long_wave_mu, lower_bound,
-                      marginal_values, tension_crossings_odd)
+                      marginal_values, tension_crossings_odd, unstable_at)
 from .marginal import _marginal_slope, marginal_mu
 
 __all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "k_max", "REGIMES",
@@ -246,19 +246,30 @@ def _minimum_newton(axon, m, solve_for, kg, v, i, settings):
 
 def _seeded_minima(axons, m, seeds, mu_min, settings):
     """Newton on ``D = D_k = 0`` from the tension-free critical points ``seeds = (k, mu)`` (arrays) of axons that share the
-    strain and the tension (vectorised over ``rho``).  A result is accepted where the curvature of ``mu(k)`` is positive
+    strain and the tension (vectorised over ``rho``); where Newton fails from there, it starts again from the tension's
+    marginal ``mu`` at the seed's ``k``.  A result is accepted where the curvature of ``mu(k)`` is positive
     and the parity of the neutral values from the lower bound (``general.unstable_at``) up to it says that the mode is
     stable just below it: the first destabilising ``mu`` at ``k_cr``.  Returns ``(k, mu)`` arrays, NaN where not accepted."""
     first = axons[0]
     rho = np.array([a.rho for a in axons], dtype=float)
     metric, gamma = active_metric(first.lambda_theta, first.lambda_z), first.gamma
 
-    def D(vv, kk, idx):
-        state = BaseState(np.broadcast_to(rho[idx], vv.shape), metric, vv, gamma)
-        with np.errstate(all="ignore"):
-            return determinant(interface_matrix(state, kk, m, settings))
+    def determinant_at(g):
+        def D(vv, kk, idx):
+            state = BaseState(np.broadcast_to(rho[idx], vv.shape), metric, vv, g)
+            with np.errstate(all="ignore"):
+                return determinant(interface_matrix(state, kk, m, settings))
+        return D
 
-    k, mu, curv = critical_newton_batch(D, seeds[0], seeds[1])
+    # Newton at the tension from the tension-free seeds; where that fails, continued in Gamma/4, Gamma/2, Gamma
+    k0, mu0 = np.array(seeds[0], dtype=float), np.array(seeds[1], dtype=float)
+    D = determinant_at(gamma)
+    k, mu, curv = critical_newton_batch(D, k0, mu0)
+    for i in np.flatnonzero(~np.isfinite(k) & np.isfinite(k0)):
+        # far from the seed (a tension comparable to mu): Newton again from the tension's own marginal mu at the seed's k
+        v = marginal_values(axons[i], Mode(np.array([k0[i]]), m), "mu", mu_min, samples=32, settings=settings)[0]
+        if np.isfinite(v):
+            k[i:i + 1], mu[i:i + 1], curv[i:i + 1] = critical_newton_batch(lambda vv, kk, idx, i=i: D(vv, kk, idx + i), [k0[i]], [v])
     lower = np.array([lower_bound(a, m, "mu", mu_min) for a in axons])
     ok = np.isfinite(k) & (curv > 0) & (mu > lower)
     idx = np.flatnonzero(ok)
@@ -285,8 +296,9 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
     sits at an end, then Newton on ``D = D_k = 0``.  For ``Gamma`` and ``m = 0`` the curve is
     compared with its exact long-wave limit ``general.long_wave_gamma``: if no finite ``k`` lies
     below it, the threshold is that limit at ``k_cr = 0`` (the capillary, long-wave regime).
-    Statuses as ``critical_points``, plus ``"unstable_without_tension"`` (solving for ``Gamma``
-    with ``mu`` above the tension-free threshold: ``gamma_cr = 0``).
+    Statuses as ``critical_points`` (``"below_mu_min"``: a mode is already unstable at the lower end
+    of the ``mu`` search, ``general.lower_bound``), plus ``"unstable_without_tension"`` (solving for
+    ``Gamma`` with ``mu`` above the tension-free threshold: ``gamma_cr = 0``).
 
     Solving for ``mu`` with a tension, Newton starts first from the tension-free critical point
     (``seed``, default: the pencil's; ``False``: scan only), and the scan runs only if that is not confirmed.
@@ -333,6 +345,12 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
         break
     if v_lw is not None and (i == 0 or v[i] >= v_lw):
         return point(0.0, v_lw)
+    if solve_for == "mu" and axon.gamma:
+        # a mode already unstable where the search starts, next to the grid minimum: the minimum is the lower bound
+        # itself (where that mode's neutral curve crosses it), not a critical point
+        unstable = unstable_at(axon, Mode(kg, m), lower_bound(axon, m, "mu", mu_min), settings)
+        if unstable[max(0, i - 1):i + 2].any():
+            return point(None, None, "below_mu_min")
     if i == len(kg) - 1:
         return point(None, None, "k_limit")
     if i == 0:  # still decreasing at k_floor
@@ -359,6 +377,10 @@ def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: Riccat
             raise StiffnessError(f"the cortex is too stiff for the Riccati integrator ({axon.label()}, m = {m})")
         if cp.status == "k_limit":
             raise ValueError(f"the marginal curve still decreases at the search limit k = {k_limit:g} ({axon.label()})")
+        if cp.status == "below_mu_min":
+            lower = lower_bound(axon, m, "mu", mu_min)
+            raise BelowMuMinError(f"a mode is already unstable at mu = {lower:.4g}, the lower end of the search ({axon.label()}; "
+                                  "mu_min, Gamma/30 and the capillary band bound it): lower mu_min (--mu-min)")
         return cp
     k_cr, mu_cr, status, below = critical_points([axon], m, mu_min, k_limit=k_limit, settings=settings)
     st = status[0]

@@ -5,14 +5,18 @@ When the interface condition is not a polynomial in the solved parameter (a surf
 or in an active stretch), the determinant ``D(v; k) = det(rho Sigma - Z Omega)``
 (``condition.interface_matrix``) is evaluated along the solved parameter ``v``:
 
-1. ``D`` on a grid of ``v`` for all wave numbers at once (one batched Riccati integration);
+1. ``D`` on a grid of ``v`` for all wave numbers at once (batched Riccati integrations, in blocks
+   of grid rows so that the stiffest values do not set everyone's step count);
 2. every sign change refined, all brackets at once: safeguarded Newton (``dD/dv`` by a complex
    step) for ``mu`` and ``Gamma``, the Illinois variant of regula falsi for an active stretch;
    a sign change through a pole of the impedance (``|D|`` grows instead of vanishing) is
    discarded;
-3. critical points: Newton's method on ``D = 0``, ``dD/dk = 0`` in ``(k, log v)``, with the
+3. the marginal value is the first root at which the mode *destabilises*: with a tension a very
+   soft cortex is itself unstable (``unstable_at``: the parity of the neutral values from the
+   tension-free pencil along ``Gamma``), and the first root above it restabilises;
+4. critical points: Newton's method on ``D = 0``, ``dD/dk = 0`` in ``(k, log v)``, with the
    first derivatives by complex steps (exact to rounding) and the second ones by differences
-   of them.
+   of them (``linear.critical`` starts it from the tension-free critical point when it can).
 
 The long-wave limit ``k -> 0`` of the axisymmetric mode is known in closed form
 (``long_wave_gamma``): the straight axon is a family of homogeneous stretches
@@ -26,7 +30,6 @@ instability of the axon is this long-wave mode; activity ``mu B`` stabilises it.
 """
 
 from __future__ import annotations
-
 
 import numpy as np
 

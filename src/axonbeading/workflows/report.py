@@ -260,10 +260,13 @@ def _regime_rows(rows: list) -> str:
         long = [r["lambda_a"] for r in row if r["regime"] == "long-wave"]
         fin = [r["lambda_a"] for r in row if r["regime"] == "finite-wavelength"]
         zero = [r["lambda_a"] for r in row if r["status"] == "unstable_without_tension"]
+        def span(v):
+            return f"at lambda_a = {v[0]:.3g}" if min(v) == max(v) else f"for lambda_a in [{min(v):.3g}, {max(v):.3g}]"
+
         text = f"mu = {mu:g}: "
         text += ", ".join(w for w in (
-            f"long-wave for lambda_a in [{min(long):.3g}, {max(long):.3g}]" if long else "",
-            f"finite wavelength for lambda_a in [{min(fin):.3g}, {max(fin):.3g}]" if fin else "",
+            f"long-wave {span(long)}" if long else "",
+            f"finite wavelength {span(fin)}" if fin else "",
             f"unstable without tension for lambda_a <= {max(zero):.3g}" if zero else "") if w)
         parts.append(text)
     return "; ".join(parts)

@@ -99,9 +99,15 @@ class BaseState:
         """``dC1/dmu = A log(rho)``: the axoplasm pressure is affine in ``mu``."""
         return self.pressure_slope * np.log(self.rho)
 
-    def axoplasm_pressure(self):
-        """``C1 = 1 + mu A log(rho) + Gamma``, uniform in ``R < rho``."""
-        p = AXOPLASM_TANGENT[0] + self.mu * self.axoplasm_pressure_slope
+    def axoplasm_pressure(self, modulus=AXOPLASM_MODULUS):
+        """``C1 = mu_i + mu A log(rho) + Gamma`` in ``R < rho`` (``mu_i = 1``, uniform, unless ``modulus`` is given).
+
+        An axoplasm modulus that varies along the axon, ``mu_i(Z)`` (a damaged stretch, ``damage``), keeps
+        the straight axon an exact equilibrium: the axoplasm stress is ``(mu_i(Z) - p) I``, and
+        ``p = mu_i(Z) + mu A log(rho) + Gamma`` makes it the uniform ``-(mu A log(rho) + Gamma) I``, which
+        satisfies ``Div P = 0`` and the continuity of ``P_RR`` at ``rho`` at every ``Z``.
+        """
+        p = modulus + self.mu * self.axoplasm_pressure_slope
         return p if _is_zero(self.gamma) else p + self.gamma
 
     def pressure(self, R):

@@ -89,10 +89,13 @@ class AxonForms:
         Pi += Gamma int_{R=1} r |F t| dS,
 
     and enters the base pressure (``BaseState``: ``+ Gamma`` in both layers), so that the straight
-    axon stays an exact discrete solution.
+    axon stays an exact discrete solution.  ``axoplasm_modulus``: a field ``mu_i(Z)`` instead of the
+    unit (a damaged stretch); the base pressure follows it (``BaseState.axoplasm_pressure``), so the
+    straight axon stays exact.
     """
 
-    def __init__(self, W, axon: Axon, chi, outer_facets, quadrature_degree: int = 4, augmentation: float = 1.0):
+    def __init__(self, W, axon: Axon, chi, outer_facets, quadrature_degree: int = 4, augmentation: float = 1.0,
+                 axoplasm_modulus=None):
         msh = W.mesh
         self.w = fem.Function(W)
         self.constants = {"mu": fem.Constant(msh, PETSc.ScalarType(1.0 if axon.mu is None else axon.mu)),
@@ -104,14 +107,16 @@ class AxonForms:
         metric = active_metric(axon.lambda_theta, axon.lambda_z)
         blended = tuple(a + chi * (b - a) for a, b in zip(AXOPLASM_METRIC, metric))
         base = BaseState(axon.rho, metric, mu, gamma)
-        p = (1 - chi) * base.axoplasm_pressure() + chi * base.cortex_pressure(R, log=ufl.ln) + q
+        # the axoplasm modulus: 1 (the unit), or a field mu_i(Z) (a UFL expression of the coordinates; ``damage``)
+        mu_i = AXOPLASM_MODULUS if axoplasm_modulus is None else axoplasm_modulus
+        p = (1 - chi) * base.axoplasm_pressure(mu_i) + chi * base.cortex_pressure(R, log=ufl.ln) + q
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)
         fdim = msh.topology.dim - 1
         facets = np.unique(np.asarray(outer_facets, dtype=np.int32))
         tags = dolfinx.mesh.meshtags(msh, fdim, facets, np.ones(facets.size, dtype=np.int32))
         ds_outer = ufl.Measure("ds", domain=msh, subdomain_data=tags, metadata=meta)(1)
-        elastic = strain_energy(F, blended, AXOPLASM_MODULUS + chi * (mu - AXOPLASM_MODULUS)) * R * dx
+        elastic = strain_energy(F, blended, mu_i + chi * (mu - mu_i)) * R * dx
         area = surface_area(u, msh, ds_outer)
         Pi = elastic + gamma * area + (0.5 * augmentation * mu * (J - 1) ** 2 - p * (J - 1)) * R * dx
         v, dw = ufl.TestFunction(W), ufl.TrialFunction(W)

@@ -19,6 +19,7 @@ import numpy as np
 import basix.ufl
 import dolfinx.fem.petsc
 import dolfinx.mesh
+import ufl
 from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
@@ -45,7 +46,9 @@ class AxonProblem:
     """Mixed P2/P0 axisymmetric axon on ``domain``, continued in ``mu`` (log scale, default) or ``gamma`` (linear).
 
     The parameter that is not continued is the axon's (``Axon.gamma``; ``Axon.mu``, required
-    when continuing in ``gamma``).
+    when continuing in ``gamma``).  ``axoplasm_modulus(x)``: the axoplasm modulus ``mu_i(Z)`` as a UFL
+    expression of the spatial coordinate ``x = (Z, R)`` (``damage.DamageProfile.axoplasm_modulus``;
+    default the unit).
     """
 
     #: the layout of branch.csv after the parameter: the observables and the engine's columns
@@ -53,7 +56,7 @@ class AxonProblem:
                "newton_iterations", "step", "eigenvalues")
 
     def __init__(self, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), comm=None, prefix: str = "axon_",
-                 parameter: str = "mu"):
+                 parameter: str = "mu", axoplasm_modulus=None):
         if parameter not in PARAMETERS:
             raise ValueError(f"parameter must be one of {', '.join(PARAMETERS)}, got {parameter!r}")
         if parameter == "gamma" and axon.mu is None:
@@ -79,7 +82,9 @@ class AxonProblem:
             self.curves.record()
         elif disc.imperfection:
             raise ValueError("a tethered axon takes no cosine imperfection (imperfection = 0)")
-        self.forms = AxonForms(W, axon, self.chi, outer, disc.quadrature_degree, disc.augmentation)
+        # a damaged axoplasm: a callable of the (unperturbed) mesh coordinates giving the UFL field mu_i(Z)
+        modulus = None if axoplasm_modulus is None else axoplasm_modulus(ufl.SpatialCoordinate(msh))
+        self.forms = AxonForms(W, axon, self.chi, outer, disc.quadrature_degree, disc.augmentation, modulus)
         self.w = self.forms.w
         self.mu, self.gamma = self.forms.constants["mu"], self.forms.constants["gamma"]
         self.value = self.forms.constants[parameter]  # the continued parameter

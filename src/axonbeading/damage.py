@@ -1,0 +1,144 @@
+"""A damaged stretch of axon: an axoplasm modulus that varies along the axon (issue 9, the model layer).
+
+Microtubule disruption softens the axoplasm where it acts.  The cortex is unchanged (modulus
+``mu_h`` in units of the *healthy* axoplasm modulus); the axoplasm modulus is
+
+    mu_i(Z) = 1 - (1 - mu_h / mu_d) H(Z),        so that   mu(Z) = mu_o / mu_i(Z) = mu_h / mu_i(Z)
+
+runs from ``mu_h`` where the axon is healthy (``H = 0``) to ``mu_d`` where it is fully damaged
+(``H = 1``).  The damage shape ``H`` in ``[0, 1]``:
+
+* ``uniform``: ``H = 1`` (a homogeneous axon at ``mu = mu_d``);
+* ``front``: ``H = (1 + tanh((Z - Z_f) / w)) / 2`` (healthy for ``Z < Z_f``, damaged towards the
+  growth cone at ``Z = L``);
+* ``ramp``: ``H`` linear from 0 at ``Z_1`` to 1 at ``Z_2``, constant outside;
+* ``lesion``: ``H = exp(-(Z - Z_c)^2 / (2 w^2))``, a Gaussian dip of the axoplasm modulus;
+* any callable ``H(Z)`` (numpy), in the Python API.
+
+The straight axon stays an exact equilibrium: the axoplasm pressure follows the modulus,
+``p = mu_i(Z) + mu_h A log(rho) + Gamma`` (``BaseState.axoplasm_pressure``), and its energy is that
+of the homogeneous axon (the axoplasm is undeformed).  The same expression serves numpy and UFL.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .model import ParameterError, check_mu
+
+__all__ = ["PROFILES", "DamageProfile"]
+
+PROFILES = ("uniform", "front", "ramp", "lesion")
+
+
+class _Numpy:
+    tanh, exp = staticmethod(np.tanh), staticmethod(np.exp)
+
+    @staticmethod
+    def clip01(x):
+        return np.clip(x, 0.0, 1.0)
+
+
+class _UFL:
+    @staticmethod
+    def tanh(x):
+        import ufl
+
+        return ufl.tanh(x)
+
+    @staticmethod
+    def exp(x):
+        import ufl
+
+        return ufl.exp(x)
+
+    @staticmethod
+    def clip01(x):
+        import ufl
+
+        return ufl.min_value(ufl.max_value(x, 0.0), 1.0)
+
+
+def _finite(name, value) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ParameterError(f"{name} must be finite, got {value!r}")
+    return x
+
+
+@dataclass(frozen=True)
+class DamageProfile:
+    """The damage shape ``H(Z)`` of an axon of ``length``, with the healthy and damaged stiffness ratios.
+
+    ``kind`` in ``PROFILES`` (``front``: ``position`` = Z_f, ``width`` = w; ``ramp``: ``position`` = Z_1,
+    ``end`` = Z_2; ``lesion``: ``position`` = Z_c, ``width`` = w) or ``shape``, a callable ``H(Z)``.
+    Validated on construction (one-line ``ParameterError``).
+    """
+
+    length: float
+    mu_healthy: float
+    mu_damaged: float
+    kind: str = "front"
+    position: float | None = None
+    width: float | None = None
+    end: float | None = None
+    shape: Callable | None = field(default=None, compare=False)
+
+    def __post_init__(self):
+        L = _finite("length", self.length)
+        if not L > 0:
+            raise ParameterError(f"length must be > 0 (units of Ro), got {L:g}")
+        check_mu(self.mu_healthy)
+        check_mu(self.mu_damaged)
+        if self.shape is not None:
+            return
+        if self.kind not in PROFILES:
+            raise ParameterError(f"profile must be one of {', '.join(PROFILES)}, got {self.kind!r}")
+        if self.kind in ("front", "lesion", "ramp"):
+            if self.position is None:
+                raise ParameterError(f"the {self.kind} profile needs a position (--front / --centre)")
+            z = _finite("position", self.position)
+            if not 0.0 <= z <= L:
+                raise ParameterError(f"the {self.kind} position must lie on the axon, in [0, {L:g}], got {z:g}")
+        if self.kind in ("front", "lesion"):
+            w = _finite("width", self.width if self.width is not None else float("nan"))
+            if not w > 0:
+                raise ParameterError(f"width must be > 0, got {w:g}")
+        if self.kind == "ramp":
+            z2 = _finite("end", self.end if self.end is not None else float("nan"))
+            if not float(self.position) < z2 <= L:
+                raise ParameterError(f"the ramp end must lie in ({float(self.position):g}, {L:g}], got {z2:g}")
+
+    def damage(self, Z, backend=_Numpy):
+        """``H(Z)`` in ``[0, 1]`` (numpy arrays, or UFL with ``backend=_UFL``)."""
+        if self.shape is not None:
+            return self.shape(Z)
+        if self.kind == "uniform":
+            return 0.0 * Z + 1.0
+        if self.kind == "front":
+            return 0.5 * (1.0 + backend.tanh((Z - self.position) / self.width))
+        if self.kind == "ramp":
+            return backend.clip01((Z - self.position) / (self.end - self.position))
+        return backend.exp(-((Z - self.position) ** 2) / (2.0 * self.width**2))
+
+    def axoplasm_modulus(self, Z, backend=_Numpy, mu_damaged=None):
+        """``mu_i(Z) = 1 - (1 - mu_h / mu_d) H(Z)`` in units of the healthy axoplasm (``mu_damaged`` may be a UFL constant)."""
+        mu_d = self.mu_damaged if mu_damaged is None else mu_damaged
+        return 1.0 - (1.0 - self.mu_healthy / mu_d) * self.damage(Z, backend)
+
+    def mu(self, Z):
+        """The local stiffness ratio ``mu(Z) = mu_h / mu_i(Z)`` (numpy)."""
+        return self.mu_healthy / self.axoplasm_modulus(np.asarray(Z, dtype=float))
+
+    def ufl_modulus(self, x, mu_damaged=None):
+        """``mu_i`` as a UFL expression of the spatial coordinate ``x = (Z, R)`` (for ``fem.AxonProblem``)."""
+        if self.shape is not None:
+            raise ParameterError("a callable damage shape has no UFL form: interpolate it (not built yet)")
+        return self.axoplasm_modulus(x[0], _UFL, mu_damaged)

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from axonbeading import Axon, Mode
+from axonbeading import Axon
 from axonbeading.damage import DamageProfile
 from axonbeading.model import ParameterError
 

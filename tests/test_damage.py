@@ -32,13 +32,12 @@ def test_profiles_and_their_validation():
         DamageProfile(60.0, 100.0, float("nan"))
 
 
-def _tethered(axon, length, profile, h=0.25):
+def _tethered(axon, length, profile, h=0.25, **kw):
     from axonbeading.fem.forms import Discretisation
     from axonbeading.fem.geometry import Domain
     from axonbeading.fem.problem import AxonProblem
 
-    modulus = None if profile is None else profile.ufl_modulus
-    return AxonProblem(axon, Domain.tethered(length), Discretisation(h=h, imperfection=0.0), axoplasm_modulus=modulus)
+    return AxonProblem(axon, Domain.tethered(length), Discretisation(h=h, imperfection=0.0), axoplasm_modulus=profile, **kw)
 
 
 def test_damaged_straight_axon_is_an_exact_discrete_solution():
@@ -66,3 +65,36 @@ def test_uniform_damage_is_the_homogeneous_axon_rescaled():
     ev_d, ev_h = damaged.stability().eigenvalues, homogeneous.stability().eigenvalues
     np.testing.assert_allclose(np.sort(ev_d), (mu_h / mu_d) * np.sort(ev_h), rtol=1e-8)
     assert damaged.stability().n_unstable == homogeneous.stability().n_unstable
+
+
+def test_deepening_a_uniform_damage_reaches_the_linear_onset(tmp_path):
+    """Continuation in the damaged level mu_d (the `deepen` run) of a uniform damage on a tethered axon with sliding ends:
+    the first bifurcation is the linear threshold of its admissible waves, min_n mu(n pi / L) (L = 2 critical wavelengths)."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.continuation import Settings, continuation
+    from axonbeading.linear import critical_point, marginal_mu
+
+    from axonbeading import Mode
+
+    axon = Axon(0.8, 0.5, mu=100.0)
+    cp = critical_point(axon.replace(mu=None))
+    L = 2 * 2 * math.pi / cp.k_cr
+    n = np.arange(1, 9)
+    linear = float(np.nanmin(marginal_mu(axon.replace(mu=None), Mode(n * math.pi / L))))
+    problem = _tethered(axon, L, DamageProfile(L, 100.0, 0.97 * linear, "uniform"), h=0.2, parameter="mu_damaged")
+    assert problem.columns[0] == "mu_damaged" and problem.parameter.scale == "log"
+    branch = continuation(problem, Settings(start=0.97 * linear, stop=1.03 * linear, ds=0.01, ds_max=0.01), tmp_path)
+    assert len(branch.bifurcations) == 1 and abs(branch.bifurcations[0] / linear - 1) < 5e-3
+
+
+def test_front_parameter_derivatives_are_the_derivatives_of_the_residual():
+    """dF/dmu_d and dF/dZ_f (ufl.diff on the profile's constants) against central differences, on a displaced state."""
+    pytest.importorskip("dolfinx_solver")
+    L = 20.0
+    profile = DamageProfile(L, 100.0, 600.0, "front", position=10.0, width=2.0)
+    for name, value, h in (("mu_damaged", 600.0, 1e-2), ("front", 10.0, 1e-4)):
+        problem = _tethered(Axon(0.8, 0.5, mu=100.0), L, profile, parameter=name)
+        problem.set_state(1e-3 * np.random.default_rng(2).standard_normal(problem.get_state().size))
+        exact = problem.parameter_derivative(value).getArray().copy()
+        fd = (problem.residual(value + h).getArray() - problem.residual(value - h).getArray()) / (2 * h)
+        assert np.abs(exact - fd).max() < 1e-6 * np.abs(exact).max()

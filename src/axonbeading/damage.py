@@ -116,29 +116,39 @@ class DamageProfile:
             if not float(self.position) < z2 <= L:
                 raise ParameterError(f"the ramp end must lie in ({float(self.position):g}, {L:g}], got {z2:g}")
 
-    def damage(self, Z, backend=_Numpy):
-        """``H(Z)`` in ``[0, 1]`` (numpy arrays, or UFL with ``backend=_UFL``)."""
+    def damage(self, Z, backend=_Numpy, front=None):
+        """``H(Z)`` in ``[0, 1]`` (numpy arrays, or UFL with ``backend=_UFL``; ``front`` may be a UFL constant)."""
         if self.shape is not None:
             return self.shape(Z)
         if self.kind == "uniform":
             return 0.0 * Z + 1.0
         if self.kind == "front":
-            return 0.5 * (1.0 + backend.tanh((Z - self.position) / self.width))
+            z_f = self.position if front is None else front
+            return 0.5 * (1.0 + backend.tanh((Z - z_f) / self.width))
         if self.kind == "ramp":
             return backend.clip01((Z - self.position) / (self.end - self.position))
         return backend.exp(-((Z - self.position) ** 2) / (2.0 * self.width**2))
 
-    def axoplasm_modulus(self, Z, backend=_Numpy, mu_damaged=None):
-        """``mu_i(Z) = 1 - (1 - mu_h / mu_d) H(Z)`` in units of the healthy axoplasm (``mu_damaged`` may be a UFL constant)."""
+    def axoplasm_modulus(self, Z, backend=_Numpy, mu_damaged=None, front=None):
+        """``mu_i(Z) = 1 - (1 - mu_h / mu_d) H(Z)`` in units of the healthy axoplasm (``mu_damaged``, ``front`` may be UFL)."""
         mu_d = self.mu_damaged if mu_damaged is None else mu_damaged
-        return 1.0 - (1.0 - self.mu_healthy / mu_d) * self.damage(Z, backend)
+        return 1.0 - (1.0 - self.mu_healthy / mu_d) * self.damage(Z, backend, front)
+
+    def parameters(self) -> dict:
+        """The profile's parameters a continuation can vary, with their values: ``mu_damaged``, and ``front`` (Z_f)."""
+        out = {"mu_damaged": float(self.mu_damaged)}
+        if self.shape is None and self.kind == "front":
+            out["front"] = float(self.position)
+        return out
 
     def mu(self, Z):
         """The local stiffness ratio ``mu(Z) = mu_h / mu_i(Z)`` (numpy)."""
         return self.mu_healthy / self.axoplasm_modulus(np.asarray(Z, dtype=float))
 
-    def ufl_modulus(self, x, mu_damaged=None):
-        """``mu_i`` as a UFL expression of the spatial coordinate ``x = (Z, R)`` (for ``fem.AxonProblem``)."""
+    def ufl_modulus(self, x, variables=None):
+        """``mu_i`` as a UFL expression of the spatial coordinate ``x = (Z, R)`` (for ``fem.AxonProblem``);
+        ``variables`` maps names of ``parameters()`` to UFL variables that replace their values."""
         if self.shape is not None:
             raise ParameterError("a callable damage shape has no UFL form: interpolate it (not built yet)")
-        return self.axoplasm_modulus(x[0], _UFL, mu_damaged)
+        variables = variables or {}
+        return self.axoplasm_modulus(x[0], _UFL, variables.get("mu_damaged"), variables.get("front"))

@@ -91,16 +91,20 @@ class AxonForms:
     and enters the base pressure (``BaseState``: ``+ Gamma`` in both layers), so that the straight
     axon stays an exact discrete solution.  ``axoplasm_modulus``: a field ``mu_i(Z)`` instead of the
     unit (a damaged stretch); the base pressure follows it (``BaseState.axoplasm_pressure``), so the
-    straight axon stays exact.
+    straight axon stays exact.  It is a callable ``(x, variables) -> UFL``; ``field_parameters``
+    (``{name: value}``) become further constants, passed to it as UFL variables, with their ``dF``.
     """
 
     def __init__(self, W, axon: Axon, chi, outer_facets, quadrature_degree: int = 4, augmentation: float = 1.0,
-                 axoplasm_modulus=None):
+                 axoplasm_modulus=None, field_parameters=None):
         msh = W.mesh
         self.w = fem.Function(W)
         self.constants = {"mu": fem.Constant(msh, PETSc.ScalarType(1.0 if axon.mu is None else axon.mu)),
                           "gamma": fem.Constant(msh, PETSc.ScalarType(axon.gamma))}
-        mu, gamma = ufl.variable(self.constants["mu"]), ufl.variable(self.constants["gamma"])
+        for name, value in (field_parameters or {}).items():  # parameters of the modulus field (e.g. a damage level)
+            self.constants[name] = fem.Constant(msh, PETSc.ScalarType(value))
+        variables = {name: ufl.variable(c) for name, c in self.constants.items()}
+        mu, gamma = variables["mu"], variables["gamma"]
         u, q = ufl.split(self.w)
         R = ufl.SpatialCoordinate(msh)[1]
         F, J = kinematics(u, R)
@@ -108,7 +112,8 @@ class AxonForms:
         blended = tuple(a + chi * (b - a) for a, b in zip(AXOPLASM_METRIC, metric))
         base = BaseState(axon.rho, metric, mu, gamma)
         # the axoplasm modulus: 1 (the unit), or a field mu_i(Z) (a UFL expression of the coordinates; ``damage``)
-        mu_i = AXOPLASM_MODULUS if axoplasm_modulus is None else axoplasm_modulus
+        field_vars = {name: variables[name] for name in (field_parameters or {})}
+        mu_i = AXOPLASM_MODULUS if axoplasm_modulus is None else axoplasm_modulus(ufl.SpatialCoordinate(msh), field_vars)
         p = (1 - chi) * base.axoplasm_pressure(mu_i) + chi * base.cortex_pressure(R, log=ufl.ln) + q
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)
@@ -123,7 +128,7 @@ class AxonForms:
         residual = ufl.derivative(Pi, self.w, v)
         self.F = fem.form(residual)
         self.J = fem.form(ufl.derivative(residual, self.w, dw))
-        self.dF = {name: fem.form(parameter_derivative(residual, var)) for name, var in (("mu", mu), ("gamma", gamma))}
+        self.dF = {name: fem.form(parameter_derivative(residual, var)) for name, var in variables.items()}
         self.elastic_energy = fem.form(elastic)
         self.area = fem.form(area)
         du, _ = ufl.split(dw)

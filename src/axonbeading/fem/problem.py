@@ -19,7 +19,6 @@ import numpy as np
 import basix.ufl
 import dolfinx.fem.petsc
 import dolfinx.mesh
-import ufl
 from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
@@ -39,16 +38,17 @@ __all__ = ["AxonProblem"]
 
 
 #: The parameters an axon can be continued in: the stiffness ratio (log scale) and the surface tension (linear).
-PARAMETERS = {"mu": Parameter("mu", scale="log"), "gamma": Parameter("gamma", scale="linear")}
+PARAMETERS = {"mu": Parameter("mu", scale="log"), "gamma": Parameter("gamma", scale="linear"),
+              "mu_damaged": Parameter("mu_damaged", scale="log"), "front": Parameter("front", scale="linear")}
 
 
 class AxonProblem:
     """Mixed P2/P0 axisymmetric axon on ``domain``, continued in ``mu`` (log scale, default) or ``gamma`` (linear).
 
     The parameter that is not continued is the axon's (``Axon.gamma``; ``Axon.mu``, required
-    when continuing in ``gamma``).  ``axoplasm_modulus(x)``: the axoplasm modulus ``mu_i(Z)`` as a UFL
-    expression of the spatial coordinate ``x = (Z, R)`` (``damage.DamageProfile.axoplasm_modulus``;
-    default the unit).
+    when continuing in ``gamma``).  ``axoplasm_modulus``: a damage profile (``damage.DamageProfile``:
+    ``ufl_modulus(x, variables)`` and ``parameters()``) giving the axoplasm modulus ``mu_i(Z)``; its
+    parameters can be continued too (``mu_damaged``, log scale; ``front``, linear).  Default: the unit.
     """
 
     #: the layout of branch.csv after the parameter: the observables and the engine's columns
@@ -59,8 +59,11 @@ class AxonProblem:
                  parameter: str = "mu", axoplasm_modulus=None):
         if parameter not in PARAMETERS:
             raise ValueError(f"parameter must be one of {', '.join(PARAMETERS)}, got {parameter!r}")
-        if parameter == "gamma" and axon.mu is None:
-            raise ValueError("continuing in gamma needs the stiffness ratio: set Axon.mu (--mu)")
+        if parameter != "mu" and axon.mu is None:
+            raise ValueError(f"continuing in {parameter} needs the stiffness ratio: set Axon.mu (--mu)")
+        fields = {} if axoplasm_modulus is None else axoplasm_modulus.parameters()
+        if parameter in ("mu_damaged", "front") and parameter not in fields:
+            raise ValueError(f"continuing in {parameter} needs a damage profile that has it")
         self.parameter = PARAMETERS[parameter]
         self.columns = (parameter, *self.COLUMNS)
         self.axon, self.domain, self.disc = axon, domain, disc
@@ -82,9 +85,9 @@ class AxonProblem:
             self.curves.record()
         elif disc.imperfection:
             raise ValueError("a tethered axon takes no cosine imperfection (imperfection = 0)")
-        # a damaged axoplasm: a callable of the (unperturbed) mesh coordinates giving the UFL field mu_i(Z)
-        modulus = None if axoplasm_modulus is None else axoplasm_modulus(ufl.SpatialCoordinate(msh))
-        self.forms = AxonForms(W, axon, self.chi, outer, disc.quadrature_degree, disc.augmentation, modulus)
+        # a damaged axoplasm: the field mu_i(Z) and its continuable parameters (damage.DamageProfile)
+        modulus = None if axoplasm_modulus is None else axoplasm_modulus.ufl_modulus
+        self.forms = AxonForms(W, axon, self.chi, outer, disc.quadrature_degree, disc.augmentation, modulus, fields)
         self.w = self.forms.w
         self.mu, self.gamma = self.forms.constants["mu"], self.forms.constants["gamma"]
         self.value = self.forms.constants[parameter]  # the continued parameter

@@ -98,3 +98,85 @@ def test_front_parameter_derivatives_are_the_derivatives_of_the_residual():
         exact = problem.parameter_derivative(value).getArray().copy()
         fd = (problem.residual(value + h).getArray() - problem.residual(value - h).getArray()) / (2 * h)
         assert np.abs(exact - fd).max() < 1e-6 * np.abs(exact).max()
+
+
+def test_find_beads_on_synthetic_surfaces():
+    from axonbeading.damage import find_beads
+
+    z = np.linspace(0.0, 60.0, 3001)
+    b = find_beads(z, 1.0 + 0.2 * np.cos(2 * np.pi * z / 10.0))  # beads at 0, 10, ..., 60 (the ends are symmetry planes)
+    assert b.count == 7 and np.allclose(b.positions, np.arange(0, 61, 10), atol=0.03)
+    assert np.allclose(b.spacings, 10.0, atol=0.05) and np.allclose(b.delta_r, 0.4, atol=1e-3)
+    assert np.allclose(b.necks, np.arange(5, 60, 10), atol=0.03) and np.allclose(b.neck_radii, 0.8, atol=1e-6)
+    # beads only where the damage is (a front at z = 30), below-threshold ripples ignored
+    r = 1.0 + 0.1 * np.cos(2 * np.pi * z / 8.0) * (z > 30) + 1e-5 * np.cos(2 * np.pi * z / 3.0)
+    b = find_beads(z, r)
+    assert b.count >= 3 and np.all(b.positions > 30.0) and np.allclose(b.spacings, 8.0, atol=0.05)
+    assert find_beads(z, np.ones_like(z) + 1e-6 * np.sin(z)).count == 0
+
+
+def test_a_damage_front_beads_the_damaged_side(tmp_path):
+    """Deepening a tanh front (Z_f = L/2, w = 2) on a tethered axon of 4 critical wavelengths (coarse, h = 0.25): the
+    straight axon loses stability later than under a uniform damage (only half of it is damaged), and past onset the
+    beads stand on the damaged side."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.continuation import NewtonSettings, Settings, continuation
+    from axonbeading.continuation.newton import Correctors
+    from axonbeading.damage import find_beads
+
+    L = 36.0
+    problem = _tethered(Axon(0.8, 0.5, mu=100.0), L, DamageProfile(L, 100.0, 150.0, "front", position=18.0, width=2.0),
+                        parameter="mu_damaged")
+    Correctors(problem, problem.parameter, NewtonSettings()).natural(150.0)
+    branch = continuation(problem, Settings(start=150.0, stop=600.0, ds=0.1, ds_max=0.1, method="arclength",
+                                            switch_amplitude=0.02), tmp_path)
+    onset = branch.bifurcations[0]
+    assert 361.4875317 < onset < 450.0  # the uniform damage's onset is min_n mu(n pi/L) = mu_cr = 361.4875317
+    outer = problem.curve("outer")
+    beads = find_beads(outer[:, 0], outer[:, 1])
+    assert beads.count >= 2 and np.all(beads.positions > 18.0 - 2 * 2.0)
+    assert beads.delta_r.max() == pytest.approx(beads.delta_r[-1]) and beads.positions[-1] == pytest.approx(L, abs=0.5)
+
+
+def test_damage_command_json_and_beads_csv(tmp_path, capsys):
+    """`axonbeading damage ... --json`: the keys scripts rely on, beads.csv beside branch.csv (coarse mesh)."""
+    pytest.importorskip("dolfinx_solver")
+    import csv
+    import json
+
+    from axonbeading.cli import main
+
+    code = main(["damage", "--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--mu-healthy", "100", "--mu-damaged", "450",
+                 "--front", "18", "--width", "2", "--length", "36", "--h", "0.3", "--out", str(tmp_path), "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and {"onset", "onset_position", "linear_onset", "n_beads", "bead_positions", "bead_spacings", "branch_csv",
+                          "beads_csv"} <= set(d)
+    assert d["linear_onset"] < d["onset"] < 450 and d["n_beads"] == len(d["bead_positions"]) >= 2
+    assert d["onset_position"] > 18.0
+    rows = list(csv.DictReader(open(d["beads_csv"])))
+    assert rows and list(rows[0]) == ["point", "mu_damaged", "bead", "z", "r", "delta_r", "spacing"]
+    assert max(int(r["point"]) for r in rows) < len(list(csv.DictReader(open(d["branch_csv"]))))
+
+
+@pytest.mark.parametrize("extra, word", [
+    (["--profile", "front", "--mu-damaged", "500", "--front", "18", "--width", "0"], "width"),
+    (["--profile", "front", "--mu-damaged", "500", "--front", "50", "--width", "2"], "position"),
+    (["--profile", "front", "--mu-damaged", "50", "--front", "18", "--width", "2"], "mu_damaged > mu_healthy"),
+    (["--profile", "lesion", "--mu-damaged", "500", "--centre", "18", "--width", "nan"], "width"),
+    (["--profile", "uniform", "--mu-damaged", "500"], "--mu-max"),
+    (["--profile", "front", "--mu-damaged", "500", "--front", "18", "--width", "2", "--continue", "advance", "--front-stop", "20"], "advance"),
+])
+def test_damage_command_bad_input(capsys, tmp_path, extra, word):
+    from axonbeading.cli import main
+
+    code = main(["damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--length", "36", "--out", str(tmp_path), *extra])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and word in err[0], err
+
+
+def test_damage_shorter_than_a_wavelength_is_refused(capsys, tmp_path):
+    from axonbeading.cli import main
+
+    code = main(["damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-max", "500", "--profile", "uniform",
+                 "--length", "5", "--out", str(tmp_path)])
+    assert code == 2 and "shorter than a critical wavelength" in capsys.readouterr().err

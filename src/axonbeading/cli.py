@@ -121,6 +121,15 @@ def _common(p, json_flag=True):
         p.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
 
+def _run_folder(p, h: float, ds: float):
+    """Mesh, step and run-folder options of a finite-element continuation command."""
+    p.add_argument("--h", type=_positive("h"), default=h, help=f"maximum cell diameter (default {h:g})")
+    p.add_argument("--ds", type=_positive("ds"), default=ds, help=f"arclength step (default {ds:g})")
+    p.add_argument("--out", type=Path, required=True, help="run folder")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+    p.add_argument("--json", action="store_true")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="axonbeading", description="Mechanics of axonal beading (Riccobelli, PRE 2021).")
     parser.add_argument("--version", action="version", version=f"axonbeading {__version__}")
@@ -172,11 +181,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gamma-max", dest="gamma_max", type=_positive("gamma-max"), required=True, help="end of the continuation")
     p.add_argument("--gamma-start", dest="gamma_start", type=_positive("gamma-start"),
                    help="start (default 0.9 x the linear onset of the tethered axon)")
-    p.add_argument("--h", type=_positive("h"), default=0.2, help="maximum cell diameter (default 0.2)")
-    p.add_argument("--ds", type=_positive("ds"), default=0.05, help="arclength step (default 0.05)")
-    p.add_argument("--out", type=Path, required=True, help="run folder")
-    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
-    p.add_argument("--json", action="store_true")
+    _run_folder(p, h=0.2, ds=0.05)
+
+    p = sub.add_parser("damage", help="a damaged stretch: a tethered axon whose axoplasm softens along it (deepen or advance)")
+    p.add_argument("--rho", type=_param("rho"), required=True)
+    _strain(p)
+    p.add_argument("--profile", choices=["uniform", "front", "ramp", "lesion"], default="front")
+    p.add_argument("--mu-healthy", dest="mu_healthy", type=_param("mu"), required=True, help="mu where the axon is healthy")
+    p.add_argument("--mu-damaged", dest="mu_damaged", type=_param("mu"), help="mu where it is damaged (deepen: the end)")
+    p.add_argument("--mu-max", dest="mu_max", type=_param("mu"), help="uniform profile: the end of the deepening")
+    p.add_argument("--front", type=_nonnegative("front"), help="front position Z_f (front), or the ramp's start")
+    p.add_argument("--centre", type=_nonnegative("centre"), help="lesion centre")
+    p.add_argument("--end", type=_nonnegative("end"), help="the ramp's end")
+    p.add_argument("--width", type=_positive("width"), help="front or lesion width")
+    p.add_argument("--length", type=_positive("length"), required=True, help="axon length in Ro")
+    p.add_argument("--continue", dest="mode", choices=["deepen", "advance"], default="deepen")
+    p.add_argument("--front-stop", dest="front_stop", type=_nonnegative("front-stop"), default=0.0,
+                   help="advance: the front moves to this position (default 0)")
+    _run_folder(p, h=0.1, ds=0.1)
 
     p = sub.add_parser("postbuckle-figures", help="Figs. 5-8 and the animation from postbuckle run folders")
     p.add_argument("runs", type=Path, nargs="+", help="run folders (e.g. rho = 0.8 and 0.9)")
@@ -441,20 +463,37 @@ def cmd_postbuckle(a):
         raise RuntimeError(summary["error"])
 
 
-def cmd_capillary(a):
+def _point_printer(a, name):
+    """A progress callback printing one line per branch point on rank 0 (silent with --json), and whether this is rank 0."""
     from mpi4py import MPI
 
+    rank0 = MPI.COMM_WORLD.rank == 0
+
+    def progress(row):
+        if rank0 and not a.json:
+            print(f"{name} = {row[name]:.6g}  delta_r = {row['delta_r']:.4g}  unstable = {row['negative_eigenvalues']}", flush=True)
+
+    return progress, rank0
+
+
+def _print_summary(a, summary, keys):
+    """The run's summary: one JSON object, or ``key = value`` lines; a stopped continuation is then an error."""
+    if a.json:
+        print(json.dumps(summary))
+    else:
+        for key in keys:
+            print(f"{key} = {summary.get(key)}")
+    if summary["error"]:
+        raise RuntimeError(summary["error"])
+
+
+def cmd_capillary(a):
     from .io import save_figure
     from .workflows.capillary import run_capillary
 
     if a.gamma:
         raise ParameterError("capillary continues in gamma: give --gamma-start / --gamma-max, not --gamma")
-    rank0 = MPI.COMM_WORLD.rank == 0
-
-    def progress(row):
-        if rank0 and not a.json:
-            print(f"gamma = {row['gamma']:.6g}  delta_r = {row['delta_r']:.4g}  unstable = {row['negative_eigenvalues']}", flush=True)
-
+    progress, rank0 = _point_printer(a, "gamma")
     summary = run_capillary(_axon(a, a.mu), a.out, a.length, a.gamma_max, a.gamma_start, a.h, a.ds, a.resume, progress)
     if not rank0:
         return
@@ -463,15 +502,32 @@ def cmd_capillary(a):
 
         fig = plot_capillary(a.out)
         summary["figures"] = [str(save_figure(fig, a.out / f"capillary.{ext}")) for ext in ("png", "pdf")]
-    if a.json:
-        print(json.dumps(summary))
+    _print_summary(a, summary, ("onset_gamma", "linear_onset_gamma", "fold_gamma", "convexity_threshold", "gamma_reached",
+                                "radius_bulge", "radius_neck", "radius_bulge_error", "radius_neck_error", "branch_csv"))
+
+
+def cmd_damage(a):
+    from .damage import DamageProfile
+    from .workflows.damage import run_damage
+
+    if a.gamma:
+        raise ParameterError("damage: surface tension is not supported here yet (omit --gamma)")
+    if a.profile == "uniform":
+        if a.mu_max is None:
+            raise ParameterError("--profile uniform takes --mu-max (the end of the deepening), not --mu-damaged")
+        mu_d = a.mu_max
     else:
-        keys = ("onset_gamma", "linear_onset_gamma", "fold_gamma", "convexity_threshold", "gamma_reached", "radius_bulge",
-                "radius_neck", "radius_bulge_error", "radius_neck_error", "branch_csv")
-        for key in keys:
-            print(f"{key} = {summary.get(key)}")
-    if summary["error"]:
-        raise RuntimeError(summary["error"])
+        if a.mu_damaged is None:
+            raise ParameterError(f"--profile {a.profile} needs --mu-damaged")
+        mu_d = a.mu_damaged
+    position = a.centre if a.profile == "lesion" else a.front
+    profile = DamageProfile(a.length, a.mu_healthy, mu_d, a.profile, position=position, width=a.width, end=a.end)
+    progress, rank0 = _point_printer(a, "mu_damaged" if a.mode == "deepen" else "front")
+    stop = mu_d if a.mode == "deepen" else a.front_stop
+    summary = run_damage(_axon(a, a.mu_healthy), profile, a.out, a.mode, stop, a.h, a.ds, a.resume, progress)
+    if rank0:
+        _print_summary(a, summary, ("onset", "onset_position", "linear_onset", "n_beads", "bead_positions", "bead_spacings",
+                                    "branch_csv", "beads_csv"))
 
 
 def cmd_postbuckle_figures(a):
@@ -549,6 +605,7 @@ def cmd_units(a):
 
 
 COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle, "capillary": cmd_capillary,
+            "damage": cmd_damage,
             "postbuckle-figures": cmd_postbuckle_figures, "figures": cmd_figures, "reproduce": cmd_reproduce, "units": cmd_units}
 
 

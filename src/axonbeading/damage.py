@@ -22,15 +22,14 @@ of the homogeneous axon (the axoplasm is undeformed).  The same expression serve
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
-from .model import ParameterError, check_mu
+from .model import ParameterError, _finite, check_mu
 
-__all__ = ["PROFILES", "DamageProfile"]
+__all__ = ["PROFILES", "DamageProfile", "Beads", "find_beads"]
 
 PROFILES = ("uniform", "front", "ramp", "lesion")
 
@@ -61,16 +60,6 @@ class _UFL:
         import ufl
 
         return ufl.min_value(ufl.max_value(x, 0.0), 1.0)
-
-
-def _finite(name, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise ParameterError(f"{name} must be finite, got {value!r}")
-    return x
 
 
 @dataclass(frozen=True)
@@ -152,3 +141,47 @@ class DamageProfile:
             raise ParameterError("a callable damage shape has no UFL form: interpolate it (not built yet)")
         variables = variables or {}
         return self.axoplasm_modulus(x[0], _UFL, variables.get("mu_damaged"), variables.get("front"))
+
+
+@dataclass(frozen=True)
+class Beads:
+    """Beads of an outer surface ``r(z)``: positions and radii of the bulges and of the necks, spacings, amplitudes."""
+
+    positions: np.ndarray  # current z of each bead (a local maximum of r)
+    radii: np.ndarray
+    necks: np.ndarray  # current z of each neck (a local minimum of r between two beads, or at an end)
+    neck_radii: np.ndarray
+    spacings: np.ndarray  # distances between neighbouring beads
+    spacing_positions: np.ndarray  # where each spacing is measured (the midpoint of the two beads)
+    delta_r: np.ndarray  # each bead's radius minus the mean radius of the necks on either side
+
+    @property
+    def count(self) -> int:
+        return int(self.positions.size)
+
+
+def find_beads(z, r, threshold: float = 1e-3, relative: float = 0.1) -> Beads:
+    """The beads of a surface ``(z, r)`` (sorted by ``z``): local maxima of ``r`` whose topographic prominence exceeds
+    ``max(threshold, relative (max r - min r))`` (``threshold`` in units of Ro, default 1e-3: far above the rounding of
+    a straight axon; ``relative``, default 0.1: the ripples that a bead train sends into a healthy stretch do not
+    count), with the necks the local minima of the same prominence (``scipy.signal.find_peaks``)."""
+    from scipy.signal import find_peaks
+
+    z, r = np.asarray(z, dtype=float), np.asarray(r, dtype=float)
+    if not threshold > 0 or not 0 <= relative < 1:
+        raise ParameterError(f"the bead threshold must be > 0 and the relative one in [0, 1), got {threshold:g}, {relative:g}")
+    threshold = max(threshold, relative * float(np.ptp(r))) if r.size else threshold
+    # mirrored about both ends (sliding ends are symmetry planes), so that a bead or a neck at an end is found
+    n = r.size
+    rp = np.concatenate([r[:0:-1], r, r[-2::-1]]) if n > 1 else r
+    shift = n - 1 if n > 1 else 0
+    peaks = find_peaks(rp, prominence=threshold)[0] - shift
+    troughs = find_peaks(-rp, prominence=threshold)[0] - shift
+    peaks, troughs = peaks[(peaks >= 0) & (peaks < r.size)], troughs[(troughs >= 0) & (troughs < r.size)]
+    pz, nz = z[peaks], z[troughs]
+    dr = np.empty(peaks.size)
+    for i, p in enumerate(peaks):
+        sides = [r[troughs[troughs < p][-1]]] if np.any(troughs < p) else []
+        sides += [r[troughs[troughs > p][0]]] if np.any(troughs > p) else []
+        dr[i] = r[p] - (np.mean(sides) if sides else r.min())
+    return Beads(pz, r[peaks], nz, r[troughs], np.diff(pz), 0.5 * (pz[1:] + pz[:-1]), dr)

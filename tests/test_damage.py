@@ -180,3 +180,20 @@ def test_damage_shorter_than_a_wavelength_is_refused(capsys, tmp_path):
     code = main(["damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-max", "500", "--profile", "uniform",
                  "--length", "5", "--out", str(tmp_path)])
     assert code == 2 and "shorter than a critical wavelength" in capsys.readouterr().err
+
+
+def test_damage_resume_keeps_the_branch_and_refuses_other_parameters(tmp_path, capsys):
+    pytest.importorskip("dolfinx_solver")
+    import json
+
+    from axonbeading.cli import main
+
+    argv = ["damage", "--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--mu-healthy", "100", "--mu-damaged", "420",
+            "--front", "18", "--width", "2", "--length", "36", "--h", "0.3", "--out", str(tmp_path), "--json"]
+    assert main(argv) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert main(argv + ["--resume"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["onset"] == first["onset"] and again["bead_positions"] == first["bead_positions"]
+    assert main([*argv[:14], "3", *argv[15:], "--resume"]) == 2  # another --width
+    assert "different from the run" in capsys.readouterr().err

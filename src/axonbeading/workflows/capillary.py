@@ -177,7 +177,7 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
     from ..fem.geometry import Domain
     from ..fem.problem import AxonProblem
     from ..io import write_json
-    from .postbuckle import continue_with_profiles
+    from .postbuckle import check_resume, continue_with_profiles
 
     if axon.mu is None:
         raise ValueError("the capillary run continues in gamma at a fixed stiffness ratio: give mu (--mu)")
@@ -196,12 +196,7 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
     params = {**axon.parameters(include_mu=True), "length": length, "h": h, "gamma_start": gamma_start, "gamma_max": gamma_stop}
     params_file = out / "params.json"
     if resume and params_file.exists():
-        import json
-
-        saved = json.loads(params_file.read_text())["parameters"]
-        diff = [key for key, v in params.items() if key not in saved or not math.isclose(saved[key], v)]
-        if diff:
-            raise ValueError(f"--resume with parameters different from the run in {out}: {', '.join(diff)}")
+        check_resume(params_file, params)
     if comm.rank == 0:
         versions = {name: version(name) for name in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
         write_json(params_file, {"parameters": params, "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})

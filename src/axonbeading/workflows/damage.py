@@ -103,7 +103,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     from ..fem.geometry import Domain
     from ..fem.problem import AxonProblem
     from ..io import write_csv, write_json
-    from .postbuckle import continue_with_profiles
+    from .postbuckle import check_resume, continue_with_profiles
 
     stop = (profile.mu_damaged if mode == "deepen" else 0.0) if stop is None else float(stop)
     _validate(axon, profile, mode, stop)
@@ -117,6 +117,8 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     params = {**axon.parameters(include_mu=True), "profile": profile.kind, "length": profile.length, "h": h, "continue": mode,
               "start": start, "stop": stop, "mu_damaged": profile.mu_damaged, "position": profile.position,
               "width": profile.width, "end": profile.end}
+    if resume and (out / "params.json").exists():
+        check_resume(out / "params.json", params)
     if comm.rank == 0:
         versions = {n: version(n) for n in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
         write_json(out / "params.json", {"parameters": params, "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})

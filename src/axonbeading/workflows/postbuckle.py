@@ -26,7 +26,7 @@ from ..model import Axon, Mode
 
 from .onset import fem_onset
 
-__all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "continue_with_profiles"]
+__all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "continue_with_profiles", "check_resume"]
 
 
 def onset_from_branch(rows, bifurcations) -> float | None:
@@ -104,11 +104,23 @@ def continue_with_profiles(problem, settings: Settings, out: Path, resume: bool,
     return branch, error
 
 
-def _check_resume(params_file: Path, mine: dict, k):
+def check_resume(params_file: Path, mine: dict) -> dict:
+    """The saved parameters of a run folder; ``ValueError`` (one line) if a resume would change any of ``mine``."""
     saved = json.loads(params_file.read_text())["parameters"]
-    diff = [key for key, v in mine.items() if key not in saved or not math.isclose(saved[key], v)]
-    if diff or (k is not None and not math.isclose(saved["k"], k)):
-        raise ValueError(f"--resume with parameters different from the run in {params_file.parent}: {', '.join(diff or ['k'])}")
+
+    def same(a, b):
+        if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+            return math.isclose(a, b)
+        return a == b
+
+    diff = [key for key, v in mine.items() if key not in saved or not same(saved[key], v)]
+    if diff:
+        raise ValueError(f"--resume with parameters different from the run in {params_file.parent}: {', '.join(diff)}")
+    return saved
+
+
+def _check_resume(params_file: Path, mine: dict, k):
+    saved = check_resume(params_file, {**mine, **({} if k is None else {"k": k})})
     return saved["k"]
 
 

@@ -153,6 +153,8 @@ def test_damage_command_json_and_beads_csv(tmp_path, capsys):
                           "beads_csv"} <= set(d)
     assert d["linear_onset"] < d["onset"] < 450 and d["n_beads"] == len(d["bead_positions"]) >= 2
     assert d["onset_position"] > 18.0
+    for stem in ("kymograph", "spacing"):
+        assert (tmp_path / f"{stem}.png").stat().st_size > 5000 and (tmp_path / f"{stem}.pdf").exists()
     rows = list(csv.DictReader(open(d["beads_csv"])))
     assert rows and list(rows[0]) == ["point", "mu_damaged", "bead", "z", "r", "delta_r", "spacing"]
     assert max(int(r["point"]) for r in rows) < len(list(csv.DictReader(open(d["branch_csv"]))))

@@ -525,9 +525,16 @@ def cmd_damage(a):
     progress, rank0 = _point_printer(a, "mu_damaged" if a.mode == "deepen" else "front")
     stop = mu_d if a.mode == "deepen" else a.front_stop
     summary = run_damage(_axon(a, a.mu_healthy), profile, a.out, a.mode, stop, a.h, a.ds, a.resume, progress)
-    if rank0:
-        _print_summary(a, summary, ("onset", "onset_position", "linear_onset", "n_beads", "bead_positions", "bead_spacings",
-                                    "branch_csv", "beads_csv"))
+    if not rank0:
+        return
+    if summary["points"]:
+        from .io import save_figure
+        from .plotting.damage import plot_kymograph, plot_spacing
+
+        figures = {"kymograph": plot_kymograph(a.out), "spacing": plot_spacing(a.out)}
+        summary["figures"] = [str(save_figure(fig, a.out / f"{stem}.{ext}")) for stem, fig in figures.items() for ext in ("png", "pdf")]
+    _print_summary(a, summary, ("onset", "onset_position", "linear_onset", "n_beads", "bead_positions", "bead_spacings",
+                                "branch_csv", "beads_csv", "figures"))
 
 
 def cmd_postbuckle_figures(a):

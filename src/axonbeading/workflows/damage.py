@@ -16,8 +16,9 @@ critical eigenvector.  Run folder: ``params.json``, ``branch.csv``, checkpoints 
 
 The linear reference: the frozen-coefficient prediction, where the largest local ``mu(Z)`` first
 reaches ``min_n mu(n pi / L)`` (the homogeneous tethered axon's threshold, ``linear``), and, for a
-uniform damage, that threshold itself.  Not built yet: the kymograph and the report, the front-width
-table, the ``damage`` command's figures, the benchmark.
+uniform damage, that threshold itself.  The command adds the kymograph and the spacing figure
+(``plotting.damage``).  Not built yet: the report, the front-width table, the revolved view and
+animation, the benchmark.
 """
 
 from __future__ import annotations

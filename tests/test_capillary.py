@@ -8,8 +8,8 @@ from scipy.spatial import ConvexHull
 
 from axonbeading import Axon
 from axonbeading.linear.general import long_wave_gamma
-from axonbeading.workflows.capillary import (coexistence, convexity_threshold, linear_onset, stretch_energy, stretch_stiffness,
-                                             stretch_tension)
+from axonbeading.linear.critical import tethered_threshold
+from axonbeading.workflows.capillary import coexistence, convexity_threshold, stretch_energy, stretch_stiffness, stretch_tension
 
 CYLINDER = Axon(0.8, 1.0, mu=1.0)  # lambda_a = 1, mu = 1: a homogeneous neo-Hookean cylinder
 WEAK = Axon(0.9, 0.9, mu=2.0)  # weakly active axon
@@ -50,7 +50,7 @@ def test_maxwell_construction_is_the_lower_convex_envelope(axon, gamma):
 
 
 def test_linear_onset_of_a_tethered_axon_is_its_longest_wave():
-    g, n = linear_onset(CYLINDER, 30.0)
+    g, n = tethered_threshold(CYLINDER, 30.0, "gamma")
     assert n == 1 and 6.0 < g < 6.1
 
 

@@ -17,7 +17,7 @@ the cortex impedance is ``mu Zhat`` and the core tractions are ``Sigma0 + C1 Sig
 
 a polynomial of degree n (2 for m = 0, 3 otherwise) whose real roots are the neutral
 stiffness ratios at wave number k.  Otherwise (general path) ``D`` is evaluated at each value
-of the solved parameter (``marginal.neutral_values``).
+of the solved parameter (``general``: the general path).
 
 Failures are per point: a wave number whose Riccati integration blew up gives NaN entries
 (``finite`` tells which), so that one bad point does not abort a vectorised scan.

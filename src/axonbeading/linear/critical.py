@@ -33,7 +33,7 @@ from .general import (check_solve_for, critical_newton, critical_newton_batch, l
                       marginal_values, tension_crossings_odd, unstable_at)
 from .marginal import _marginal_slope, marginal_mu
 
-__all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "k_max", "REGIMES",
+__all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "tethered_threshold", "k_max", "REGIMES",
            "CriticalMap", "MAP_AXES", "critical_map", "parameter_map"]
 
 STATUSES = ("ok", "stable", "below_mu_min", "k_limit", "stiff", "riccati_failed", "unstable_without_tension")
@@ -359,6 +359,22 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
     if v_lw is not None and v_cr >= v_lw:
         return point(0.0, v_lw)
     return point(k_cr, v_cr)
+
+
+def tethered_threshold(axon: Axon, length: float, solve_for: str = "mu", mu_min: float = 1.0, k_max: float = 3.0) -> tuple:
+    """``(value, n)``: the linear threshold of a homogeneous axon of ``length`` with sliding ends, ``min_n v(n pi / L)``
+    (they admit ``u_R ~ cos(n pi Z / L)``), in ``mu`` (fast or general path) or in ``gamma`` (at the axon's ``mu``);
+    ``(None, None)`` if no admissible wave destabilises."""
+    n = np.arange(1, max(2, int(math.ceil(k_max * length / math.pi))) + 1)
+    mode = Mode(n * math.pi / length)
+    if solve_for == "mu":
+        v = np.asarray(marginal_mu(axon.replace(mu=None), mode, mu_min))
+    else:
+        v = marginal_values(axon, mode, solve_for, mu_min)
+    if not np.isfinite(v).any():
+        return None, None
+    i = int(np.nanargmin(v))
+    return float(v[i]), int(n[i])
 
 
 def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI,

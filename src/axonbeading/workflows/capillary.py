@@ -34,10 +34,10 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from ..constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, strain_energy
-from ..model import Axon, Mode
+from ..model import Axon
 
 __all__ = ["stretch_energy", "stretch_tension", "stretch_stiffness", "convexity_threshold", "Coexistence", "coexistence",
-           "linear_onset", "run_capillary"]
+           "run_capillary"]
 
 
 def _F(lam):
@@ -136,19 +136,6 @@ def coexistence(axon: Axon, gamma: float | None = None) -> Coexistence | None:
     return Coexistence(gamma, a, b, T, a**-0.5, b**-0.5, f if 0.0 < f < 1.0 else None)
 
 
-def linear_onset(axon: Axon, length: float, k_max: float = 3.0) -> tuple:
-    """``(Gamma, n)``: the linear onset of a tethered axon of this length, ``min_n Gamma(n pi / L)`` (sliding ends admit
-    ``u_R ~ cos(n pi Z / L)``); the linear engine's general path at the axon's ``mu``."""
-    from ..linear.general import marginal_values
-
-    n = np.arange(1, max(2, int(math.ceil(k_max * length / math.pi))) + 1)
-    g = marginal_values(axon.replace(gamma=0.0), Mode(n * math.pi / length), "gamma")
-    if not np.isfinite(g).any():
-        return None, None
-    i = int(np.nanargmin(g))
-    return float(g[i]), int(n[i])
-
-
 def _check(length, gamma_stop, ds):
     if not (math.isfinite(length) and length > 0):
         raise ValueError(f"length must be a finite number > 0 (units of Ro), got {length!r}")
@@ -177,6 +164,7 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
     from ..fem.geometry import Domain
     from ..fem.problem import AxonProblem
     from ..io import write_json
+    from ..linear.critical import tethered_threshold
     from .postbuckle import check_resume, continue_with_profiles
 
     if axon.mu is None:
@@ -184,7 +172,7 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
     _check(length, gamma_stop, ds)
     comm = MPI.COMM_WORLD if comm is None else comm
     out = Path(out)
-    lin, n = linear_onset(axon, length)
+    lin, n = tethered_threshold(axon.replace(gamma=0.0), length, "gamma")
     if gamma_start is None:
         if lin is None:
             raise ValueError(f"no surface tension destabilises a tethered axon of length {length:g} at {axon.label()}")

@@ -30,23 +30,11 @@ from pathlib import Path
 import numpy as np
 
 from ..damage import DamageProfile, find_beads
-from ..model import Axon, Mode, ParameterError
+from ..model import Axon, ParameterError
 
-__all__ = ["CONTINUATIONS", "tethered_threshold", "frozen_prediction", "bead_rows", "run_damage"]
+__all__ = ["CONTINUATIONS", "frozen_prediction", "bead_rows", "run_damage"]
 
 CONTINUATIONS = ("deepen", "advance")
-
-
-def tethered_threshold(axon: Axon, length: float, k_max: float = 3.0) -> tuple:
-    """``(mu, n)``: the linear threshold of a homogeneous tethered axon, ``min_n mu(n pi / L)``."""
-    from ..linear import marginal_mu
-
-    n = np.arange(1, max(2, int(math.ceil(k_max * length / math.pi))) + 1)
-    mu = np.asarray(marginal_mu(axon.replace(mu=None), Mode(n * math.pi / length)))
-    if not np.isfinite(mu).any():
-        return None, None
-    i = int(np.nanargmin(mu))
-    return float(mu[i]), int(n[i])
 
 
 def frozen_prediction(profile: DamageProfile, threshold: float) -> float | None:
@@ -104,6 +92,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     from ..fem.geometry import Domain
     from ..fem.problem import AxonProblem
     from ..io import write_csv, write_json
+    from ..linear.critical import tethered_threshold
     from .postbuckle import check_resume, continue_with_profiles
 
     stop = (profile.mu_damaged if mode == "deepen" else 0.0) if stop is None else float(stop)
@@ -127,7 +116,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     settings = Settings(start=start, stop=stop, ds=ds, ds_max=ds, method="arclength", switch_amplitude=0.02, max_points=2000)
     branch, error = continue_with_profiles(problem, settings, out, resume, comm, progress)
     rows = branch.points
-    threshold, n = tethered_threshold(axon, profile.length)
+    threshold, n = tethered_threshold(axon, profile.length)  # the homogeneous tethered axon's min_n mu(n pi / L)
     linear = None
     if threshold is not None and mode == "deepen":
         linear = threshold if profile.kind == "uniform" else frozen_prediction(profile, threshold)

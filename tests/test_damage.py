@@ -30,6 +30,31 @@ def test_profiles_and_their_validation():
             DamageProfile(60.0, 100.0, 500.0, **kwargs)
     with pytest.raises(ParameterError, match="mu"):
         DamageProfile(60.0, 100.0, float("nan"))
+    with pytest.raises(ParameterError, match=r"H\(Z\) must be finite and in \[0, 1\]"):
+        DamageProfile(60.0, 100.0, 500.0, shape=lambda z: 2.0 * np.ones_like(z))
+
+
+def test_a_callable_damage_shape_on_the_finite_elements():
+    """A callable H(Z) (the Python API) is interpolated on the mesh: the straight axon stays exact (E_num/E_th = 1 to
+    1e-9), and with the tanh front given as a callable the energy of a displaced state is the built-in front's to the
+    interpolation error (P2 of a front of width 2 at h = 0.25)."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.continuation import NewtonSettings
+    from axonbeading.continuation.newton import Correctors
+
+    L = 20.0
+    front = DamageProfile(L, 100.0, 600.0, "front", position=10.0, width=2.0)
+    custom = DamageProfile(L, 100.0, 600.0, shape=lambda z: 0.5 * (1 + np.tanh((np.asarray(z) - 10.0) / 2.0)))
+    problems = [_tethered(Axon(0.8, 0.5, mu=100.0), L, p, parameter="mu_damaged") for p in (front, custom)]
+    Correctors(problems[1], problems[1].parameter, NewtonSettings()).natural(600.0)
+    assert abs(problems[1].energy() / problems[1].reference_energy() - 1.0) < 1e-9 and problems[1].delta_r() < 1e-7
+    x = 1e-2 * np.random.default_rng(5).standard_normal(problems[0].get_state().size)
+    energies = []
+    for p in problems:
+        p.set_state(x)
+        p.residual(600.0)
+        energies.append(p.energy())
+    assert energies[1] == pytest.approx(energies[0], rel=1e-4) and energies[1] != energies[0]
 
 
 def _tethered(axon, length, profile, h=0.25, **kw):
@@ -42,15 +67,16 @@ def _tethered(axon, length, profile, h=0.25, **kw):
 
 def test_damaged_straight_axon_is_an_exact_discrete_solution():
     """A tanh front of damage along a tethered axon: with p = mu_i(Z) + mu_h A log(rho), the straight axon is exact
-    (E_num/E_th = 1 to 1e-9; Delta r at the quadrature level, < 1e-7, as for the homogeneous tethered axon in test_fem)."""
+    (E_num/E_th = 1 to 1e-9; Delta r, the discretisation of the cortex's base state, < 1e-8: measured 2.7e-10, 5e-9)."""
     pytest.importorskip("dolfinx_solver")
     from axonbeading.continuation import NewtonSettings
     from axonbeading.continuation.newton import Correctors
 
     L = 20.0
-    problem = _tethered(Axon(0.8, 0.5), L, DamageProfile(L, 100.0, 600.0, "front", position=10.0, width=2.0))
-    Correctors(problem, problem.parameter, NewtonSettings()).natural(100.0)
-    assert abs(problem.energy() / problem.reference_energy() - 1.0) < 1e-9 and problem.delta_r() < 1e-7
+    for h in (0.25, 0.5):  # at least two cells across the cortex: with one (h = 0.3 before), E_num/E_th - 1 = 1.5e-8
+        problem = _tethered(Axon(0.8, 0.5), L, DamageProfile(L, 100.0, 600.0, "front", position=10.0, width=2.0), h=h)
+        Correctors(problem, problem.parameter, NewtonSettings()).natural(100.0)
+        assert abs(problem.energy() / problem.reference_energy() - 1.0) < 1e-9 and problem.delta_r() < 1e-8
 
 
 def test_uniform_damage_is_the_homogeneous_axon_rescaled():
@@ -153,8 +179,12 @@ def test_damage_command_json_and_beads_csv(tmp_path, capsys):
                           "beads_csv"} <= set(d)
     assert d["linear_onset"] < d["onset"] < 450 and d["n_beads"] == len(d["bead_positions"]) >= 2
     assert d["onset_position"] > 18.0
-    for stem in ("kymograph", "spacing"):
+    for stem in ("kymograph", "spacing", "revolved"):
         assert (tmp_path / f"{stem}.png").stat().st_size > 5000 and (tmp_path / f"{stem}.pdf").exists()
+    assert (tmp_path / "animation.gif").read_bytes()[:6] == b"GIF89a"
+    report = (tmp_path / "report.md").read_text()
+    assert f"| {d['onset']:.8g} |" in report and f"{d['n_beads']} beads at Z" in report and "![revolved](revolved.png)" in report
+    assert (tmp_path / "report.html").read_text().count("data:image/") >= 4
     rows = list(csv.DictReader(open(d["beads_csv"])))
     assert rows and list(rows[0]) == ["point", "mu_damaged", "bead", "z", "r", "delta_r", "spacing"]
     assert max(int(r["point"]) for r in rows) < len(list(csv.DictReader(open(d["branch_csv"]))))
@@ -199,3 +229,169 @@ def test_damage_resume_keeps_the_branch_and_refuses_other_parameters(tmp_path, c
     assert again["onset"] == first["onset"] and again["bead_positions"] == first["bead_positions"]
     assert main([*argv[:14], "3", *argv[15:], "--resume"]) == 2  # another --width
     assert "different from the run" in capsys.readouterr().err
+
+
+def test_bead_history_and_view_points():
+    """Events of a synthetic run: beads appear one by one at fixed places, then two merge; the default views spread
+    past the onset (log-spaced in mu_d), and ``at`` picks the first point at or past each value."""
+    from axonbeading.plotting.damage import view_points
+    from axonbeading.workflows.damage import bead_history
+
+    z = np.linspace(0.0, 40.0, 2001)
+    bump = lambda c: 0.1 * np.exp(-((z - c) / 1.5) ** 2)  # noqa: E731
+    shapes = [1 + 0 * z, 1 + bump(40), 1 + bump(40), 1 + bump(40) + bump(30), 1 + bump(40) + bump(30.2) + bump(20), 1 + bump(40) + bump(25)]
+    outers = np.array([np.c_[z, r] for r in shapes])
+    events = bead_history(np.arange(6.0), outers, "mu_damaged")
+    assert [(e["count_before"], e["count"]) for e in events] == [(0, 1), (1, 2), (2, 3), (3, 2)]
+    assert events[0]["new_beads"] == pytest.approx([40.0], abs=0.02) and events[1]["new_beads"] == pytest.approx([30.0], abs=0.02)
+    assert events[2]["largest_move"] == pytest.approx(0.2, abs=0.03)
+    values = np.geomspace(100.0, 1000.0, 41)
+    assert view_points(values, 100.0, 2) == [20, 40] and view_points(values, None, 1) == [40]
+    assert view_points(values, 100.0, at=[150.0, 5000.0]) == [8, 40]
+    assert view_points(values[::-1], None, 2, at=[500.0]) == [13]  # 1000 x 10^(-i/40) <= 500 from i = 13
+
+
+def _front_branch(tmp, amplitude=0.02, sign=1, stop=500.0, L=36.0):
+    from axonbeading.continuation import NewtonSettings, Settings, continuation
+    from axonbeading.continuation.newton import Correctors
+    from axonbeading.damage import find_beads
+
+    problem = _tethered(Axon(0.8, 0.5, mu=100.0), L, DamageProfile(L, 100.0, 150.0, "front", position=L / 2, width=2.0),
+                        h=0.3, parameter="mu_damaged", mode_sign=sign)
+    Correctors(problem, problem.parameter, NewtonSettings()).natural(150.0)
+    branch = continuation(problem, Settings(start=150.0, stop=stop, ds=0.1, ds_max=0.1, method="arclength", easy_iterations=5,
+                                            switch_amplitude=amplitude), tmp)
+    outer = problem.curve("outer")
+    return branch, find_beads(outer[:, 0], outer[:, 1]), problem.energy()
+
+
+def test_the_beads_do_not_depend_on_the_switch_but_on_its_side(tmp_path):
+    """The run carries no imperfection; it switches at the located onset along the critical mode.  Its details do not
+    matter: two switching amplitudes give the same beads (positions within 1 % of the spacing).  Its side does: the
+    other half of the branch (a neck where the mode is largest, ``mode_sign = -1``) is another stable state, its beads
+    shifted by about half a spacing, with a different energy."""
+    pytest.importorskip("dolfinx_solver")
+    ref, beads, energy = _front_branch(tmp_path / "a", 0.02)
+    _, small, _ = _front_branch(tmp_path / "b", 0.004)
+    spacing = float(np.mean(beads.spacings))
+    assert small.count == beads.count == 3 and np.abs(small.positions - beads.positions).max() < 0.01 * spacing
+    other, neck, neck_energy = _front_branch(tmp_path / "c", 0.02, sign=-1)
+    assert other.points[-1]["stable"] and ref.points[-1]["stable"] and neck.count == 2
+    shifts = [np.min(np.abs(beads.positions - z)) for z in neck.positions]
+    assert all(0.3 * spacing < d < 0.7 * spacing for d in shifts) and beads.positions[-1] == pytest.approx(36.0, abs=0.1)
+    assert abs(neck_energy / energy - 1) > 1e-6
+
+
+def test_a_wide_lesion_reaches_the_frozen_coefficient_prediction(tmp_path):
+    """A Gaussian lesion (mu_h = 300, centre L/2, L = 54): the onset exceeds the frozen-coefficient prediction (the
+    largest local mu reaches the tethered threshold) by an amount that falls like 1 / width (the local mu(Z) is a
+    parabola of curvature ~ 1/w^2 about its peak: an oscillator's ground state, as in WKB): measured 11.7 % at w = 9
+    and 5.3 % at w = 18 (h = 0.3).  The envelope prediction, which keeps that ground state, is within 1 %."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.workflows.damage import run_damage
+
+    errors = []
+    for w in (9.0, 18.0):
+        s = run_damage(Axon(0.8, 0.5, mu=300.0), DamageProfile(54.0, 300.0, 450.0, "lesion", position=27.0, width=w),
+                       tmp_path / f"w{w:g}", stop=450.0, h=0.3)
+        errors.append(s["onset"] / s["linear_onset"] - 1)
+        assert abs(s["onset"] / s["envelope_onset"] - 1) < 0.01  # the envelope (amplitude-equation) onset: 0.67 %, 0.40 %
+    assert s["linear_onset"] == pytest.approx(361.61, rel=1e-4)
+    assert 0 < errors[1] < 0.07 and errors[1] / errors[0] == pytest.approx(0.5, abs=0.1)
+
+
+def _damage_cli(*args, mpi=None, **kw):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = str(Path(sys.executable).with_name("axonbeading"))
+    cmd = ([str(Path(sys.executable).with_name("mpirun")), "-n", str(mpi)] if mpi else []) + [exe, "damage", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, **kw)
+
+
+def test_damage_resume_after_sigkill_and_mpi_give_the_same_run(tmp_path):
+    """`damage` killed (SIGKILL) past the onset and resumed equals the uninterrupted run; so does `mpirun -n 2`."""
+    pytest.importorskip("dolfinx_solver")
+    import csv
+    import json
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    args = ["--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--mu-healthy", "100", "--mu-damaged", "420", "--front", "18",
+            "--width", "2", "--length", "36", "--h", "0.3", "--json"]
+    ref = _damage_cli(*args, "--out", str(tmp_path / "ref"))
+    assert ref.returncode == 0, ref.stderr
+    exe = str(Path(sys.executable).with_name("axonbeading"))
+    proc = subprocess.Popen([exe, "damage", *args, "--out", str(tmp_path / "killed")], stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
+    csv_file = tmp_path / "killed" / "branch.csv"
+    t0 = time.time()
+    while time.time() - t0 < 120 and (not csv_file.exists() or len(csv_file.read_text().splitlines()) < 25):  # past the switch
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    again = _damage_cli(*args, "--out", str(tmp_path / "killed"), "--resume")
+    par = _damage_cli(*args, "--out", str(tmp_path / "mpi"), mpi=2)
+    assert again.returncode == 0 and par.returncode == 0, again.stderr + par.stderr
+
+    def rows(name):
+        with open(tmp_path / name / "branch.csv") as f:
+            return [(float(r["mu_damaged"]), float(r["delta_r"]), r["stable"]) for r in csv.DictReader(f)]
+
+    a, first = rows("ref"), json.loads(ref.stdout)
+    for name, rel in (("killed", 1e-7), ("mpi", 1e-6)):
+        b, d = rows(name), json.loads(again.stdout if name == "killed" else par.stdout)
+        assert len(a) == len(b) and all(m1 == pytest.approx(m2, rel=1e-10) and d1 == pytest.approx(d2, rel=rel, abs=1e-9) and s1 == s2
+                                        for (m1, d1, s1), (m2, d2, s2) in zip(a, b))
+        assert d["onset"] == pytest.approx(first["onset"], rel=1e-10) and d["n_beads"] == first["n_beads"]
+        assert d["bead_positions"] == pytest.approx(first["bead_positions"], abs=1e-6)
+
+
+def test_envelope_prediction_is_the_oscillator_ground_state_about_a_wide_peak():
+    """The amplitude-equation onset about a smooth peak of log mu(Z) (a wide lesion on a long axon) against its
+    closed form, the harmonic oscillator's ground state log(mu_d / mu_cr) = sqrt(a b) / 2 with b = (mu_d/mu_h - 1) / w^2
+    (the curvature of log mu at the centre, by hand): the ratio of the excesses tends to 1 like 1/w.  The curvature a
+    (exact derivatives of the determinant) against central differences of the marginal curve, Richardson-extrapolated."""
+    from scipy.optimize import brentq
+
+    from axonbeading import Mode
+    from axonbeading.linear import critical_point, marginal_mu
+    from axonbeading.linear.general import critical_newton
+    from axonbeading.workflows.damage import envelope_prediction, frozen_prediction
+
+    axon = Axon(0.8, 0.5)
+    cp = critical_point(axon)
+    a = critical_newton(axon, 0, "mu", cp.k_cr, cp.mu_cr)[2]
+    fd = [(np.log(float(marginal_mu(axon, Mode(cp.k_cr + d)))) - 2 * np.log(cp.mu_cr) + np.log(float(marginal_mu(axon, Mode(cp.k_cr - d))))) / d ** 2
+          for d in (2e-3, 1e-3)]
+    assert a == pytest.approx((4 * fd[1] - fd[0]) / 3, rel=1e-7)
+    gaps = []
+    for w in (100.0, 400.0):
+        profile = DamageProfile(16 * w, 300.0, 301.0, "lesion", position=8 * w, width=w)
+        env = envelope_prediction(Axon(0.8, 0.5, mu=300.0), profile, n=8000)
+        closed = brentq(lambda md: np.log(md / cp.mu_cr) - 0.5 * np.sqrt(a * (md / 300.0 - 1)) / w, cp.mu_cr, 2 * cp.mu_cr)
+        gaps.append(np.log(env / cp.mu_cr) / np.log(closed / cp.mu_cr) - 1)
+        assert frozen_prediction(profile, cp.mu_cr) == pytest.approx(cp.mu_cr, rel=1e-9) and cp.mu_cr < env
+    assert abs(gaps[1]) < 0.006 and gaps[1] / gaps[0] == pytest.approx(0.25, abs=0.03)  # measured -2.0 %, -0.50 %
+
+
+def test_an_advancing_front_adds_beads_one_after_another(tmp_path):
+    """`advance`: a front (w = 2, mu_d = 500) moves from Z_f = 34 towards the soma; the straight axon buckles at
+    Z_f = 28.20 (h = 0.3; 28.23 at h = 0.2), 0.6 Ro behind the envelope prediction (28.78) where the frozen one is
+    5.5 Ro off (33.75); two beads form (one at the growth cone), then a third behind them, and the beads already
+    there move by less than 5 % of a critical wavelength over that step (0.23 Ro; 7e-4 Ro with steps of 0.1)."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.workflows.damage import bead_history, run_damage
+
+    s = run_damage(Axon(0.8, 0.5, mu=100.0), DamageProfile(36.0, 100.0, 500.0, "front", position=34.0, width=2.0), tmp_path,
+                   "advance", stop=20.0, h=0.3, ds=0.3)
+    assert s["linear_onset"] == pytest.approx(33.7537607, abs=1e-6) and s["envelope_onset"] == pytest.approx(28.7822945, abs=1e-6)
+    assert abs(s["onset"] - 28.1986) < 0.01 and abs(s["onset"] - s["envelope_onset"]) < 1.0
+    with np.load(tmp_path / "profiles.npz") as d:
+        events = bead_history(d["front"], d["outer"], "front")
+    assert [(e["count_before"], e["count"]) for e in events][:2] == [(0, 2), (2, 3)]
+    assert events[0]["new_beads"][-1] == pytest.approx(36.0, abs=0.1) and events[1]["largest_move"] < 0.05 * 9.0857
+    assert 20.0 < events[1]["front"] < 24.0 and s["n_beads"] == 3

@@ -198,6 +198,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--continue", dest="mode", choices=["deepen", "advance"], default="deepen")
     p.add_argument("--front-stop", dest="front_stop", type=_nonnegative("front-stop"), default=0.0,
                    help="advance: the front moves to this position (default 0)")
+    p.add_argument("--neck-first", dest="neck_first", action="store_true",
+                   help="switch onto the other half of the bifurcated branch: a neck, not a bead, where the critical mode is largest")
+    p.add_argument("--views", type=float, nargs="+", metavar="VALUE",
+                   help="values of the continued parameter (mu_d or Z_f) for the revolved views (default: 3 past the onset)")
+    p.add_argument("--widths", type=_positive("widths"), nargs="+", metavar="W",
+                   help="front or lesion widths of a width study (deepen runs in DIR/width_W): the report's spacing table")
     _run_folder(p, h=0.1, ds=0.1)
 
     p = sub.add_parser("postbuckle-figures", help="Figs. 5-8 and the animation from postbuckle run folders")
@@ -508,7 +514,7 @@ def cmd_capillary(a):
 
 def cmd_damage(a):
     from .damage import DamageProfile
-    from .workflows.damage import run_damage
+    from .workflows.damage import run_damage, width_study, write_report
 
     if a.gamma:
         raise ParameterError("damage: surface tension is not supported here yet (omit --gamma)")
@@ -522,19 +528,27 @@ def cmd_damage(a):
         mu_d = a.mu_damaged
     position = a.centre if a.profile == "lesion" else a.front
     profile = DamageProfile(a.length, a.mu_healthy, mu_d, a.profile, position=position, width=a.width, end=a.end)
+    if a.widths and (a.mode != "deepen" or a.profile not in ("front", "lesion")):
+        raise ParameterError("--widths: a width study deepens a front or a lesion (--continue deepen, --profile front|lesion)")
     progress, rank0 = _point_printer(a, "mu_damaged" if a.mode == "deepen" else "front")
     stop = mu_d if a.mode == "deepen" else a.front_stop
-    summary = run_damage(_axon(a, a.mu_healthy), profile, a.out, a.mode, stop, a.h, a.ds, a.resume, progress)
+    axon = _axon(a, a.mu_healthy)
+    summary = run_damage(axon, profile, a.out, a.mode, stop, a.h, a.ds, a.resume, progress, neck_first=a.neck_first)
+    widths = width_study(axon, profile, a.widths, a.out, a.h, a.ds, a.resume, progress, done=summary, neck_first=a.neck_first) if a.widths else None
     if not rank0:
         return
     if summary["points"]:
         from .io import save_figure
-        from .plotting.damage import plot_kymograph, plot_spacing
+        from .plotting.damage import animate_damage, plot_kymograph, plot_revolved_points, plot_spacing
 
-        figures = {"kymograph": plot_kymograph(a.out), "spacing": plot_spacing(a.out)}
+        figures = {"kymograph": plot_kymograph(a.out), "spacing": plot_spacing(a.out), "revolved": plot_revolved_points(a.out, a.views)}
         summary["figures"] = [str(save_figure(fig, a.out / f"{stem}.{ext}")) for stem, fig in figures.items() for ext in ("png", "pdf")]
+        summary["figures"].append(str(animate_damage(a.out, a.out / "animation.gif")))
+        summary["report"] = [str(p) for p in write_report(a.out, summary, summary["figures"], widths)]
+    if widths:
+        summary["widths"] = widths
     _print_summary(a, summary, ("onset", "onset_position", "linear_onset", "n_beads", "bead_positions", "bead_spacings",
-                                "branch_csv", "beads_csv", "figures"))
+                                "branch_csv", "beads_csv", "figures", "report"))
 
 
 def cmd_postbuckle_figures(a):

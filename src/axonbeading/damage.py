@@ -87,6 +87,9 @@ class DamageProfile:
         check_mu(self.mu_healthy)
         check_mu(self.mu_damaged)
         if self.shape is not None:
+            H = np.asarray(self.shape(np.linspace(0.0, L, 1001)), dtype=float)
+            if not (np.all(np.isfinite(H)) and H.min() >= 0.0 and H.max() <= 1.0):
+                raise ParameterError("the damage shape H(Z) must be finite and in [0, 1] along the axon")
             return
         if self.kind not in PROFILES:
             raise ParameterError(f"profile must be one of {', '.join(PROFILES)}, got {self.kind!r}")
@@ -134,13 +137,22 @@ class DamageProfile:
         """The local stiffness ratio ``mu(Z) = mu_h / mu_i(Z)`` (numpy)."""
         return self.mu_healthy / self.axoplasm_modulus(np.asarray(Z, dtype=float))
 
-    def ufl_modulus(self, x, variables=None):
+    def ufl_modulus(self, x, variables=None, msh=None):
         """``mu_i`` as a UFL expression of the spatial coordinate ``x = (Z, R)`` (for ``fem.AxonProblem``);
-        ``variables`` maps names of ``parameters()`` to UFL variables that replace their values."""
-        if self.shape is not None:
-            raise ParameterError("a callable damage shape has no UFL form: interpolate it (not built yet)")
+        ``variables`` maps names of ``parameters()`` to UFL variables that replace their values.  A callable shape
+        is interpolated into the quadratic Lagrange space of the mesh ``msh``: the energy and the base pressure
+        share that field, so the straight axon stays exact."""
         variables = variables or {}
-        return self.axoplasm_modulus(x[0], _UFL, variables.get("mu_damaged"), variables.get("front"))
+        if self.shape is None:
+            return self.axoplasm_modulus(x[0], _UFL, variables.get("mu_damaged"), variables.get("front"))
+        if msh is None:
+            raise ParameterError("a callable damage shape needs the mesh to be interpolated on")
+        from dolfinx import fem
+
+        H = fem.Function(fem.functionspace(msh, ("Lagrange", 2)))
+        H.interpolate(lambda X: np.broadcast_to(np.asarray(self.shape(X[0]), dtype=float), X[0].shape).copy())
+        mu_d = variables.get("mu_damaged", self.mu_damaged)
+        return 1.0 - (1.0 - self.mu_healthy / mu_d) * H
 
 
 @dataclass(frozen=True)

@@ -91,7 +91,7 @@ class AxonForms:
     and enters the base pressure (``BaseState``: ``+ Gamma`` in both layers), so that the straight
     axon stays an exact discrete solution.  ``axoplasm_modulus``: a field ``mu_i(Z)`` instead of the
     unit (a damaged stretch); the base pressure follows it (``BaseState.axoplasm_pressure``), so the
-    straight axon stays exact.  It is a callable ``(x, variables) -> UFL``; ``field_parameters``
+    straight axon stays exact.  It is a callable ``(x, variables, mesh) -> UFL``; ``field_parameters``
     (``{name: value}``) become further constants, passed to it as UFL variables, with their ``dF``.
     """
 
@@ -113,7 +113,7 @@ class AxonForms:
         base = BaseState(axon.rho, metric, mu, gamma)
         # the axoplasm modulus: 1 (the unit), or a field mu_i(Z) (a UFL expression of the coordinates; ``damage``)
         field_vars = {name: variables[name] for name in (field_parameters or {})}
-        mu_i = AXOPLASM_MODULUS if axoplasm_modulus is None else axoplasm_modulus(ufl.SpatialCoordinate(msh), field_vars)
+        mu_i = AXOPLASM_MODULUS if axoplasm_modulus is None else axoplasm_modulus(ufl.SpatialCoordinate(msh), field_vars, msh)
         p = (1 - chi) * base.axoplasm_pressure(mu_i) + chi * base.cortex_pressure(R, log=ufl.ln) + q
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)

@@ -66,14 +66,15 @@ class Imperfection:
 
 
 def build_mesh(comm, rho: float, domain: Domain, h: float):
-    """Structured triangles over ``(0, L) x (0, 1)`` with a grid line on ``R = rho`` and cell diameter ``<= h``.
+    """Structured triangles over ``(0, L) x (0, 1)`` with a grid line on ``R = rho`` and cell diameter ``<= h``, at
+    least two cells across the cortex.
 
     Cells are right triangles of sides ``dz, dr`` with ``sqrt(dz^2 + dr^2) <= h`` and ``dz ~ dr``;
     an even number of cells along Z (a vertex at ``Z = L/2``).
     """
     d = h / math.sqrt(2.0)
     n_in = max(1, math.ceil(rho / d))
-    n_out = max(1, math.ceil((1.0 - rho) / d))
+    n_out = max(2, math.ceil((1.0 - rho) / d))  # one quadratic cell cannot follow the cortex's base state (Delta r 50x larger)
     nz = 2 * max(1, math.ceil(domain.length / d / 2))
     ny = n_in + n_out
     msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([domain.length, 1.0])], [nz, ny], mesh.CellType.triangle,

@@ -56,7 +56,7 @@ class AxonProblem:
                "newton_iterations", "step", "eigenvalues")
 
     def __init__(self, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), comm=None, prefix: str = "axon_",
-                 parameter: str = "mu", axoplasm_modulus=None):
+                 parameter: str = "mu", axoplasm_modulus=None, mode_sign: int = 1):
         if parameter not in PARAMETERS:
             raise ValueError(f"parameter must be one of {', '.join(PARAMETERS)}, got {parameter!r}")
         if parameter != "mu" and axon.mu is None:
@@ -78,6 +78,11 @@ class AxonProblem:
         self.chi = fem.Function(fem.functionspace(msh, ("DG", 0)))
         self.chi.interpolate(lambda x: (x[1] > axon.rho).astype(float))
         self.disp = constraints.Displacement(W)
+        if mode_sign not in (1, -1):
+            raise ValueError(f"mode_sign must be 1 or -1, got {mode_sign!r}")
+        self.mode_sign = mode_sign
+        L = domain.length
+        self._corner = self.disp.locate(1, lambda x: np.isclose(x[0], L) & np.isclose(x[1], 1.0))[0]  # u_R at (L, 1)
         self.red = self._reduction()
         self.curves = SurfaceCurves(self.disp, {"outer": 1.0, "interface": axon.rho}, comm)
         if domain.periodic:
@@ -187,7 +192,12 @@ class AxonProblem:
 
     def stability(self) -> Stability:
         """Inertia of the last factorisation and the two eigenvalues nearest 0, with the critical mode:
-        the displacement part of the eigenvector of the smaller, scaled to ``max |u_R| = 1`` (Newton recovers the pressure)."""
+        the displacement part of the eigenvector of the smaller, scaled to ``max |u_R| = 1`` (Newton recovers the pressure).
+
+        Its sign is fixed (an eigen solver's is arbitrary, and the two halves of a bifurcated branch may be different
+        stable states, e.g. a bead or a neck at the growth-cone end of a damaged axon): ``u_R`` is ``+1`` where
+        ``|u_R|`` is largest (the first bead forms where the mode is largest), or, when the two signs' largest values
+        are equal to 1e-6, ``u_R > 0`` at ``(Z, R) = (L, 1)``; times ``mode_sign`` (-1: a neck there)."""
         n_neg = unstable_directions(self.solver, self.n_pressure)
         vals, vec = nearest_eigenvalues(self.solver, self.M, self.comm)
         mode = None
@@ -195,9 +205,16 @@ class AxonProblem:
             self.red.expand(vec, self._dx)
             with self._dx.localForm() as loc:
                 v = loc.array.copy()
-            peak = self.comm.allreduce(float(np.max(np.abs(v[self.disp.dofs[1]]), initial=0.0)), op=MPI.MAX)
+            top, bottom = (self.comm.allreduce(float(np.max(sgn * v[self.disp.dofs[1]], initial=-np.inf)), op=MPI.MAX)
+                           for sgn in (1.0, -1.0))
+            peak = max(top, bottom)
+            if abs(top - bottom) > 1e-6 * peak:
+                sign = 1.0 if top > bottom else -1.0
+            else:
+                corner = self.comm.allreduce(float(np.max(v[self._corner], initial=-np.inf)), op=MPI.MAX)
+                sign = 1.0 if corner >= 0 else -1.0
             mode = np.zeros_like(v)
-            mode[self.disp.all_dofs] = v[self.disp.all_dofs] / peak
+            mode[self.disp.all_dofs] = self.mode_sign * sign * v[self.disp.all_dofs] / peak
         return Stability(vals, n_neg, mode)
 
     # -- measurements -------------------------------------------------------------------------

@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["Run", "read_branch", "load_run", "plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "animate", "write_figures"]
+__all__ = ["Run", "read_branch", "load_run", "plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "draw_revolved", "animate", "write_figures"]
 
 AXOPLASM, CORTEX = "#4caf50", "#2f6fb0"
 
@@ -121,20 +121,30 @@ def plot_revolved(run, index=-1, periods=4):
     L = outer[-1, 0] - outer[0, 0]
     zz = np.linspace(outer[0, 0], outer[0, 0] + periods * L, 240 * periods)
     r = np.interp((zz - outer[0, 0]) % L + outer[0, 0], outer[:, 0], outer[:, 1])
-    rmax = float(r.max())
-    y = np.linspace(-1.05 * rmax, 1.05 * rmax, 400)[:, None]
-    inside = np.abs(y) < r[None, :]
-    shade = np.sqrt(np.clip(1.0 - (y / r[None, :]) ** 2, 0.0, 1.0))
-    colour = plt.cm.viridis((r - r.min()) / max(np.ptp(r), 1e-12))[None, :, :3]
-    img = np.where(inside[..., None], colour * (0.25 + 0.75 * shade[..., None]), 1.0)
     fig, ax = plt.subplots(figsize=(11, 2.6))
-    ax.imshow(img, extent=(zz[0], zz[-1], y[0, 0], y[-1, 0]), origin="lower", interpolation="bilinear")
-    ax.set_aspect("equal")
+    draw_revolved(ax, zz, r)
     ax.set_xlabel(r"$z/R_o$")
     ax.set_yticks([])
     ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[index]:.4g}$, {periods} periods", fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def draw_revolved(ax, z, r, rmax=None, ny=400, r_range=None):
+    """Draw the surface of revolution of ``r(z)`` seen from the side into ``ax`` (the shading of ``plot_revolved``).
+
+    ``rmax`` fixes the half-height of the picture and ``r_range = (r_min, r_max)`` the colour scale (frames of an
+    animation share both); by default they are those of ``r``."""
+    r = np.asarray(r, dtype=float)
+    rmax = float(r.max()) if rmax is None else rmax
+    lo, hi = (float(r.min()), float(r.max())) if r_range is None else r_range
+    y = np.linspace(-1.05 * rmax, 1.05 * rmax, ny)[:, None]
+    inside = np.abs(y) < r[None, :]
+    shade = np.sqrt(np.clip(1.0 - (y / r[None, :]) ** 2, 0.0, 1.0))
+    colour = plt.cm.viridis(np.clip((r - lo) / max(hi - lo, 1e-12), 0.0, 1.0))[None, :, :3]
+    img = np.where(inside[..., None], colour * (0.25 + 0.75 * shade[..., None]), 1.0)
+    ax.imshow(img, extent=(z[0], z[-1], y[0, 0], y[-1, 0]), origin="lower", interpolation="bilinear")
+    ax.set_aspect("equal")
 
 
 def animate(run, path, periods=2, frames=60, fps=12):

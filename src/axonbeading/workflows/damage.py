@@ -14,11 +14,13 @@ critical eigenvector.  Run folder: ``params.json``, ``branch.csv``, checkpoints 
 ``profiles.npz``, ``beads.csv`` (one row per point and bead: the parameter, the bead's ``z``, radius,
 ``delta_r``, the spacing to the next bead), ``summary.json``.
 
-The linear reference: the frozen-coefficient prediction, where the largest local ``mu(Z)`` first
+The linear references: the frozen-coefficient prediction, where the largest local ``mu(Z)`` first
 reaches ``min_n mu(n pi / L)`` (the homogeneous tethered axon's threshold, ``linear``), and, for a
-uniform damage, that threshold itself.  The command adds the kymograph and the spacing figure
-(``plotting.damage``).  Not built yet: the report, the front-width table, the revolved view and
-animation, the benchmark.
+uniform damage, that threshold itself; the envelope (amplitude-equation) prediction, which adds the cost of
+confining the critical wave where ``mu(Z)`` is largest (``envelope_prediction``, docs/derivations.md).  The command adds the kymograph and the spacing figure
+(``plotting.damage``) and ``write_report`` the run's report (``report.md``, ``report.html``): the onset against
+the linear references, the beads at the last point against ``2 pi / k_cr``, the order in which beads appeared
+(``bead_history``) and, for several front widths (``width_study``), the width against the mean spacing.
 """
 
 from __future__ import annotations
@@ -32,18 +34,78 @@ import numpy as np
 from ..damage import DamageProfile, find_beads
 from ..model import Axon, ParameterError
 
-__all__ = ["CONTINUATIONS", "frozen_prediction", "bead_rows", "run_damage"]
+__all__ = ["CONTINUATIONS", "run_axon", "frozen_prediction", "envelope_prediction", "bead_rows", "bead_history", "run_damage",
+           "width_study", "write_report"]
 
 CONTINUATIONS = ("deepen", "advance")
 
 
-def frozen_prediction(profile: DamageProfile, threshold: float) -> float | None:
-    """The damaged level ``mu_d`` at which the largest local ``mu(Z) = mu_h / mu_i(Z)`` first reaches ``threshold``
-    (``mu_i = 1 - (1 - mu_h/mu_d) H``, largest where ``H`` is largest: ``mu_d = mu_h / (1 - (1 - mu_h/threshold)/H_max)``)."""
+def run_axon(summary: dict) -> Axon:
+    """The homogeneous axon of a run folder's parameters or summary (no ``mu``: the cortex and stretches only)."""
+    return Axon(**{k: summary[k] for k in ("rho", "lambda_a", "lambda_theta", "lambda_z") if k in summary})
+
+
+def _first_root(profile: DamageProfile, name: str, stop: float, g, samples: int = 200) -> float | None:
+    """The first value of the profile's parameter ``name`` (``mu_damaged`` or ``front``) from its start (``mu_h``, or
+    the front's position) towards ``stop`` where ``g(profile at that value)`` changes sign from negative (a scan,
+    logarithmic in ``mu_d``, then ``brentq``); ``None`` if it stays negative."""
+    from scipy.optimize import brentq
+
+    field = "mu_damaged" if name == "mu_damaged" else "position"
+    start = profile.mu_healthy * (1 + 1e-9) if name == "mu_damaged" else profile.position
+    values = np.geomspace(start, stop, samples) if name == "mu_damaged" else np.linspace(start, stop, samples)
+
+    def f(v):
+        return g(dataclasses.replace(profile, **{field: float(v)}))
+
+    prev = None
+    for v in values:
+        fv = f(v)
+        if fv >= 0:
+            return float(v) if prev is None else float(brentq(f, prev, v, xtol=1e-12 * abs(v), rtol=1e-13))
+        prev = v
+    return None
+
+
+def frozen_prediction(profile: DamageProfile, threshold: float, name: str = "mu_damaged", stop: float | None = None) -> float | None:
+    """The frozen-coefficient prediction: the value of the continued parameter (``mu_damaged``, up to ``stop``, default
+    1e6; or ``front``, down to ``stop``, default 0) at which the largest local ``mu(Z) = mu_h / mu_i(Z)`` first
+    reaches ``threshold`` (the homogeneous tethered axon's ``min_n mu(n pi / L)``)."""
     z = np.linspace(0.0, profile.length, 4001)
-    h_max = float(np.max(profile.damage(z)))
-    denom = 1.0 - (1.0 - profile.mu_healthy / threshold) / h_max
-    return profile.mu_healthy / denom if denom > 0 else None
+    stop = (1e6 if name == "mu_damaged" else 0.0) if stop is None else stop
+    return _first_root(profile, name, stop, lambda p: float(np.max(p.mu(z))) / threshold - 1.0)
+
+
+def envelope_prediction(axon: Axon, profile: DamageProfile, name: str = "mu_damaged", stop: float | None = None,
+                        n: int = 4000) -> float | None:
+    """The amplitude-equation (WKB) prediction of the onset, which keeps what the frozen-coefficient one drops: the
+    envelope ``A(Z)`` of the critical wave ``cos(k_cr Z)`` costs ``(1/2) a A''`` where the local threshold rises as
+    ``log mu_n(k) = log mu_cr + (a/2) (k - k_cr)^2`` (``a`` the curvature of the homogeneous marginal curve at its
+    minimum).  Onset: the largest eigenvalue of ``(a/2) d^2/dZ^2 + log(mu(Z) / mu_cr)`` with ``A' = 0`` at the sliding
+    ends (symmetry planes) reaches 0 (second-order differences on ``n`` points, ``scipy.linalg.eigh_tridiagonal``).
+    About a parabolic peak ``log mu = log mu_max - (b/2) Z^2`` it is the oscillator ground state,
+    ``log(mu_max / mu_cr) = sqrt(a b) / 2``: the excess over the frozen prediction falls like ``1 / width``."""
+    from scipy.linalg import eigh_tridiagonal
+
+    from ..linear import critical_point
+    from ..linear.general import critical_newton
+
+    cp = critical_point(axon.replace(mu=None))
+    newton = critical_newton(axon.replace(mu=None), 0, "mu", cp.k_cr, cp.mu_cr) if cp.k_cr else None
+    if newton is None:
+        return None
+    a = newton[2]  # d^2 log mu / dk^2 at the minimum (exact derivatives of the determinant)
+    z = np.linspace(0.0, profile.length, n)
+    c = 0.5 * a / (z[1] - z[0]) ** 2
+    off = np.full(n - 1, c)
+
+    def top(p):
+        diag = np.log(p.mu(z) / cp.mu_cr) - 2 * c
+        diag[[0, -1]] += c  # A' = 0: the ghost point mirrors its neighbour
+        return float(eigh_tridiagonal(diag, off, select="i", select_range=(n - 1, n - 1), eigvals_only=True)[0])
+
+    stop = (1e6 if name == "mu_damaged" else 0.0) if stop is None else stop
+    return _first_root(profile, name, stop, top)
 
 
 def bead_rows(values, outers, name: str) -> list[dict]:
@@ -79,9 +141,13 @@ def _validate(axon: Axon, profile: DamageProfile, mode: str, stop: float):
 
 
 def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", stop: float | None = None, h: float = 0.1,
-               ds: float = 0.1, resume: bool = False, progress=None, comm=None) -> dict:
+               ds: float = 0.1, resume: bool = False, progress=None, comm=None, neck_first: bool = False) -> dict:
     """Deepen (``mu_d`` from ``mu_h`` to ``stop``, default the profile's ``mu_damaged``) or advance (the front from its
-    position to ``stop``) the damage of a tethered axon; returns the summary (also ``summary.json``)."""
+    position to ``stop``) the damage of a tethered axon; returns the summary (also ``summary.json``).
+
+    At the onset the run switches onto the half of the bifurcated branch with a bead where the critical mode is
+    largest (``AxonProblem.stability``); ``neck_first``: the other half, a neck there.  Both halves can be stable
+    states with different bead positions (shifted by about half a spacing): a choice, not a detail."""
     from importlib.metadata import version
 
     from mpi4py import MPI
@@ -103,8 +169,9 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     start = profile.mu_healthy * (1 + 1e-6) if mode == "deepen" else float(profile.position)
     start_profile = dataclasses.replace(profile, mu_damaged=start) if mode == "deepen" else profile
     problem = AxonProblem(axon, Domain.tethered(profile.length), Discretisation(h=h, imperfection=0.0), comm=comm,
-                          parameter=name, axoplasm_modulus=start_profile)
+                          parameter=name, axoplasm_modulus=start_profile, mode_sign=-1 if neck_first else 1)
     params = {**axon.parameters(include_mu=True), "profile": profile.kind, "length": profile.length, "h": h, "continue": mode,
+              "first": "neck" if neck_first else "bead",
               "start": start, "stop": stop, "mu_damaged": profile.mu_damaged, "position": profile.position,
               "width": profile.width, "end": profile.end}
     if resume and (out / "params.json").exists():
@@ -113,15 +180,18 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
         versions = {n: version(n) for n in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
         write_json(out / "params.json", {"parameters": params, "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})
     Correctors(problem, problem.parameter, NewtonSettings()).natural(start)
-    settings = Settings(start=start, stop=stop, ds=ds, ds_max=ds, method="arclength", switch_amplitude=0.02, max_points=2000)
+    settings = Settings(start=start, stop=stop, ds=ds, ds_max=ds, method="arclength", easy_iterations=5, switch_amplitude=0.02,
+                        max_points=2000)
     branch, error = continue_with_profiles(problem, settings, out, resume, comm, progress)
     rows = branch.points
     threshold, n = tethered_threshold(axon, profile.length)  # the homogeneous tethered axon's min_n mu(n pi / L)
-    linear = None
-    if threshold is not None and mode == "deepen":
-        linear = threshold if profile.kind == "uniform" else frozen_prediction(profile, threshold)
+    linear = envelope = None
+    if threshold is not None:
+        linear = threshold if profile.kind == "uniform" else frozen_prediction(start_profile, threshold, name, stop)
+        envelope = None if profile.kind == "uniform" else envelope_prediction(axon, start_profile, name, stop)
     summary = {**params, "dofs": problem.dofs, "onset": branch.bifurcations[0] if branch.bifurcations else None,
-               "linear_onset": linear, "tethered_threshold": threshold, "tethered_mode_n": n, "points": len(rows),
+               "linear_onset": linear, "envelope_onset": envelope, "tethered_threshold": threshold, "tethered_mode_n": n,
+               "points": len(rows),
                "error": error, "branch_csv": str(out / "branch.csv"), "beads_csv": str(out / "beads.csv")}
     if comm.rank == 0 and rows:
         with np.load(out / "profiles.npz") as d:
@@ -136,3 +206,158 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
                        onset_position=None if first is None else first["z"])
         write_json(out / "summary.json", summary)
     return summary
+
+
+def bead_history(values, outers, name: str) -> list[dict]:
+    """The points where the number of beads changes along a run: the parameter, the counts before and after, the
+    positions of the beads that are new (farther than half a spacing from every bead of the point before) and the
+    largest displacement of the beads that persist between the two points (``nan`` if none): do beads appear one
+    after another, move, merge or split?"""
+    events, before = [], None
+    for v, outer in zip(values, outers):
+        b = find_beads(outer[:, 0], outer[:, 1])
+        if before is not None and b.count != before.count:
+            spacings = b.spacings if b.spacings.size else before.spacings
+            half = 0.5 * float(np.mean(spacings)) if spacings.size else np.inf
+            near = [float(np.min(np.abs(before.positions - z))) if before.count else np.inf for z in b.positions]
+            new = [float(z) for z, d in zip(b.positions, near) if not d <= half or not before.count]
+            moved = [d for d in near if d <= half and before.count]
+            events.append({name: float(v), "count_before": before.count, "count": b.count, "new_beads": new,
+                           "largest_move": max(moved) if moved else float("nan")})
+        before = b
+    return events
+
+
+def _mean_spacing(summary) -> float | None:
+    s = summary.get("bead_spacings") or []
+    return float(np.mean(s)) if s else None
+
+
+def width_study(axon: Axon, profile: DamageProfile, widths, out, h: float = 0.1, ds: float = 0.1, resume: bool = False,
+                progress=None, comm=None, done: dict | None = None, neck_first: bool = False) -> list[dict]:
+    """``deepen`` runs of the same front (or lesion) for each width in ``widths``, into ``out/width_<w>`` (each a run
+    folder, resumable); one row per width: the onset, the frozen-coefficient and the envelope predictions, the
+    bead count and the mean spacing at the end, absolute and relative to ``2 pi / k_cr`` (also ``widths.csv``).
+    ``done``: the summary of the run of ``profile`` itself (in ``out``), used for its own width instead of a new run."""
+    from mpi4py import MPI
+
+    from ..io import write_csv
+    from ..linear import critical_point
+
+    comm = MPI.COMM_WORLD if comm is None else comm
+    if profile.kind not in ("front", "lesion"):
+        raise ParameterError(f"widths: a width study needs a front or a lesion profile, got {profile.kind}")
+    wavelength = 2 * math.pi / critical_point(axon.replace(mu=None)).k_cr
+    rows = []
+    for w in widths:
+        if done is not None and math.isclose(w, profile.width):
+            s, folder = done, Path(out)
+        else:
+            folder = Path(out) / f"width_{w:g}"
+            s = run_damage(axon, dataclasses.replace(profile, width=float(w)), folder, "deepen", profile.mu_damaged, h, ds,
+                           resume, progress, comm, neck_first)
+        spacing = _mean_spacing(s)
+        rows.append({"width": float(w), "onset": s["onset"], "frozen_prediction": s["linear_onset"],
+                     "envelope_prediction": s.get("envelope_onset"),
+                     "n_beads": s.get("n_beads"), "mean_spacing": spacing, "critical_wavelength": wavelength,
+                     "spacing_ratio": spacing / wavelength if spacing else None, "run": str(folder)})
+    if comm.rank == 0:
+        write_csv(Path(out) / "widths.csv", rows, list(rows[0]) if rows else ["width"])
+    return rows
+
+
+def _rel(x, ref) -> str:
+    return format(x / ref - 1, "+.3e") if x and ref else "-"
+
+
+def _g(x, spec=".6g"):
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
+
+
+def _report_text(summary: dict, history: list[dict], widths: list[dict] | None, figures: list[str]) -> str:
+    from ..linear import critical_point
+    from .report import markdown_table
+
+    strain = {k: summary[k] for k in ("lambda_a", "lambda_theta", "lambda_z") if k in summary}
+    cp = critical_point(run_axon(summary))
+    wavelength = 2 * math.pi / cp.k_cr
+    name = "mu_damaged" if summary["continue"] == "deepen" else "front"
+    param = "mu_d" if name == "mu_damaged" else "Z_f"
+    kind, where = summary["profile"], summary["position"]
+    shape = ("uniformly" if kind == "uniform" else f"a linear ramp from {where:g} to {summary['end']:g}" if kind == "ramp" else
+             f"by a {'tanh front at Z_f' if kind == 'front' else 'Gaussian lesion at'} = {where:g} of width {summary['width']:g}")
+    md = [f"# Damaged axon: {summary['profile']} profile, {summary['continue']}", "",
+          f"Tethered axon of length L = {summary['length']:g} Ro (sliding ends), rho = {summary['rho']:g}, "
+          + ", ".join(f"{k} = {v:g}" for k, v in strain.items())
+          + f"; axoplasm softened {shape}: mu(Z) from mu_h = {summary['mu']:g} to mu_d = {summary['mu_damaged']:g} "
+          f"({summary['continue']}: {param} from {summary['start']:.6g} to {summary['stop']:g}). Mesh h = {summary['h']:g}, "
+          f"{summary['dofs']} unknowns, {summary['points']} points" + (f"; the run stopped early: {summary['error']}" if summary.get("error") else "") + ".",
+          "", "## Onset", "",
+          markdown_table([
+              ("FEM onset (smallest eigenvalue crosses zero, perfect axon)", _g(summary["onset"], ".8g")),
+              ("linear: frozen-coefficient prediction" if summary["profile"] != "uniform" else "linear: min_n mu(n pi / L)",
+               _g(summary["linear_onset"], ".8g")),
+              ("relative difference", _rel(summary["onset"], summary["linear_onset"])),
+              ("linear: amplitude-equation (envelope) prediction", _g(summary.get("envelope_onset"), ".8g")),
+              ("relative difference", _rel(summary["onset"], summary.get("envelope_onset"))),
+              (f"homogeneous tethered threshold min_n mu(n pi / L) (n = {summary['tethered_mode_n']})", _g(summary["tethered_threshold"], ".8g")),
+              ("first bead at Z", _g(summary.get("onset_position"), ".5g"))], ["quantity", "value"]), "",
+          f"The frozen-coefficient prediction is the {param} at which the largest local mu(Z) reaches the homogeneous "
+          "tethered axon's threshold; its error measures how much the gradient of the damage delays the onset.  The "
+          "envelope prediction adds the cost of confining the critical wave where mu(Z) is largest (the amplitude "
+          "equation (a/2) A'' + log(mu(Z)/mu_cr) A = 0, a the curvature of the marginal curve; docs/derivations.md): "
+          "the excess falls like 1/width about a smooth peak.",
+          "", f"## Beads at the last point ({param} = {_g(summary.get('reached'))})", ""]
+    spacing = _mean_spacing(summary)
+    md.append(f"{summary.get('n_beads', 0)} beads at Z = " + ", ".join(f"{z:.3f}" for z in summary.get("bead_positions", []))
+              + ("." if not spacing else f"; mean spacing {spacing:.4f} Ro = {spacing / wavelength:.4f} x 2 pi / k_cr "
+                 f"({wavelength:.4f} Ro, k_cr = {cp.k_cr:.8f} of the homogeneous axon), from "
+                 f"{min(summary['bead_spacings']) / wavelength:.4f} to {max(summary['bead_spacings']) / wavelength:.4f} x 2 pi / k_cr."))
+    md += ["", "## How the beads appeared", ""]
+    final = np.asarray(summary.get("bead_positions") or [], dtype=float)
+
+    def now(z):  # where the bead born at z is at the last point (the nearest bead there)
+        return f"{final[np.argmin(np.abs(final - z))]:.2f}" if final.size else "-"
+
+    if history:
+        md.append(markdown_table([(_g(e[name]), f"{e['count_before']} -> {e['count']}", ", ".join(f"{z:.2f}" for z in e["new_beads"]) or "-",
+                                   ", ".join(now(z) for z in e["new_beads"]) or "-", _g(e["largest_move"], ".3g")) for e in history],
+                                 [param, "beads", "new beads at Z", "those beads at the last point", "largest move of the others at the event (Ro)"]))
+    else:
+        md.append("The number of beads did not change along the run.")
+    if widths:
+        md += ["", "## Front width against the bead spacing", "",
+               markdown_table([(_g(r["width"]), _g(r["onset"], ".7g"), _g(r["frozen_prediction"], ".7g"), _rel(r["onset"], r["frozen_prediction"]),
+                                _g(r["envelope_prediction"], ".7g"), _rel(r["onset"], r["envelope_prediction"]),
+                                _g(r["n_beads"]), _g(r["mean_spacing"], ".5g"), _g(r["spacing_ratio"], ".4f")) for r in widths],
+                              ["width", "onset mu_d", "frozen prediction", "onset / frozen - 1", "envelope prediction",
+                               "onset / envelope - 1", "beads", "mean spacing (Ro)", "spacing / (2 pi / k_cr)"]),
+               "", _wavelength_paragraph(widths)]
+    md += ["", "## Figures", ""] + [f"![{Path(f).stem}]({Path(f).name})" for f in figures if f.endswith((".png", ".gif"))]
+    md += ["", "Data: `branch.csv` (the continuation, with stability), `beads.csv` (one row per point and bead), "
+           "`profiles.npz` (the surfaces), `summary.json`."]
+    return "\n".join(md) + "\n"
+
+
+def _wavelength_paragraph(widths: list[dict]) -> str:
+    ratios = [(r["width"], r["spacing_ratio"]) for r in widths if r["spacing_ratio"]]
+    if not ratios:
+        return "No run of the study reached beads."
+    lo, hi = min(ratios, key=lambda t: t[1]), max(ratios, key=lambda t: t[1])
+    return (f"Longer spacings from an inhomogeneous damage? Over these widths the mean spacing of the beaded part is "
+            f"{lo[1]:.3f} to {hi[1]:.3f} times the homogeneous critical wavelength (at widths {lo[0]:g} and {hi[0]:g}): "
+            f"a change of {100 * (hi[1] - lo[1]):.1f} % of 2 pi / k_cr.")
+
+
+def write_report(out, summary: dict, figures=(), widths: list[dict] | None = None) -> list[Path]:
+    """``report.md`` and ``report.html`` of a damage run folder ``out`` (with the width table when ``widths`` is given)."""
+    from ..io import atomic_write_text
+    from .report import html_document
+
+    out = Path(out)
+    name = "mu_damaged" if summary["continue"] == "deepen" else "front"
+    with np.load(out / "profiles.npz") as d:
+        values, outers = d[name], d["outer"]
+    text = _report_text({**summary, "reached": float(values[-1])}, bead_history(values, outers, name), widths, list(figures))
+    return [atomic_write_text(out / "report.md", text),
+            atomic_write_text(out / "report.html", html_document(text, out, "axonbeading damage report"))]

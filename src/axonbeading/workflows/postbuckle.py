@@ -180,7 +180,7 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         **axon.parameters(), "k": k, "h": disc.h, "imperfection": disc.imperfection,
         "onset_mu": onset, "onset_mu_imperfect_branch": onset_dip, "linear_mu": linear if np.isfinite(linear) else None,
         "relative_difference": (onset / linear - 1) if onset and np.isfinite(linear) else None,
-        "points": len(rows), "mu_reached": rows[-1]["mu"] if rows else None,
+        "points": len(rows), "dofs": problem.dofs, "mu_reached": rows[-1]["mu"] if rows else None,
         "delta_r_final": rows[-1]["delta_r"] if rows else None,
         "branch_csv": str(out / "branch.csv"), "error": error,
     }

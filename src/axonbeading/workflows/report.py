@@ -17,7 +17,7 @@ from pathlib import Path
 from .. import paper
 from ..io import atomic_write_text
 
-__all__ = ["Check", "checks", "write_report"]
+__all__ = ["Check", "checks", "write_report", "markdown_table", "html_document"]
 
 
 @dataclass(frozen=True)
@@ -122,7 +122,8 @@ def checks(results: dict) -> list[Check]:
     return out
 
 
-def _table(rows, header):
+def markdown_table(rows, header):
+    """A Markdown table of ``rows`` (sequences of cells) under ``header``."""
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
     return "\n".join(lines)
@@ -142,14 +143,14 @@ def _markdown(plan, results, timings, versions) -> str:
           "",
           "## The paper's statements",
           "",
-          _table([(c.statement, c.paper, c.computed, f"**{c.verdict}**") for c in cs], ["statement", "paper", "computed", "verdict"]),
+          markdown_table([(c.statement, c.paper, c.computed, f"**{c.verdict}**") for c in cs], ["statement", "paper", "computed", "verdict"]),
           "",
           "## Linear stability (Figs. 3, 4)",
           "",
           "Critical points (minimum of the marginal curve; Riccati integration of the cortex impedance, "
           "checked against Chebyshev collocation in the test suite):",
           "",
-          _table([(f"{c['rho']:g}", f"{c['lambda_a']:g}", f"{c['k_cr']:.10f}", f"{c['mu_cr']:.10g}", f"{c['wavelength']:.6f}")
+          markdown_table([(f"{c['rho']:g}", f"{c['lambda_a']:g}", f"{c['k_cr']:.10f}", f"{c['mu_cr']:.10g}", f"{c['wavelength']:.6f}")
                   for c in lin["critical_points"]], ["rho", "lambda_a", "k_cr", "mu_cr", "wavelength (Ro)"]),
           "",
           "![Fig. 3](figures/fig3_marginal_curves.png)",
@@ -171,7 +172,7 @@ def _markdown(plan, results, timings, versions) -> str:
                "wavelength 2 pi/k_cr, periodic in Z, pseudo-arclength continuation in log mu; stability of every state from "
                "the inertia of the LDL^T factorisation and the smallest eigenvalues (SLEPc). The onset is the zero crossing "
                "of the smallest eigenvalue of the perfect axon on the same mesh.", "",
-               _table([(f"{f['summary']['rho']:g}", f["dofs"], f["summary"]["points"], f"{f['summary']['onset_mu']:.6f}",
+               markdown_table([(f"{f['summary']['rho']:g}", f["dofs"], f["summary"]["points"], f"{f['summary']['onset_mu']:.6f}",
                         f"{f['summary']['linear_mu']:.6f}", f"{f['summary']['relative_difference']:+.2e}", f"{f['final']['delta_r']:.6f}",
                         f"{f['final']['energy_ratio']:.6f}", f"{timings[f'postbuckle_rho{f['summary']['rho']:g}'] / 60:.1f} min")
                        for f in fem],
@@ -198,8 +199,8 @@ def _markdown(plan, results, timings, versions) -> str:
            "as the exact base pressure plus a P0 unknown, so that the straight axon is a discrete solution.", ""]
     md += ["## Parameters", "", "```", "\n".join(f"{k} = {v}" for k, v in asdict(plan).items()), "```", "",
            "## Software and run times", "",
-           _table(sorted(versions.items()), ["software", "version"]), "",
-           _table([(k, f"{v:.1f} s") for k, v in timings.items()] + [("total", f"{sum(timings.values()):.1f} s")], ["step", "run time"]),
+           markdown_table(sorted(versions.items()), ["software", "version"]), "",
+           markdown_table([(k, f"{v:.1f} s") for k, v in timings.items()] + [("total", f"{sum(timings.values()):.1f} s")], ["step", "run time"]),
            "", "Tables behind the figures: `tables/*.csv`; per-step results: `data/*.json`.", ""]
     return "\n".join(md)
 
@@ -216,7 +217,7 @@ def _tension_section(ten: dict) -> list:
           "limit Gamma = 6 rho^2 + 2 (1 - rho^2) mu (B_RR + B_TT + B_ZZ): activity stabilises long waves.", "",
           "**Homogeneous cylinder** (lambda_a = 1, mu = 1; Mora et al., PRL 105, 214301, 2010): threshold "
           f"Gamma_cr = {mora['gamma_cr']:.12g} at k_cr = {mora['k_cr']:g} ({mora['regime']}).", "",
-          _table([(f"{k:g}", f"{a:.10f}", f"{b:.10f}", f"{a / b - 1:+.1e}") for k, a, b in
+          markdown_table([(f"{k:g}", f"{a:.10f}", f"{b:.10f}", f"{a / b - 1:+.1e}") for k, a, b in
                   zip(mora["k"], mora["impedance"], mora["collocation"])],
                  ["k", "Gamma(k), impedance", "Gamma(k), collocation", "difference"]), "",
           "**Which mechanism sets the threshold** (rho = 0.9, solving for the tension at fixed mu): "
@@ -232,7 +233,7 @@ def _tension_section(ten: dict) -> list:
           "membrane tension of neurons ~10 pN/um, BioNumbers 110849 from Hochmuth et al. 1996 and Dai et al. 1998; "
           "axon shear moduli ~1 kPa from AFM, Zhang et al. 2017, softer after microtubule loss). "
           f"Without tension mu_cr = {ten['mu_cr_free']:.6g}.", "",
-          _table([(r["tension"], r["mu_axoplasm"], f"{r['gamma']:.3g}", f"{r['mu_cr']:.6g}",
+          markdown_table([(r["tension"], r["mu_axoplasm"], f"{r['gamma']:.3g}", f"{r['mu_cr']:.6g}",
                    f"{(r['mu_cr'] / ten['mu_cr_free'] - 1) * 100:+.2g} %", _f(r["mu_long_wave"], ".4g"),
                    "yes" if r["capillary_possible"] else "no") for r in ten["physical"]],
                  ["membrane tension", "mu_i", "Gamma", "mu_cr (active)", "shift by the tension", "capillary below mu",
@@ -288,7 +289,8 @@ def _anisotropy_text(an: dict) -> str:
     return text + "Table `tables/anisotropy_map.csv`."
 
 
-def _html(md_text: str, out: Path) -> str:
+def html_document(md_text: str, out: Path, title: str = "axonbeading reproduction") -> str:
+    """A self-contained HTML page of the Markdown ``md_text`` (PNG and GIF images under ``out`` inlined)."""
     import markdown
 
     body = markdown.markdown(md_text, extensions=["tables", "fenced_code"])
@@ -304,7 +306,7 @@ def _html(md_text: str, out: Path) -> str:
     style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}"
              "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;font-size:90%}"
              "img{max-width:100%}code,pre{background:#f4f4f4}")
-    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>axonbeading reproduction</title>"
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{title}</title>"
             f"<style>{style}</style></head><body>\n{body}\n</body></html>\n")
 
 
@@ -312,4 +314,4 @@ def write_report(out, plan, results, timings, versions) -> list[Path]:
     """``report.md`` and the self-contained ``report.html`` in ``out``."""
     out = Path(out)
     text = _markdown(plan, results, timings, versions)
-    return [atomic_write_text(out / "report.md", text), atomic_write_text(out / "report.html", _html(text, out))]
+    return [atomic_write_text(out / "report.md", text), atomic_write_text(out / "report.html", html_document(text, out))]

@@ -107,3 +107,29 @@ def test_console_script_unwritable_output(tmp_path):
         capture_output=True, text=True,
     )
     assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_every_option_of_every_command_has_a_help_text():
+    import argparse
+
+    from axonbeading.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    missing = [f"{name} {a.option_strings[0] if a.option_strings else a.dest}" for name, p in sub.choices.items()
+               for a in p._actions if not a.help and not isinstance(a, argparse._HelpAction)]
+    assert missing == []
+
+
+def test_run_folder_options_are_checked_before_any_work(tmp_path, capsys):
+    """`--h` coarser than half the radius, `--mu-max` below the start, `--out` naming a file: one line each, exit 2."""
+    from axonbeading.cli import main
+
+    (tmp_path / "file").write_text("x")
+    for argv, word in [(["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "5", "--out", str(tmp_path / "a")], "h must be in (0, 0.5]"),
+                       (["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--mu-max", "0.5", "--out", str(tmp_path / "b")], "mu-max must be > 1"),
+                       (["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--out", str(tmp_path / "file")], "is not a folder"),
+                       (["damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-max", "300", "--profile", "uniform",
+                         "--out", str(tmp_path / "file")], "is not a folder")]:
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and word in err[0], err

@@ -62,6 +62,28 @@ def _positive(name, allow_zero=False):
     return conv
 
 
+def _folder(text):
+    """argparse type for an output folder: a path that is a folder or does not exist yet."""
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text} exists and is not a folder (give a new or an existing folder)")
+    return path
+
+
+H_MAX = 0.5  # the coarsest mesh: cells no larger than half the radius, >= 18 cells per critical wavelength
+
+
+def _mesh_size(text):
+    """argparse type for ``--h``: in ``(0, H_MAX]``."""
+    try:
+        h = float(text)
+    except ValueError:
+        h = float("nan")
+    if not 0 < h <= H_MAX:
+        raise argparse.ArgumentTypeError(f"h must be in (0, {H_MAX:g}] (the cell diameter in Ro; {H_MAX:g}: half the radius), got {text!r}")
+    return h
+
+
 def _nonnegative(name):
     return _positive(name, allow_zero=True)
 
@@ -123,11 +145,11 @@ def _common(p, json_flag=True):
 
 def _run_folder(p, h: float, ds: float):
     """Mesh, step and run-folder options of a finite-element continuation command."""
-    p.add_argument("--h", type=_positive("h"), default=h, help=f"maximum cell diameter (default {h:g})")
+    p.add_argument("--h", type=_mesh_size, default=h, help=f"maximum cell diameter (default {h:g})")
     p.add_argument("--ds", type=_positive("ds"), default=ds, help=f"arclength step (default {ds:g})")
-    p.add_argument("--out", type=Path, required=True, help="run folder")
+    p.add_argument("--out", type=_folder, required=True, help="run folder")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -143,7 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     _solve_for(p)
     p.add_argument("--k", type=_param("k"), nargs="+", help="wave numbers (default: 200 points on (0, 2] and a plot)")
-    p.add_argument("--out", type=Path, default=Path("results"), help="folder for the plot (default: results)")
+    p.add_argument("--out", type=_folder, default=Path("results"), help="folder for the plot (default: results)")
 
     p = sub.add_parser("map", help="critical points over a grid of two parameters (Fig. 4: rho x lambda_a)")
     p.add_argument("--rho", type=_grid("rho"), required=True, help="start:stop:count, or a number")
@@ -151,30 +173,34 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mu", type=_grid("mu"), help="stiffness ratio (with --solve-for gamma): a number")
     p.add_argument("--solve-for", dest="solve_for", choices=["mu", "gamma"], default="mu",
                    help="mu_cr at each point (default), or the capillary threshold gamma_cr at the given --mu")
-    p.add_argument("--m", type=_param("m"), default=0)
-    p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0)
-    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--m", type=_param("m"), default=0, help="azimuthal number (default 0, axisymmetric)")
+    p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0,
+                   help="the critical mu is the smallest neutral mu above this (default 1)")
+    p.add_argument("--out", type=_folder, required=True, help="output folder")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
     p = sub.add_parser("postbuckle", help="finite-element post-buckling by continuation in mu (Sec. IV)")
-    p.add_argument("--rho", type=_param("rho"), required=True)
+    p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
     _strain(p)
     p.add_argument("--k", type=_param("k"), help="wave number (default: k_cr of the linear analysis)")
-    p.add_argument("--h", type=_positive("h"), default=0.0354, help="maximum cell diameter (default 0.0354)")
-    p.add_argument("--mu-max", dest="mu_max", type=_positive("mu-max"), default=2000.0)
+    p.add_argument("--h", type=_mesh_size, default=0.0354, help="maximum cell diameter (default 0.0354)")
+    p.add_argument("--mu-max", dest="mu_max", type=_positive("mu-max"), default=2000.0,
+                   help="end of the continuation in mu, > 1 (it starts at mu = 1; default 2000)")
     p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0,
                    help="the linear threshold is the smallest neutral mu above this (default 1)")
-    p.add_argument("--imperfection", type=_nonnegative("imperfection"), default=2.5e-5)
+    p.add_argument("--imperfection", type=_nonnegative("imperfection"), default=2.5e-5,
+                   help="amplitude of the cosine imperfection of the radii (default 2.5e-5, as the paper; 0: none, with branch "
+                        "switching at the located onset)")
     p.add_argument("--ds", type=_positive("ds"), default=0.2, help="largest step (default 0.2, in log(mu) and displacement norm)")
     p.add_argument("--method", choices=["arclength", "natural"], default="arclength", help="continuation (default arclength)")
     p.add_argument("--save-at", dest="save_at", type=_positive("save-at"), nargs="+", default=[], metavar="MU",
                    help="also write the fields to state_mu<MU>.xdmf when the branch reaches these mu")
-    p.add_argument("--out", type=Path, required=True, help="run folder")
+    p.add_argument("--out", type=_folder, required=True, help="run folder")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
     p = sub.add_parser("capillary", help="the capillary regime: a long tethered axon continued in the surface tension Gamma")
-    p.add_argument("--rho", type=_param("rho"), required=True)
+    p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
     _strain(p)
     p.add_argument("--mu", type=_param("mu"), required=True, help="stiffness ratio mu_o/mu_i > 0 (fixed)")
     p.add_argument("--length", type=_positive("length"), default=30.0, help="axon length in Ro (default 30)")
@@ -184,9 +210,10 @@ def build_parser() -> argparse.ArgumentParser:
     _run_folder(p, h=0.2, ds=0.05)
 
     p = sub.add_parser("damage", help="a damaged stretch: a tethered axon whose axoplasm softens along it (deepen or advance)")
-    p.add_argument("--rho", type=_param("rho"), required=True)
+    p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
     _strain(p)
-    p.add_argument("--profile", choices=["uniform", "front", "ramp", "lesion"], default="front")
+    p.add_argument("--profile", choices=["uniform", "front", "ramp", "lesion"], default="front",
+                   help="damage shape: uniform, front (tanh, damaged towards Z = L), ramp (linear), lesion (Gaussian); default front")
     p.add_argument("--mu-healthy", dest="mu_healthy", type=_param("mu"), required=True, help="mu where the axon is healthy")
     p.add_argument("--mu-damaged", dest="mu_damaged", type=_param("mu"), help="mu where it is damaged (deepen: the end)")
     p.add_argument("--mu-max", dest="mu_max", type=_param("mu"), help="uniform profile: the end of the deepening")
@@ -194,8 +221,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--centre", type=_nonnegative("centre"), help="lesion centre")
     p.add_argument("--end", type=_nonnegative("end"), help="the ramp's end")
     p.add_argument("--width", type=_positive("width"), help="front or lesion width")
-    p.add_argument("--length", type=_positive("length"), required=True, help="axon length in Ro")
-    p.add_argument("--continue", dest="mode", choices=["deepen", "advance"], default="deepen")
+    p.add_argument("--length", type=_positive("length"),
+                   help="axon length in Ro (default: 12 critical wavelengths 2 pi / k_cr of the homogeneous axon)")
+    p.add_argument("--continue", dest="mode", choices=["deepen", "advance"], default="deepen",
+                   help="deepen: mu_d rises from mu_h at a fixed profile (default); advance: the front moves towards Z = 0")
     p.add_argument("--front-stop", dest="front_stop", type=_nonnegative("front-stop"), default=0.0,
                    help="advance: the front moves to this position (default 0)")
     p.add_argument("--neck-first", dest="neck_first", action="store_true",
@@ -208,10 +237,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("postbuckle-figures", help="Figs. 5-8 and the animation from postbuckle run folders")
     p.add_argument("runs", type=Path, nargs="+", help="run folders (e.g. rho = 0.8 and 0.9)")
-    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--out", type=_folder, required=True, help="output folder")
 
     p = sub.add_parser("figures", help="Fig. 3, the critical mode shapes and the non-axisymmetric modes")
-    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--out", type=_folder, required=True, help="output folder")
     p.add_argument("--gamma", type=_param("gamma"), default=0.0, help="surface tension Gamma >= 0 (default 0: the paper)")
     p.add_argument("--lambda-theta", dest="lambda_theta", type=_param("lambda_theta"),
                    help="fix the hoop active stretch; the figures' lambda_a values become lambda_z")
@@ -219,7 +248,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fix the axial active stretch; the figures' lambda_a values become lambda_theta")
 
     p = sub.add_parser("reproduce", help="every figure and table of the paper and a report checking its statements")
-    p.add_argument("--out", type=Path, required=True, help="output folder (an interrupted run continues in it)")
+    p.add_argument("--out", type=_folder, required=True, help="output folder (an interrupted run continues in it)")
     p.add_argument("--quick", action="store_true", help="coarse mesh and grids: a few minutes")
 
     p = sub.add_parser("units", help="bead spacing, critical moduli and stability of an axon in physical units")
@@ -230,7 +259,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mu-axoplasm", dest="mu_axoplasm", help="axoplasm shear modulus mu_i with a unit, e.g. 10Pa")
     p.add_argument("--mu-cortex", dest="mu_cortex", help="cortex shear modulus mu_o with a unit, e.g. 5kPa")
     p.add_argument("--mu-ratio", dest="mu_ratio", type=_positive("mu-ratio"), help="mu_o/mu_i instead of one of the moduli")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     return parser
 
 
@@ -527,7 +556,15 @@ def cmd_damage(a):
             raise ParameterError(f"--profile {a.profile} needs --mu-damaged")
         mu_d = a.mu_damaged
     position = a.centre if a.profile == "lesion" else a.front
-    profile = DamageProfile(a.length, a.mu_healthy, mu_d, a.profile, position=position, width=a.width, end=a.end)
+    length = a.length
+    if length is None:
+        from .linear import critical_point
+
+        cp = critical_point(_axon(a))
+        if not cp.k_cr:
+            raise ParameterError("--length: this axon has no critical wavelength to default to; give --length")
+        length = 12 * 2 * math.pi / cp.k_cr
+    profile = DamageProfile(length, a.mu_healthy, mu_d, a.profile, position=position, width=a.width, end=a.end)
     if a.widths and (a.mode != "deepen" or a.profile not in ("front", "lesion")):
         raise ParameterError("--widths: a width study deepens a front or a lesion (--continue deepen, --profile front|lesion)")
     progress, rank0 = _point_printer(a, "mu_damaged" if a.mode == "deepen" else "front")

@@ -26,6 +26,7 @@ class LDLSolver:
         self.ksp = PETSc.KSP().create(comm)
         self.ksp.setOptionsPrefix(prefix)
         opts = PETSc.Options()
+        opts["options_left"] = 0  # no report of unused options at exit (e.g. MUMPS's, when a run stops before a solve)
         for key, val in (OPTIONS if options is None else options).items():
             opts[prefix + key] = val
         self.ksp.setFromOptions()

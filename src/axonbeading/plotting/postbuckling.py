@@ -89,12 +89,17 @@ def plot_energy(runs):
 def _section(ax, outer, interface, periods=2):
     """Axial section of the deformed axon: axoplasm and cortex, mirrored about the axis."""
     L = outer[-1, 0] - outer[0, 0]
-    for n in range(periods):
-        zo, ro = outer[:, 0] + n * L, outer[:, 1]
-        zi, ri = interface[:, 0] + n * L, interface[:, 1]
-        for sgn in (1, -1):
-            ax.fill_between(zi, 0, sgn * ri, color=AXOPLASM, lw=0)
-            ax.fill(np.r_[zo, zi[::-1]], sgn * np.r_[ro, ri[::-1]], color=CORTEX, lw=0)
+
+    def repeat(curve):  # the periods joined into one curve: no seam where two periods meet
+        z = np.concatenate([curve[:, 0] + n * L for n in range(periods)])
+        r = np.tile(curve[:, 1], periods)
+        return z, r
+
+    (zo, ro), (zi, ri) = repeat(outer), repeat(interface)
+    # the whole section in the cortex colour, the axoplasm on top: one region each across the axis, so no white seam
+    # along it, between periods, or at the interface (an edge blends into the colour beneath, not the background)
+    ax.fill_between(zo, -ro, ro, color=CORTEX, lw=0)
+    ax.fill_between(zi, -ri, ri, color=AXOPLASM, lw=0)
     ax.set_aspect("equal")
     ax.set_xlabel(r"$z/R_o$")
     ax.set_ylabel(r"$r/R_o$")

@@ -291,7 +291,10 @@ def _report_text(summary: dict, history: list[dict], widths: list[dict] | None, 
           + ", ".join(f"{k} = {v:g}" for k, v in strain.items())
           + f"; axoplasm softened {shape}: mu(Z) from mu_h = {summary['mu']:g} to mu_d = {summary['mu_damaged']:g} "
           f"({summary['continue']}: {param} from {summary['start']:.6g} to {summary['stop']:g}). Mesh h = {summary['h']:g}, "
-          f"{summary['dofs']} unknowns, {summary['points']} points" + (f"; the run stopped early: {summary['error']}" if summary.get("error") else "") + ".",
+          f"{summary['dofs']} unknowns, {summary['points']} points" + (f"; the run stopped early: {summary['error']}" if summary.get("error") else "") + ". "
+          "Constrained: u_Z = 0 at both ends (the axon is held between soma and growth cone, its length fixed) and u_R = 0 "
+          "on the axis; nothing else (the ends pin the pattern: no phase mode, no mirror plane).  Stability: the inertia of "
+          "the constrained Hessian and its eigenvalues nearest 0 at every point.",
           "", "## Onset", "",
           markdown_table([
               ("FEM onset (smallest eigenvalue crosses zero, perfect axon)", _g(summary["onset"], ".8g")),

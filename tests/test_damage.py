@@ -395,3 +395,24 @@ def test_an_advancing_front_adds_beads_one_after_another(tmp_path):
     assert [(e["count_before"], e["count"]) for e in events][:2] == [(0, 2), (2, 3)]
     assert events[0]["new_beads"][-1] == pytest.approx(36.0, abs=0.1) and events[1]["largest_move"] < 0.05 * 9.0857
     assert 20.0 < events[1]["front"] < 24.0 and s["n_beads"] == 3
+
+
+def test_a_callable_shape_runs_through_the_workflow_report_and_figures(tmp_path):
+    """A run with a callable H(Z): its samples and fingerprint go into the run folder; the report and the figures read
+    them; a resume with another callable is refused."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.plotting.damage import animate_damage, plot_spacing
+    from axonbeading.workflows.damage import run_damage, write_report
+
+    axon = Axon(0.8, 0.5, mu=100.0)
+    shape = DamageProfile(20.0, 100.0, 200.0, shape=lambda z: np.exp(-((np.asarray(z) - 15.0) / 3.0) ** 2))
+    s = run_damage(axon, shape, tmp_path, stop=200.0, h=0.4, ds=0.3)
+    assert s["profile"] == "custom" and s["onset"] is None and len(s["shape_fingerprint"]) == 16
+    assert s["linear_onset"] == pytest.approx(s["tethered_threshold"], rel=1e-9)  # the shape's peak is 1, at Z = 15
+    write_report(tmp_path, s, [])
+    assert "given shape H(Z)" in (tmp_path / "report.md").read_text()
+    plot_spacing(tmp_path)
+    assert animate_damage(tmp_path, tmp_path / "a.gif").stat().st_size > 1000
+    other = DamageProfile(20.0, 100.0, 200.0, shape=lambda z: np.exp(-((np.asarray(z) - 10.0) / 3.0) ** 2))
+    with pytest.raises(ValueError, match="shape_fingerprint"):
+        run_damage(axon, other, tmp_path, stop=200.0, h=0.4, ds=0.3, resume=True)

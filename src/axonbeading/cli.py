@@ -571,21 +571,23 @@ def cmd_damage(a):
     stop = mu_d if a.mode == "deepen" else a.front_stop
     axon = _axon(a, a.mu_healthy)
     summary = run_damage(axon, profile, a.out, a.mode, stop, a.h, a.ds, a.resume, progress, neck_first=a.neck_first)
-    widths = width_study(axon, profile, a.widths, a.out, a.h, a.ds, a.resume, progress, done=summary, neck_first=a.neck_first) if a.widths else None
-    if not rank0:
-        return
-    if summary["points"]:
+    if rank0 and summary["points"]:  # the run's own outputs first: a failing width run cannot cost them
         from .io import save_figure
         from .plotting.damage import animate_damage, plot_kymograph, plot_revolved_points, plot_spacing
 
         figures = {"kymograph": plot_kymograph(a.out), "spacing": plot_spacing(a.out), "revolved": plot_revolved_points(a.out, a.views)}
         summary["figures"] = [str(save_figure(fig, a.out / f"{stem}.{ext}")) for stem, fig in figures.items() for ext in ("png", "pdf")]
         summary["figures"].append(str(animate_damage(a.out, a.out / "animation.gif")))
-        summary["report"] = [str(p) for p in write_report(a.out, summary, summary["figures"], widths)]
-    if widths:
-        summary["widths"] = widths
-    _print_summary(a, summary, ("onset", "onset_position", "linear_onset", "n_beads", "bead_positions", "bead_spacings",
-                                "branch_csv", "beads_csv", "figures", "report"))
+        summary["report"] = [str(p) for p in write_report(a.out, summary, summary["figures"])]
+    if a.widths and not summary["error"]:
+        summary["widths"] = width_study(axon, profile, a.widths, a.out, a.h, a.ds, a.resume, progress, done=summary,
+                                        neck_first=a.neck_first)
+        if rank0 and summary["points"]:
+            write_report(a.out, summary, summary["figures"], summary["widths"])
+    if not rank0:
+        return
+    _print_summary(a, summary, ("onset", "onset_position", "linear_onset", "envelope_onset", "n_beads", "bead_positions",
+                                "bead_spacings", "branch_csv", "beads_csv", "figures", "report"))
 
 
 def cmd_postbuckle_figures(a):

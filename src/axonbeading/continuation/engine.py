@@ -440,8 +440,9 @@ class _Engine:
     def _switch(self, x_c, s_c, stab: Stability):
         """A bordered step from the located state along the critical mode ``phi``: the constraint
         ``<w phi, x - x_c> = amplitude`` fixes the projection of the new state on ``phi``, so Newton
-        cannot fall back onto the old branch.  Tries the amplitude, then a half, a quarter and an eighth of it, each
-        along ``+phi`` and then ``-phi`` (the two halves of a transcritical branch differ: one may turn back sharply)."""
+        cannot fall back onto the old branch.  Tries the amplitude, then a half, a quarter and an eighth of it along
+        ``+phi``, then the same along ``-phi`` (the two halves of a transcritical branch differ: one may turn back
+        sharply); the problem's sign of ``phi`` is thus kept whenever its half can be reached."""
         if stab is None or stab.mode is None:
             raise ContinuationError(f"branch switching at {self.par.name} = {self.par.from_s(s_c):.8g} needs the critical "
                                     "mode (Stability.mode) from the problem")
@@ -449,7 +450,7 @@ class _Engine:
         phi = stab.mode
         tau = phi / math.sqrt(self.newton.dot(w * phi, phi))
         amp0 = self.cfg.switch_amplitude
-        for amp in (sign * f * amp0 for f in (1.0, 0.5, 0.25, 0.125) for sign in (1.0, -1.0)):
+        for amp in (sign * f * amp0 for sign in (1.0, -1.0) for f in (1.0, 0.5, 0.25, 0.125)):
             self.p.set_state(x_c + amp * tau)
             try:
                 _, s = self.newton.bordered(x_c, s_c, tau, 0.0, amp, s_c)

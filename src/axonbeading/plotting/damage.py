@@ -27,13 +27,18 @@ def _load(run_dir):
         return summary, name, d[name], d["outer"]
 
 
-def _profile(summary, name, value):
-    """The damage profile of a run at the value ``value`` of its continuation parameter."""
+def _profile(run_dir, summary, name, value):
+    """The damage profile of a run at the value ``value`` of its continuation parameter (a given shape from the
+    samples in ``damage_shape.npz``)."""
     from ..damage import DamageProfile
 
-    return DamageProfile(summary["length"], summary["mu"], summary["mu_damaged"] if name == "front" else value,
-                         summary["profile"], position=value if name == "front" else summary["position"],
-                         width=summary["width"], end=summary["end"])
+    mu_d = summary["mu_damaged"] if name == "front" else value
+    if summary["profile"] == "custom":
+        with np.load(Path(run_dir) / "damage_shape.npz") as d:
+            z, H = d["z"], d["H"]
+        return DamageProfile(summary["length"], summary["mu"], mu_d, shape=lambda x: np.interp(x, z, H))
+    return DamageProfile(summary["length"], summary["mu"], mu_d, summary["profile"],
+                         position=value if name == "front" else summary["position"], width=summary["width"], end=summary["end"])
 
 
 def plot_kymograph(run_dir):
@@ -64,7 +69,7 @@ def plot_spacing(run_dir):
 
     summary, name, values, outer = _load(run_dir)
     cp = critical_point(run_axon(summary))
-    profile = _profile(summary, name, float(values[-1]))
+    profile = _profile(run_dir, summary, name, float(values[-1]))
     beads = find_beads(outer[-1][:, 0], outer[-1][:, 1])
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     ax1.plot(beads.spacing_positions, beads.spacings, "o-", color="k", label="bead spacing")
@@ -135,7 +140,7 @@ def animate_damage(run_dir, path, frames: int = 60, fps: int = 10):
     idx = np.unique(np.linspace(0, len(values) - 1, min(frames, len(values))).astype(int))
     rmax = float(np.max(outer[:, :, 1]))
     r_range = (float(np.min(outer[:, :, 1])), rmax)
-    profiles = [_profile(summary, name, v) for v in values]
+    profiles = [_profile(run_dir, summary, name, v) for v in values]
     z_all = np.linspace(0.0, summary["length"], 400)
     mu_max = max(float(np.max(p.mu(z_all))) for p in profiles)
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 3.2), gridspec_kw={"height_ratios": [1.3, 1]}, sharex=True)

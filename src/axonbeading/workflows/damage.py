@@ -26,6 +26,7 @@ the linear references, the beads at the last point against ``2 pi / k_cr``, the 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 from pathlib import Path
 
@@ -62,7 +63,9 @@ def _first_root(profile: DamageProfile, name: str, stop: float, g, samples: int 
     for v in values:
         fv = f(v)
         if fv >= 0:
-            return float(v) if prev is None else float(brentq(f, prev, v, xtol=1e-12 * abs(v), rtol=1e-13))
+            if prev is None:
+                return float(v)
+            return float(brentq(f, prev, v, xtol=1e-12 * max(abs(prev), abs(v), profile.length), rtol=1e-13))
         prev = v
     return None
 
@@ -84,7 +87,10 @@ def envelope_prediction(axon: Axon, profile: DamageProfile, name: str = "mu_dama
     minimum).  Onset: the largest eigenvalue of ``(a/2) d^2/dZ^2 + log(mu(Z) / mu_cr)`` with ``A' = 0`` at the sliding
     ends (symmetry planes) reaches 0 (second-order differences on ``n`` points, ``scipy.linalg.eigh_tridiagonal``).
     About a parabolic peak ``log mu = log mu_max - (b/2) Z^2`` it is the oscillator ground state,
-    ``log(mu_max / mu_cr) = sqrt(a b) / 2``: the excess over the frozen prediction falls like ``1 / width``."""
+    ``log(mu_max / mu_cr) = sqrt(a b) / 2``: the excess over the frozen prediction falls like ``1 / width``.
+    It is measured against the infinite axon's ``mu_cr``, the frozen one against the tethered ``min_n mu(n pi/L)``
+    (higher by at most ``(a/2)(pi/2L)^2`` in ``log mu``): for a nearly flat profile the envelope onset can lie below the
+    frozen one by that much.  ``None`` where the root cannot be bracketed."""
     from scipy.linalg import eigh_tridiagonal
 
     from ..linear import critical_point
@@ -101,7 +107,7 @@ def envelope_prediction(axon: Axon, profile: DamageProfile, name: str = "mu_dama
 
     def top(p):
         diag = np.log(p.mu(z) / cp.mu_cr) - 2 * c
-        diag[[0, -1]] += c  # A' = 0: the ghost point mirrors its neighbour
+        diag[[0, -1]] += c  # A' = 0: a ghost value equal to the end value (first order; negligible at n = 4000)
         return float(eigh_tridiagonal(diag, off, select="i", select_range=(n - 1, n - 1), eigvals_only=True)[0])
 
     stop = (1e6 if name == "mu_damaged" else 0.0) if stop is None else stop
@@ -170,12 +176,21 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     start_profile = dataclasses.replace(profile, mu_damaged=start) if mode == "deepen" else profile
     problem = AxonProblem(axon, Domain.tethered(profile.length), Discretisation(h=h, imperfection=0.0), comm=comm,
                           parameter=name, axoplasm_modulus=start_profile, mode_sign=-1 if neck_first else 1)
-    params = {**axon.parameters(include_mu=True), "profile": profile.kind, "length": profile.length, "h": h, "continue": mode,
+    params = {**axon.parameters(include_mu=True), "profile": "custom" if profile.shape else profile.kind,
+              "length": profile.length, "h": h, "continue": mode,
               "first": "neck" if neck_first else "bead",
               "start": start, "stop": stop, "mu_damaged": profile.mu_damaged, "position": profile.position,
               "width": profile.width, "end": profile.end}
+    if profile.shape is not None:  # a callable: its samples go into the run folder (figures, report, resume check)
+        z = np.linspace(0.0, profile.length, 2001)
+        samples = np.asarray(profile.damage(z), dtype=float)
+        params["shape_fingerprint"] = hashlib.sha256(np.round(samples, 12).tobytes()).hexdigest()[:16]
+        if comm.rank == 0:
+            from ..io import save_npz
+
+            save_npz(out / "damage_shape.npz", z=z, H=samples)
     if resume and (out / "params.json").exists():
-        check_resume(out / "params.json", params)
+        check_resume(out / "params.json", params, defaults={"first": "bead"})
     if comm.rank == 0:
         versions = {n: version(n) for n in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
         write_json(out / "params.json", {"parameters": params, "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})
@@ -187,9 +202,12 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     threshold, n = tethered_threshold(axon, profile.length)  # the homogeneous tethered axon's min_n mu(n pi / L)
     linear = envelope = None
     if threshold is not None:
-        linear = threshold if profile.kind == "uniform" else frozen_prediction(start_profile, threshold, name, stop)
-        envelope = None if profile.kind == "uniform" else envelope_prediction(axon, start_profile, name, stop)
-    summary = {**params, "dofs": problem.dofs, "onset": branch.bifurcations[0] if branch.bifurcations else None,
+        uniform = profile.kind == "uniform" and profile.shape is None  # (predictions also beyond the run's end)
+        linear = threshold if uniform else frozen_prediction(start_profile, threshold, name)
+        envelope = None if uniform else envelope_prediction(axon, start_profile, name)
+    event = next((e for e in branch.events if e.kind == "bifurcation"), None)
+    summary = {**params, "dofs": problem.dofs, "onset": None if event is None else event.value,
+               "onset_located": None if event is None else event.located,
                "linear_onset": linear, "envelope_onset": envelope, "tethered_threshold": threshold, "tethered_mode_n": n,
                "points": len(rows),
                "error": error, "branch_csv": str(out / "branch.csv"), "beads_csv": str(out / "beads.csv")}
@@ -199,8 +217,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
         beads = bead_rows(values, outers, name)
         write_csv(out / "beads.csv", beads, ["point", name, "bead", "z", "r", "delta_r", "spacing"])
         last = find_beads(outers[-1][:, 0], outers[-1][:, 1])
-        after = [r for r in beads if summary["onset"] is not None and
-                 (r[name] > summary["onset"] if mode == "deepen" else r[name] < summary["onset"])]
+        after = [r for r in beads if event is not None and r["point"] > event.index]  # the points after the switch
         first = max((r for r in after if r["point"] == after[0]["point"]), key=lambda r: r["delta_r"]) if after else None
         summary.update(n_beads=last.count, bead_positions=last.positions.tolist(), bead_spacings=last.spacings.tolist(),
                        onset_position=None if first is None else first["z"])
@@ -284,8 +301,10 @@ def _report_text(summary: dict, history: list[dict], widths: list[dict] | None, 
     name = "mu_damaged" if summary["continue"] == "deepen" else "front"
     param = "mu_d" if name == "mu_damaged" else "Z_f"
     kind, where = summary["profile"], summary["position"]
-    shape = ("uniformly" if kind == "uniform" else f"a linear ramp from {where:g} to {summary['end']:g}" if kind == "ramp" else
-             f"by a {'tanh front at Z_f' if kind == 'front' else 'Gaussian lesion at'} = {where:g} of width {summary['width']:g}")
+    shape = {"uniform": lambda: "uniformly", "custom": lambda: "by a given shape H(Z) (damage_shape.npz)",
+             "ramp": lambda: f"by a linear ramp from Z = {where:g} to {summary['end']:g}",
+             "front": lambda: f"by a tanh front at Z_f = {where:g} of width {summary['width']:g}",
+             "lesion": lambda: f"by a Gaussian lesion centred at Z_c = {where:g} of width {summary['width']:g}"}[kind]()
     md = [f"# Damaged axon: {summary['profile']} profile, {summary['continue']}", "",
           f"Tethered axon of length L = {summary['length']:g} Ro (sliding ends), rho = {summary['rho']:g}, "
           + ", ".join(f"{k} = {v:g}" for k, v in strain.items())

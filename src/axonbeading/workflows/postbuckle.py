@@ -104,9 +104,10 @@ def continue_with_profiles(problem, settings: Settings, out: Path, resume: bool,
     return branch, error
 
 
-def check_resume(params_file: Path, mine: dict) -> dict:
-    """The saved parameters of a run folder; ``ValueError`` (one line) if a resume would change any of ``mine``."""
-    saved = json.loads(params_file.read_text())["parameters"]
+def check_resume(params_file: Path, mine: dict, defaults: dict | None = None) -> dict:
+    """The saved parameters of a run folder; ``ValueError`` (one line) if a resume would change any of ``mine``.
+    ``defaults``: values of keys that older run folders do not have."""
+    saved = {**(defaults or {}), **json.loads(params_file.read_text())["parameters"]}
 
     def same(a, b):
         if isinstance(a, (int, float)) and isinstance(b, (int, float)):

@@ -288,16 +288,24 @@ def test_a_wide_lesion_reaches_the_frozen_coefficient_prediction(tmp_path):
     parabola of curvature ~ 1/w^2 about its peak: an oscillator's ground state, as in WKB): measured 11.7 % at w = 9
     and 5.3 % at w = 18 (h = 0.3).  The envelope prediction, which keeps that ground state, is within 1 %."""
     pytest.importorskip("dolfinx_solver")
-    from axonbeading.workflows.damage import run_damage
+    import csv
+    import json
 
-    errors = []
-    for w in (9.0, 18.0):
-        s = run_damage(Axon(0.8, 0.5, mu=300.0), DamageProfile(54.0, 300.0, 450.0, "lesion", position=27.0, width=w),
-                       tmp_path / f"w{w:g}", stop=450.0, h=0.3)
-        errors.append(s["onset"] / s["linear_onset"] - 1)
-        assert abs(s["onset"] / s["envelope_onset"] - 1) < 0.01  # the envelope (amplitude-equation) onset: 0.67 %, 0.40 %
-    assert s["linear_onset"] == pytest.approx(361.61, rel=1e-4)
+    from axonbeading.workflows.damage import width_study, write_report
+
+    rows = width_study(Axon(0.8, 0.5, mu=300.0), DamageProfile(54.0, 300.0, 450.0, "lesion", position=27.0, width=9.0), [9.0, 18.0],
+                       tmp_path, h=0.3)
+    errors = [r["onset"] / r["frozen_prediction"] - 1 for r in rows]
+    for r in rows:
+        assert abs(r["onset"] / r["envelope_prediction"] - 1) < 0.01  # the envelope (amplitude-equation) onset: 0.67 %, 0.40 %
+        assert r["frozen_prediction"] == pytest.approx(361.61, rel=1e-4) and 0.9 < r["onset_spacing_ratio"] < 1.1
     assert 0 < errors[1] < 0.07 and errors[1] / errors[0] == pytest.approx(0.5, abs=0.1)
+    saved = list(csv.DictReader(open(tmp_path / "widths.csv")))
+    assert [float(r["width"]) for r in saved] == [9.0, 18.0] and float(saved[1]["onset"]) == pytest.approx(rows[1]["onset"], rel=1e-12)
+    summary = json.loads((tmp_path / "width_9" / "summary.json").read_text())
+    write_report(tmp_path / "width_9", summary, [], rows)
+    report = (tmp_path / "width_9" / "report.md").read_text()
+    assert "## Front width against the bead spacing" in report and f"| {rows[1]['onset']:.7g} |" in report
 
 
 def _damage_cli(*args, mpi=None, **kw):

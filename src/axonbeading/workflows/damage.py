@@ -35,8 +35,8 @@ import numpy as np
 from ..damage import DamageProfile, find_beads
 from ..model import Axon, ParameterError
 
-__all__ = ["CONTINUATIONS", "run_axon", "frozen_prediction", "envelope_prediction", "bead_rows", "bead_history", "run_damage",
-           "width_study", "write_report"]
+__all__ = ["CONTINUATIONS", "run_axon", "frozen_prediction", "envelope_prediction", "bead_rows", "bead_history", "onset_spacing",
+           "run_damage", "width_study", "write_report"]
 
 CONTINUATIONS = ("deepen", "advance")
 
@@ -245,6 +245,22 @@ def bead_history(values, outers, name: str) -> list[dict]:
     return events
 
 
+def onset_spacing(folder, summary: dict) -> float | None:
+    """The mean bead spacing at the first point past the onset that has two beads or more (``beads.csv``)."""
+    import csv
+
+    name = "mu_damaged" if summary["continue"] == "deepen" else "front"
+    if summary.get("onset") is None or not (Path(folder) / "beads.csv").exists():
+        return None
+    past = (lambda v: v > summary["onset"]) if name == "mu_damaged" else (lambda v: v < summary["onset"])
+    by_point: dict[int, list] = {}
+    with open(Path(folder) / "beads.csv") as f:
+        for r in csv.DictReader(f):
+            if past(float(r[name])) and r["spacing"] != "":
+                by_point.setdefault(int(r["point"]), []).append(float(r["spacing"]))
+    return float(np.mean(by_point[min(by_point)])) if by_point else None
+
+
 def _mean_spacing(summary) -> float | None:
     s = summary.get("bead_spacings") or []
     return float(np.mean(s)) if s else None
@@ -273,9 +289,10 @@ def width_study(axon: Axon, profile: DamageProfile, widths, out, h: float = 0.1,
             folder = Path(out) / f"width_{w:g}"
             s = run_damage(axon, dataclasses.replace(profile, width=float(w)), folder, "deepen", profile.mu_damaged, h, ds,
                            resume, progress, comm, neck_first)
-        spacing = _mean_spacing(s)
+        spacing, first = _mean_spacing(s), onset_spacing(folder, s)
         rows.append({"width": float(w), "onset": s["onset"], "frozen_prediction": s["linear_onset"],
                      "envelope_prediction": s.get("envelope_onset"),
+                     "onset_spacing_ratio": first / wavelength if first else None,
                      "n_beads": s.get("n_beads"), "mean_spacing": spacing, "critical_wavelength": wavelength,
                      "spacing_ratio": spacing / wavelength if spacing else None, "run": str(folder)})
     if comm.rank == 0:
@@ -351,9 +368,11 @@ def _report_text(summary: dict, history: list[dict], widths: list[dict] | None, 
         md += ["", "## Front width against the bead spacing", "",
                markdown_table([(_g(r["width"]), _g(r["onset"], ".7g"), _g(r["frozen_prediction"], ".7g"), _rel(r["onset"], r["frozen_prediction"]),
                                 _g(r["envelope_prediction"], ".7g"), _rel(r["onset"], r["envelope_prediction"]),
-                                _g(r["n_beads"]), _g(r["mean_spacing"], ".5g"), _g(r["spacing_ratio"], ".4f")) for r in widths],
+                                _g(r.get("onset_spacing_ratio"), ".4f"), _g(r["n_beads"]), _g(r["mean_spacing"], ".5g"),
+                                _g(r["spacing_ratio"], ".4f")) for r in widths],
                               ["width", "onset mu_d", "frozen prediction", "onset / frozen - 1", "envelope prediction",
-                               "onset / envelope - 1", "beads", "mean spacing (Ro)", "spacing / (2 pi / k_cr)"]),
+                               "onset / envelope - 1", "spacing / (2 pi / k_cr) at onset", "beads at the end",
+                               "mean spacing at the end (Ro)", "spacing / (2 pi / k_cr) at the end"]),
                "", _wavelength_paragraph(widths)]
     md += ["", "## Figures", ""] + [f"![{Path(f).stem}]({Path(f).name})" for f in figures if f.endswith((".png", ".gif"))]
     md += ["", "Data: `branch.csv` (the continuation, with stability), `beads.csv` (one row per point and bead), "
@@ -366,9 +385,14 @@ def _wavelength_paragraph(widths: list[dict]) -> str:
     if not ratios:
         return "No run of the study reached beads."
     lo, hi = min(ratios, key=lambda t: t[1]), max(ratios, key=lambda t: t[1])
-    return (f"Longer spacings from an inhomogeneous damage? Over these widths the mean spacing of the beaded part is "
+    first = [r["onset_spacing_ratio"] for r in widths if r.get("onset_spacing_ratio")]
+    text = (f"Longer spacings from an inhomogeneous damage? At the last point the mean spacing of the beaded part is "
             f"{lo[1]:.3f} to {hi[1]:.3f} times the homogeneous critical wavelength (at widths {lo[0]:g} and {hi[0]:g}): "
-            f"a change of {100 * (hi[1] - lo[1]):.1f} % of 2 pi / k_cr.")
+            f"the widths change it by {100 * (hi[1] - lo[1]):.1f} % of 2 pi / k_cr.")
+    if first:
+        text += (f" Just past the onset it is {min(first):.3f} to {max(first):.3f} times 2 pi / k_cr: the spacing is set "
+                 "near the critical wavelength at onset and lengthens as the damage deepens.")
+    return text
 
 
 def write_report(out, summary: dict, figures=(), widths: list[dict] | None = None) -> list[Path]:

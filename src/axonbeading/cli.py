@@ -577,6 +577,10 @@ def cmd_damage(a):
 
         figures = {"kymograph": plot_kymograph(a.out), "spacing": plot_spacing(a.out), "revolved": plot_revolved_points(a.out, a.views)}
         summary["figures"] = [str(save_figure(fig, a.out / f"{stem}.{ext}")) for stem, fig in figures.items() for ext in ("png", "pdf")]
+        import matplotlib.pyplot as plt
+
+        for fig in figures.values():
+            plt.close(fig)
         summary["figures"].append(str(animate_damage(a.out, a.out / "animation.gif")))
         summary["report"] = [str(p) for p in write_report(a.out, summary, summary["figures"])]
     if a.widths and not summary["error"]:

@@ -74,7 +74,7 @@ def build_mesh(comm, rho: float, domain: Domain, h: float):
     """
     d = h / math.sqrt(2.0)
     n_in = max(1, math.ceil(rho / d))
-    n_out = max(2, math.ceil((1.0 - rho) / d))  # one quadratic cell cannot follow the cortex's base state (Delta r 50x larger)
+    n_out = max(2, math.ceil((1.0 - rho) / d))  # with one quadratic cell the cortex base state is 50x less exact (E_num/E_th)
     nz = 2 * max(1, math.ceil(domain.length / d / 2))
     ny = n_in + n_out
     msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([domain.length, 1.0])], [nz, ny], mesh.CellType.triangle,

@@ -543,7 +543,7 @@ def cmd_capillary(a):
 
 def cmd_damage(a):
     from .damage import DamageProfile
-    from .workflows.damage import run_damage, width_study, write_report
+    from .workflows.damage import PARAMETER, run_damage, width_study, write_report
 
     if a.gamma:
         raise ParameterError("damage: surface tension is not supported here yet (omit --gamma)")
@@ -567,7 +567,7 @@ def cmd_damage(a):
     profile = DamageProfile(length, a.mu_healthy, mu_d, a.profile, position=position, width=a.width, end=a.end)
     if a.widths and (a.mode != "deepen" or a.profile not in ("front", "lesion")):
         raise ParameterError("--widths: a width study deepens a front or a lesion (--continue deepen, --profile front|lesion)")
-    progress, rank0 = _point_printer(a, "mu_damaged" if a.mode == "deepen" else "front")
+    progress, rank0 = _point_printer(a, PARAMETER[a.mode])
     stop = mu_d if a.mode == "deepen" else a.front_stop
     axon = _axon(a, a.mu_healthy)
     summary = run_damage(axon, profile, a.out, a.mode, stop, a.h, a.ds, a.resume, progress, neck_first=a.neck_first)

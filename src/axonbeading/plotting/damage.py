@@ -14,6 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..workflows.damage import PARAMETER  # noqa: E402
+
 __all__ = ["view_points", "plot_kymograph", "plot_spacing", "plot_revolved_points", "animate_damage"]
 
 LABELS = {"mu_damaged": r"damaged level $\mu_d$", "front": r"front position $Z_f$ ($R_o$)"}
@@ -22,7 +24,7 @@ LABELS = {"mu_damaged": r"damaged level $\mu_d$", "front": r"front position $Z_f
 def _load(run_dir):
     run_dir = Path(run_dir)
     summary = json.loads((run_dir / "summary.json").read_text())
-    name = "mu_damaged" if summary["continue"] == "deepen" else "front"
+    name = PARAMETER[summary["continue"]]
     with np.load(run_dir / "profiles.npz") as d:
         return summary, name, d[name], d["outer"]
 

@@ -35,10 +35,11 @@ import numpy as np
 from ..damage import DamageProfile, find_beads
 from ..model import Axon, ParameterError
 
-__all__ = ["CONTINUATIONS", "run_axon", "frozen_prediction", "envelope_prediction", "bead_rows", "bead_history", "onset_spacing",
+__all__ = ["CONTINUATIONS", "PARAMETER", "run_axon", "frozen_prediction", "envelope_prediction", "bead_rows", "bead_history", "onset_spacing",
            "run_damage", "width_study", "write_report"]
 
-CONTINUATIONS = ("deepen", "advance")
+PARAMETER = {"deepen": "mu_damaged", "advance": "front"}  # the profile parameter each continuation varies
+CONTINUATIONS = tuple(PARAMETER)
 
 
 def run_axon(summary: dict) -> Axon:
@@ -171,7 +172,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     _validate(axon, profile, mode, stop)
     comm = MPI.COMM_WORLD if comm is None else comm
     out = Path(out)
-    name = "mu_damaged" if mode == "deepen" else "front"
+    name = PARAMETER[mode]
     start = profile.mu_healthy * (1 + 1e-6) if mode == "deepen" else float(profile.position)
     start_profile = dataclasses.replace(profile, mu_damaged=start) if mode == "deepen" else profile
     problem = AxonProblem(axon, Domain.tethered(profile.length), Discretisation(h=h, imperfection=0.0), comm=comm,
@@ -249,7 +250,7 @@ def onset_spacing(folder, summary: dict) -> float | None:
     """The mean bead spacing at the first point past the onset that has two beads or more (``beads.csv``)."""
     import csv
 
-    name = "mu_damaged" if summary["continue"] == "deepen" else "front"
+    name = PARAMETER[summary["continue"]]
     if summary.get("onset") is None or not (Path(folder) / "beads.csv").exists():
         return None
     past = (lambda v: v > summary["onset"]) if name == "mu_damaged" else (lambda v: v < summary["onset"])
@@ -315,7 +316,7 @@ def _report_text(summary: dict, history: list[dict], widths: list[dict] | None, 
     strain = {k: summary[k] for k in ("lambda_a", "lambda_theta", "lambda_z") if k in summary}
     cp = critical_point(run_axon(summary))
     wavelength = 2 * math.pi / cp.k_cr
-    name = "mu_damaged" if summary["continue"] == "deepen" else "front"
+    name = PARAMETER[summary["continue"]]
     param = "mu_d" if name == "mu_damaged" else "Z_f"
     kind, where = summary["profile"], summary["position"]
     shape = {"uniform": lambda: "uniformly", "custom": lambda: "by a given shape H(Z) (damage_shape.npz)",
@@ -401,7 +402,7 @@ def write_report(out, summary: dict, figures=(), widths: list[dict] | None = Non
     from .report import html_document
 
     out = Path(out)
-    name = "mu_damaged" if summary["continue"] == "deepen" else "front"
+    name = PARAMETER[summary["continue"]]
     with np.load(out / "profiles.npz") as d:
         values, outers = d[name], d["outer"]
     text = _report_text({**summary, "reached": float(values[-1])}, bead_history(values, outers, name), widths, list(figures))

@@ -103,6 +103,33 @@ def test_branch_switching_follows_the_exact_bifurcated_branch(tmp_path):
     assert beta == pytest.approx(0.5, abs=0.01)
 
 
+def test_eigenvalues_at_every_nth_point_with_the_inertia_between(tmp_path):
+    """``eigenvalue_every = 4`` on a problem that gives ``inertia()``: the eigenvalues at every 4th point only (and in
+    the location), the unstable count at every point, the event located and switched as with eigenvalues everywhere."""
+    class Counted(Pitchfork):
+        solves = 0
+
+        def stability(self):
+            Counted.solves += 1
+            return super().stability()
+
+        def inertia(self):
+            return int(np.sum(np.linalg.eigvals(self._J).real < -1e-12))
+
+    kw = dict(stop=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05, locate_tol=1e-12)
+    every = continuation(Counted(), settings(**kw), tmp_path / "every")
+    full = Counted.solves
+    Counted.solves = 0
+    sparse = continuation(Counted(), settings(eigenvalue_every=4, **kw), tmp_path / "sparse")
+    assert sparse.bifurcations[0] == pytest.approx(every.bifurcations[0], rel=1e-12)
+    assert [r["stable"] for r in sparse.points] == [r["stable"] for r in every.points]
+    assert [r["amplitude"] for r in sparse.points] == pytest.approx([r["amplitude"] for r in every.points], rel=1e-12)
+    with_ev = [math.isfinite(r["min_eigenvalue"]) for r in sparse.points]
+    assert all(with_ev[::4]) and sum(with_ev) < 0.5 * len(with_ev) and Counted.solves < 0.5 * full
+    with pytest.raises(ValueError, match="eigenvalue_every"):
+        settings(eigenvalue_every=0)
+
+
 def test_imperfect_branch_has_no_event_and_is_stable(tmp_path):
     branch = continuation(Pitchfork(eps=1e-3), settings(stop=30.0, method="arclength"), tmp_path)
     assert branch.events == [] and all(r["stable"] for r in branch.points)

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .paper import DEFAULT_H, PAPER_H
 from .model import Axon, Mode, ParameterError, check_gamma, check_k, check_lambda_a, check_m, check_mu, check_rho, check_stretch
 
 MAX_GRID = 10_000
@@ -183,7 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
     _strain(p)
     p.add_argument("--k", type=_param("k"), help="wave number (default: k_cr of the linear analysis)")
-    p.add_argument("--h", type=_mesh_size, default=0.0354, help="maximum cell diameter (default 0.0354)")
+    p.add_argument("--h", type=_mesh_size, default=DEFAULT_H,
+                   help=f"maximum cell diameter (default {DEFAULT_H:g}: Delta r within 1e-3 of the finest mesh; the paper's mesh: "
+                        f"--h {PAPER_H:g})")
     p.add_argument("--mu-max", dest="mu_max", type=_positive("mu-max"), default=2000.0,
                    help="end of the continuation in mu, > 1 (it starts at mu = 1; default 2000)")
     p.add_argument("--mu-min", dest="mu_min", type=_nonnegative("mu-min"), default=1.0,
@@ -193,6 +196,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "switching at the located onset)")
     p.add_argument("--ds", type=_positive("ds"), default=0.2, help="largest step (default 0.2, in log(mu) and displacement norm)")
     p.add_argument("--method", choices=["arclength", "natural"], default="arclength", help="continuation (default arclength)")
+    p.add_argument("--eigenvalues-every", dest="eigenvalue_every", type=_count("eigenvalues-every"), default=1, metavar="N",
+                   help="the smallest eigenvalues at every N-th point only, the inertia (stability) at every point (default 1; "
+                        "N > 1 saves about 8 %% at h = 0.1 and leaves the eigenvalue columns empty between)")
     p.add_argument("--save-at", dest="save_at", type=_positive("save-at"), nargs="+", default=[], metavar="MU",
                    help="also write the fields to state_mu<MU>.xdmf when the branch reaches these mu")
     p.add_argument("--out", type=_folder, required=True, help="run folder")
@@ -251,6 +257,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=_folder, required=True, help="output folder (an interrupted run continues in it)")
     p.add_argument("--quick", action="store_true", help="coarse mesh and grids: a few minutes")
 
+    _sweep_parser(sub)
+
     p = sub.add_parser("units", help="bead spacing, critical moduli and stability of an axon in physical units")
     p.add_argument("--radius", required=True, help="outer radius Ro with a unit, e.g. 400nm or 0.4um")
     p.add_argument("--cortex", required=True, help="cortex thickness with a unit, e.g. 80nm")
@@ -261,6 +269,119 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mu-ratio", dest="mu_ratio", type=_positive("mu-ratio"), help="mu_o/mu_i instead of one of the moduli")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     return parser
+
+
+SWEEP_HELP = {"rho": "aspect ratio Ri/Ro in (0, 1)", "lambda_a": "isotropic active stretch in (0, 1]",
+              "lambda_theta": "hoop active stretch in (0, 1]", "lambda_z": "axial active stretch in (0, 1]",
+              "gamma": "surface tension Gamma >= 0", "m": "azimuthal number (critical)", "mu_min": "lower end of the mu search",
+              "k": "wave number (postbuckle; default k_cr)", "h": "maximum cell diameter in (0, 0.5] (default 0.1)",
+              "mu_max": "end of the continuation in mu (postbuckle)", "imperfection": "imperfection amplitude (postbuckle)",
+              "ds": "largest continuation step", "profile": "damage profile: uniform, front, ramp, lesion",
+              "mu_healthy": "mu where the axon is healthy (damage)", "mu_damaged": "mu where it is damaged (damage)",
+              "front": "front position (damage)", "centre": "lesion centre (damage)", "end": "the ramp's end (damage)",
+              "width": "front or lesion width (damage)", "length": "axon length in Ro (damage; default 12 wavelengths)",
+              "continue": "deepen or advance (damage)", "front_stop": "where an advancing front stops (damage)"}
+
+
+def _sweep_parser(sub):
+    from .workflows.sweep import TASKS
+
+    p = sub.add_parser("sweep", help="a parameter sweep on Dask (local cluster or --scheduler): one run folder per task, "
+                                     "sweep.csv, phase diagrams")
+    p.add_argument("--task", choices=list(TASKS), required=True, help="what each task runs: " +
+                   "; ".join(f"{name}: {kind.describe}" for name, kind in TASKS.items()))
+    names = list(dict.fromkeys(name for kind in TASKS.values() for name in kind.parameters))
+    for name in names:
+        p.add_argument(f"--{name.replace('_', '-')}", dest=f"grid_{name}", nargs="+", metavar="V",
+                       help=f"{SWEEP_HELP[name]}: values or start:stop:count")
+    p.add_argument("--delta-r-at", dest="delta_r_at", type=_positive("delta-r-at"), nargs="+", default=[], metavar="MU",
+                   help="postbuckle: also report Delta r at these mu (a column and a map each)")
+    p.add_argument("--out", type=_folder, required=True, help="sweep folder: sweep.json, tasks/<id>/, sweep.csv, figures")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://host:8786 (default: a local cluster)")
+    p.add_argument("--workers", type=_count("workers"), default=2, help="local cluster: worker processes (default 2)")
+    p.add_argument("--threads-per-worker", dest="threads_per_worker", type=_count("threads-per-worker"), default=1,
+                   help="local cluster: threads per worker (default 1: one task per process, no oversubscription)")
+    p.add_argument("--timeout", type=_positive("timeout"), default=10.0,
+                   help="seconds to wait for --scheduler before giving up (default 10)")
+    p.add_argument("--resume", action="store_true", help="continue the sweep in --out: skip finished tasks, resume the others")
+    p.add_argument("--no-progress", dest="no_progress", action="store_true", help="hide the progress bar")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+
+
+def _count(name):
+    def conv(text):
+        try:
+            n = int(text)
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer >= 1, got {text!r}")
+        return n
+
+    conv.__name__ = name
+    return conv
+
+
+def _sweep_values(name: str, texts: list) -> list:
+    """The values of a sweep option: numbers, ``start:stop:count`` grids (count >= 1), or words (profile, continue)."""
+    from .workflows.sweep import STRINGS
+
+    values = []
+    for text in texts:
+        if name in STRINGS:
+            values.append(text)
+            continue
+        parts = text.split(":")
+        try:
+            if len(parts) == 3:
+                count = int(parts[2])
+                if count < 1 or count > MAX_GRID:
+                    raise ParameterError(f"{name}: the grid {text} has no points" if count < 1 else f"{name}: more than {MAX_GRID} points")
+                values += np.linspace(float(parts[0]), float(parts[1]), count).tolist()
+            elif len(parts) == 1:
+                values.append(float(text))
+            else:
+                raise ValueError
+        except ValueError as exc:
+            if isinstance(exc, ParameterError):
+                raise
+            raise ParameterError(f"{name} must be numbers or start:stop:count (count >= 1), got {text!r}") from None
+    return values
+
+
+def cmd_sweep(a):
+    from tqdm import tqdm
+
+    from .workflows.sweep import SweepSpec, check_tasks, run_sweep
+
+    grid = {key[5:]: _sweep_values(key[5:], v) for key, v in vars(a).items() if key.startswith("grid_") and v is not None}
+    spec = SweepSpec(a.task, grid, tuple(a.delta_r_at))
+    check_tasks(spec)  # bad input: one line, before anything starts
+    bars = []
+
+    def started(pending, done):  # the bar once the cluster is there: a failure to connect is one line
+        bars.append(tqdm(total=pending + done, initial=done, desc=f"sweep {a.task}", file=sys.stderr, disable=a.no_progress,
+                         unit="task"))
+
+    def progress(record):
+        bars[0].set_postfix_str(f"{record['task']}: {record['status']}", refresh=False)
+        bars[0].update(1)
+
+    try:
+        summary = run_sweep(spec, a.out, scheduler=a.scheduler, workers=a.workers, threads_per_worker=a.threads_per_worker,
+                            resume=a.resume, progress=progress, timeout=a.timeout, started=started)
+    finally:
+        for bar in bars:
+            bar.close()
+    if a.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{summary['tasks']} tasks: {summary['ok']} ok, {summary['failed']} failed, {summary['skipped']} done before")
+        for tid, error in summary["failures"].items():
+            print(f"failed {tid}: {error}")
+        print(f"sweep_csv = {summary['sweep_csv']}")
+        if summary["figures"]:
+            print(f"figures = {', '.join(summary['figures'])}")
 
 
 def _fmt(x, spec=".10g"):
@@ -483,7 +604,8 @@ def cmd_postbuckle(a):
 
     try:
         summary = run_postbuckle(_axon(a), a.out, k=a.k, disc=Discretisation(h=a.h, imperfection=a.imperfection), mu_max=a.mu_max,
-                                 mu_min=a.mu_min, resume=a.resume, ds=a.ds, method=a.method, progress=progress, save_at=a.save_at)
+                                 mu_min=a.mu_min, resume=a.resume, ds=a.ds, method=a.method, progress=progress, save_at=a.save_at,
+                                 eigenvalue_every=a.eigenvalue_every)
     finally:
         for bar in bars:
             bar.close()
@@ -543,7 +665,7 @@ def cmd_capillary(a):
 
 def cmd_damage(a):
     from .damage import DamageProfile
-    from .workflows.damage import PARAMETER, run_damage, width_study, write_report
+    from .workflows.damage import PARAMETER, default_length, run_damage, width_study, write_report
 
     if a.gamma:
         raise ParameterError("damage: surface tension is not supported here yet (omit --gamma)")
@@ -556,14 +678,7 @@ def cmd_damage(a):
             raise ParameterError(f"--profile {a.profile} needs --mu-damaged")
         mu_d = a.mu_damaged
     position = a.centre if a.profile == "lesion" else a.front
-    length = a.length
-    if length is None:
-        from .linear import critical_point
-
-        cp = critical_point(_axon(a))
-        if not cp.k_cr:
-            raise ParameterError("--length: this axon has no critical wavelength to default to; give --length")
-        length = 12 * 2 * math.pi / cp.k_cr
+    length = default_length(_axon(a)) if a.length is None else a.length
     profile = DamageProfile(length, a.mu_healthy, mu_d, a.profile, position=position, width=a.width, end=a.end)
     if a.widths and (a.mode != "deepen" or a.profile not in ("front", "lesion")):
         raise ParameterError("--widths: a width study deepens a front or a lesion (--continue deepen, --profile front|lesion)")
@@ -669,7 +784,7 @@ def cmd_units(a):
 
 
 COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle, "capillary": cmd_capillary,
-            "damage": cmd_damage,
+            "damage": cmd_damage, "sweep": cmd_sweep,
             "postbuckle-figures": cmd_postbuckle_figures, "figures": cmd_figures, "reproduce": cmd_reproduce, "units": cmd_units}
 
 

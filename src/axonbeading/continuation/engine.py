@@ -66,6 +66,9 @@ class Settings:
     easy_iterations: int = 3
     max_points: int = 2000
     eigenvalues: bool = True
+    # the eigenvalues nearest 0 at every this-many-th point (and always in an event's location and switch); the other
+    # points get only the number of unstable directions, from the problem's optional ``inertia()``.  1: every point
+    eigenvalue_every: int = 1
     locate_tol: float = 1e-6  # on s (natural) or on the arclength along the bracket (arclength)
     zero_tol: float = 1e-6  # |eigenvalue| below this is neutral, when the problem gives no inertia
     method: str = "natural"  # or "arclength"
@@ -82,6 +85,8 @@ class Settings:
             problems.append(f"need grow >= 1 and 0 < shrink < 1, got {self.grow:g}, {self.shrink:g}")
         if self.method not in ("natural", "arclength"):
             problems.append(f"method must be 'natural' or 'arclength', got {self.method!r}")
+        if self.eigenvalue_every < 1:
+            problems.append(f"eigenvalue_every must be an integer >= 1, got {self.eigenvalue_every!r}")
         if self.max_points < 1 or self.locate_tol <= 0 or self.zero_tol < 0 or self.switch_amplitude < 0:
             problems.append("need max_points >= 1, locate_tol > 0, zero_tol >= 0, switch_amplitude >= 0")
         if self.switch_amplitude > 0 and not self.eigenvalues:
@@ -223,8 +228,10 @@ class _Engine:
         except ConvergenceError:
             ok = False
         if ok and cfg.eigenvalues:
-            stab = self._stability(s_new)
+            stab = self._stability(s_new, full=len(self.rows) % cfg.eigenvalue_every == 0)
             n_new = self._count(stab)
+            if n_new != cur.n_unstable and not len(stab.eigenvalues):
+                stab = self._stability(s_new)  # a change of stability: the eigenvalues, for the event's location
             if None not in (n_new, cur.n_unstable) and n_new != cur.n_unstable and ds > cfg.ds_min * 1.0001:
                 ok = False  # the stability changes over a long step: refine before accepting
         if not ok:
@@ -252,11 +259,14 @@ class _Engine:
     def _count(self, stab: Stability):
         return stab.unstable_count(self.cfg.zero_tol)
 
-    def _stability(self, s) -> Stability:
-        """The stability report at the current state, at ``s`` (the last Newton iterate's factorisation, refreshed if stale)."""
+    def _stability(self, s, full: bool = True) -> Stability:
+        """The stability report at the current state, at ``s`` (the last Newton iterate's factorisation, refreshed if stale);
+        ``full=False``: only the number of unstable directions, if the problem gives it (``inertia()``)."""
         if self.newton.stale:
             self.p.factorize(self.par.from_s(s))
             self.newton.stale = False
+        if not full and hasattr(self.p, "inertia"):
+            return Stability(n_unstable=self.p.inertia())
         return self.p.stability()
 
     def _accept(self, cur, its, ds=0.0, stab=None):
@@ -332,6 +342,12 @@ class _Engine:
         n1 = cur.n_unstable
         lower = min(n0, n1)
         f0, f1 = self._crossing_at_row(self.rows[-2], lower), self._crossing_at_row(self.rows[-1], lower)
+        if not np.isfinite(f0) and cfg.eigenvalue_every > 1:  # the point before had the inertia only (eigenvalue_every)
+            self.p.set_state(x0)
+            self.p.factorize(self.par.from_s(s0))
+            f0 = self._crossing(self.p.stability().eigenvalues, lower)
+            self.newton.stale = True
+            self.p.set_state(cur.x)
         kind, value, located, stab_c = "bifurcation", self.par.from_s(cur.s), False, None
         try:
             if cfg.method == "arclength":

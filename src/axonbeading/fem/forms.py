@@ -37,15 +37,17 @@ from petsc4py import PETSc
 from ..basestate import BaseState
 from ..constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, strain_energy
 from ..model import Axon
+from ..paper import DEFAULT_H
 
 __all__ = ["Discretisation", "AxonForms", "parameter_derivative"]
 
 
 @dataclass(frozen=True)
 class Discretisation:
-    """``h`` (largest cell diameter), imperfection amplitude, quadrature degree, augmentation ``c``."""
+    """``h`` (largest cell diameter; default ``paper.DEFAULT_H``, the paper's mesh ``paper.PAPER_H``), imperfection amplitude, quadrature
+    degree, augmentation ``c`` (0: the paper's plain P2/P0)."""
 
-    h: float = 0.0354
+    h: float = DEFAULT_H
     imperfection: float = 2.5e-5
     quadrature_degree: int = 4
     augmentation: float = 1.0

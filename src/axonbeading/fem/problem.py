@@ -190,6 +190,10 @@ class AxonProblem:
         return {"delta_r": delta_r(outer), "energy_ratio": self.energy() / self.reference_energy(),
                 "cortex_bulge": bulge, "cortex_neck": neck}
 
+    def inertia(self) -> int:
+        """The number of unstable directions at the last factorisation (its inertia; no eigen solve)."""
+        return unstable_directions(self.solver, self.n_pressure)
+
     def stability(self) -> Stability:
         """Inertia of the last factorisation and the two eigenvalues nearest 0, with the critical mode:
         the displacement part of the eigenvector of the smaller, scaled to ``max |u_R| = 1`` (Newton recovers the pressure).

@@ -35,11 +35,22 @@ import numpy as np
 from ..damage import DamageProfile, find_beads
 from ..model import Axon, ParameterError
 
-__all__ = ["CONTINUATIONS", "PARAMETER", "run_axon", "frozen_prediction", "envelope_prediction", "bead_rows", "bead_history", "onset_spacing",
+__all__ = ["CONTINUATIONS", "PARAMETER", "DEFAULT_WAVELENGTHS", "default_length", "run_axon", "frozen_prediction", "envelope_prediction", "bead_rows", "bead_history", "onset_spacing",
            "run_damage", "width_study", "write_report"]
 
 PARAMETER = {"deepen": "mu_damaged", "advance": "front"}  # the profile parameter each continuation varies
 CONTINUATIONS = tuple(PARAMETER)
+DEFAULT_WAVELENGTHS = 12  # the default axon: this many critical wavelengths of the healthy axon
+
+
+def default_length(axon: Axon) -> float:
+    """``DEFAULT_WAVELENGTHS x 2 pi / k_cr`` of the homogeneous axon (``ParameterError`` if it has no critical wavelength)."""
+    from ..linear import critical_point
+
+    cp = critical_point(axon)
+    if not cp.k_cr:
+        raise ParameterError("length: this axon has no critical wavelength to default to; give the length")
+    return DEFAULT_WAVELENGTHS * 2 * math.pi / cp.k_cr
 
 
 def run_axon(summary: dict) -> Axon:

@@ -26,7 +26,33 @@ from ..model import Axon, Mode
 
 from .onset import fem_onset
 
-__all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "continue_with_profiles", "check_resume"]
+__all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "continue_with_profiles", "check_resume", "delta_r_at"]
+
+
+def delta_r_at(mu, delta_r, at: float) -> float:
+    """``Delta r`` at ``mu = at`` on a branch (arrays ``mu``, ``delta_r`` of its points): a branch point within 1e-9,
+    else the shape-preserving cubic (PCHIP) in ``log mu`` through the points, on the last part of the branch along
+    which ``mu`` increases; NaN outside the branch."""
+    from scipy.interpolate import PchipInterpolator
+
+    mu, dr = np.asarray(mu, dtype=float), np.asarray(delta_r, dtype=float)
+    near = np.flatnonzero(np.abs(mu / at - 1) <= 1e-9)
+    if near.size:
+        return float(dr[near[-1]])
+    start = len(mu) - 1
+    while start > 0 and mu[start - 1] < mu[start]:
+        start -= 1
+    s, d = np.log(mu[start:]), dr[start:]
+    if len(s) < 2 or not s[0] <= math.log(at) <= s[-1]:
+        return math.nan
+    return float(PchipInterpolator(s, d)(math.log(at)))
+
+
+def _finite(value) -> bool:
+    try:
+        return math.isfinite(float(value))
+    except (TypeError, ValueError):
+        return False
 
 
 def onset_from_branch(rows, bifurcations) -> float | None:
@@ -35,8 +61,9 @@ def onset_from_branch(rows, bifurcations) -> float | None:
     refined by a parabola in ``log mu``; None if the smallest eigenvalue has no pronounced dip."""
     if bifurcations:
         return float(bifurcations[0])
+    rows = [r for r in rows if _finite(r["min_eigenvalue"])]  # the points with eigenvalues (eigenvalue_every)
     ev = np.array([r["min_eigenvalue"] for r in rows], dtype=float)
-    if len(ev) < 3 or not np.isfinite(ev).any():
+    if len(ev) < 3:
         return None
     i = int(np.nanargmin(ev))
     if i == 0 or i == len(ev) - 1 or ev[i] > 0.1 * np.nanmax(ev[: i + 1]):
@@ -121,19 +148,23 @@ def check_resume(params_file: Path, mine: dict, defaults: dict | None = None) ->
 
 
 def _check_resume(params_file: Path, mine: dict, k):
-    saved = check_resume(params_file, {**mine, **({} if k is None else {"k": k})})
+    saved = check_resume(params_file, {**mine, **({} if k is None else {"k": k})}, defaults={"augmentation": 1.0})
     return saved["k"]
 
 
 def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation = Discretisation(), mu_max: float = 2000.0,
                    mu_min: float = 1.0, resume: bool = False, ds: float = 0.2, method: str = "arclength", progress=None, comm=None,
-                   save_at=()) -> dict:
+                   save_at=(), eigenvalues: bool = True, eigenvalue_every: int = 1) -> dict:
     """Continue one cell (wave number ``k``, default the critical ``k_cr``) from mu = 1 to ``mu_max``; returns the
     summary dict (also in ``summary.json``).
 
     ``mu_min``: the linear threshold is the smallest neutral mu above it (``linear``).  ``save_at``:
     values of mu at which the fields are written to ``state_mu<value>.xdmf`` (at the first accepted
-    point at or beyond each value); the final state is always in ``final_state.xdmf``.
+    point at or beyond each value); the final state is always in ``final_state.xdmf``.  ``eigenvalues=False``: no
+    stability along the branch (the ``stable`` and eigenvalue columns stay empty; for the plain P2/P0 formulation,
+    ``disc.augmentation = 0``, whose spurious negative modes past the onset would be taken for events);
+    ``eigenvalue_every``: the smallest eigenvalues at every this-many-th point only (the inertia at every point; events
+    are located with the eigenvalues), ``Settings.eigenvalue_every``.
     """
     from mpi4py import MPI
 
@@ -144,7 +175,7 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     comm = MPI.COMM_WORLD if comm is None else comm
     out = Path(out)
     params_file = out / "params.json"
-    mine = {**axon.parameters(), "h": disc.h, "imperfection": disc.imperfection, "mu_max": mu_max}
+    mine = {**axon.parameters(), "h": disc.h, "imperfection": disc.imperfection, "augmentation": disc.augmentation, "mu_max": mu_max}
     if resume and params_file.exists():
         k = _check_resume(params_file, mine, k)
     if k is None:
@@ -158,8 +189,9 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         versions = {name: version(name) for name in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
         write_json(params_file, {"parameters": {**mine, "k": k, "mu_min": mu_min, "length": problem.domain.length},
                                  "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})
-    settings = Settings(start=1.0, stop=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5,
-                        switch_amplitude=2e-2 if disc.imperfection == 0 else 0.0)
+    settings = Settings(start=1.0, stop=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5, eigenvalues=eigenvalues,
+                        eigenvalue_every=eigenvalue_every,
+                        switch_amplitude=2e-2 if disc.imperfection == 0 and eigenvalues else 0.0)
     done = checkpointed_rows(out, comm.rank) if resume else []  # the points a resume keeps
     # fields at mu up to the last kept point were written before the interruption
     pending = [v for v in sorted(float(v) for v in save_at) if not done or v > done[-1]["mu"] * (1 + 1e-9)]
@@ -175,10 +207,10 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     onset_dip = None
     if disc.imperfection > 0 and np.isfinite(linear) and mu_max >= 1.05 * linear:
         # the imperfection rounds the bifurcation: locate it on the perfect axon, same mesh and k
-        onset_dip = onset
+        onset_dip = onset if eigenvalue_every == 1 else None  # the dip needs the eigenvalues at consecutive points
         onset = fem_onset(axon, mode, disc, out / "onset_check", linear=linear, comm=comm, resume=resume)
     summary = {
-        **axon.parameters(), "k": k, "h": disc.h, "imperfection": disc.imperfection,
+        **axon.parameters(), "k": k, "h": disc.h, "imperfection": disc.imperfection, "augmentation": disc.augmentation,
         "onset_mu": onset, "onset_mu_imperfect_branch": onset_dip, "linear_mu": linear if np.isfinite(linear) else None,
         "relative_difference": (onset / linear - 1) if onset and np.isfinite(linear) else None,
         "points": len(rows), "dofs": problem.dofs, "mu_reached": rows[-1]["mu"] if rows else None,

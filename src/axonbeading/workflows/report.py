@@ -168,7 +168,11 @@ def _markdown(plan, results, timings, versions) -> str:
     fem = [results.get(f"postbuckle_rho{rho:g}") for rho in paper.FIGURE_RHOS]
     if all(fem):
         md += ["## Post-buckling by finite elements (Figs. 5 - 8)", "",
-               f"DOLFINx, P2 displacement / P0 pressure, structured mesh h = {plan.h:g}, imperfection 2.5e-5, one "
+               f"DOLFINx, P2 displacement / P0 pressure, structured mesh h = {plan.h:g} ("
+               + ("the paper's mesh" if plan.h == paper.PAPER_H else
+                  ("this package's default mesh" if plan.h == paper.DEFAULT_H else "not the default mesh")
+                  + f"; the paper's is h = {paper.PAPER_H:g}")
+               + "; its discretisation error: the section below), imperfection 2.5e-5, one "
                "wavelength 2 pi/k_cr, periodic in Z, pseudo-arclength continuation in log mu; stability of every state from "
                "the inertia of the LDL^T factorisation and the smallest eigenvalues (SLEPc). The onset is the zero crossing "
                "of the smallest eigenvalue of the perfect axon on the same mesh.", "",
@@ -184,6 +188,8 @@ def _markdown(plan, results, timings, versions) -> str:
                "![animation](figures/animation_rho0.9.gif)", "",
                "Run folders (branch.csv, profiles.npz, XDMF fields for ParaView, checkpoints): "
                + ", ".join(f"`{f['run_dir']}`" for f in fem) + ".", ""]
+    if results.get("discretisation"):
+        md += _discretisation_section(results["discretisation"], plan)
     pr = lin["printed_a12"]
     md += ["## Errors in the printed formulas, and what was used instead", "",
            "* **Eq. (A12)** (with A11): the printed bifurcation condition det(Sigma - Z Omega) = 0 drops a factor rho. With the "
@@ -203,6 +209,73 @@ def _markdown(plan, results, timings, versions) -> str:
            markdown_table([(k, f"{v:.1f} s") for k, v in timings.items()] + [("total", f"{sum(timings.values()):.1f} s")], ["step", "run time"]),
            "", "Tables behind the figures: `tables/*.csv`; per-step results: `data/*.json`.", ""]
     return "\n".join(md)
+
+
+def _discretisation_section(d: dict, plan) -> list:
+    """The onset and Delta r on several meshes, with and without the augmented term, against the finest augmented run."""
+    import math
+
+    rows, mus = d["rows"], d["mus"]
+    aug = [r for r in rows if r["augmentation"] > 0]
+    ref = min(aug, key=lambda r: r["h"])
+    name = {True: "augmented (this package)", False: "plain P2/P0 (the paper's)"}
+
+    def value(r, key):
+        v = r.get(key)
+        return v if v is not None and math.isfinite(v) else None
+
+    def cell(r, key, spec=".6f"):
+        v = value(r, key)
+        return "not reached" if v is None else format(v, spec)
+
+    def diff(r, key, spec="+.1e"):
+        if r is ref:
+            return "reference"
+        a, b = value(r, key), value(ref, key)
+        return "" if a is None or b is None else format(a - b, spec)
+
+    dr = [f"delta_r_{mu:g}" for mu in mus]
+    table = [(f"{r['h']:g}", name[r["augmentation"] > 0], r["dofs"], cell(r, "onset_mu"), *(cell(r, k) for k in dr),
+              diff(r, "onset_mu", "+.2e"), *(diff(r, k) for k in dr)) for r in rows]
+    md = ["## Discretisation error of the FEM numbers", "",
+          f"The axon rho = {d['rho']:g}, lambda_a = {d['lambda_a']:g} (imperfection 2.5e-5, k = k_cr) on every mesh, with the "
+          "augmented term and without it (the paper's formulation), against the finest mesh with the augmented term. "
+          "The onset is the perfect axon's on the same mesh (the linear value is "
+          f"{ref['linear_mu']:.6f}); Delta r at mu = {', '.join(f'{mu:g}' for mu in mus)} is read off the branch (a branch "
+          "point, or the shape-preserving cubic in log mu through the points). The plain runs take steps of at most "
+          f"{plan.plain_ds:g} (0.2 for the others): with larger ones they leave the beaded branch past the onset for the "
+          "unstable near-straight one.", "",
+          markdown_table(table, ["h", "formulation", "dofs", "onset mu", *(f"Delta r({mu:g})" for mu in mus), "onset - reference",
+                                 *(f"Delta r({mu:g}) - reference" for mu in mus)]), ""]
+    stops = [r for r in rows if r["mu_reached"] is not None and r["mu_reached"] < max(mus) * (1 - 1e-9)]
+    if stops:
+        md += ["Runs that stop before mu = " + f"{max(mus):g} (Newton fails on the branch even with the smallest step): "
+               + "; ".join(f"{name[r['augmentation'] > 0]}, h = {r['h']:g}: at mu = {r['mu_reached']:.6g} (Delta r = "
+                           f"{r['delta_r_reached']:.4f})" for r in stops) + ".", ""]
+    mine = next((r for r in aug if r["h"] == plan.h), None)
+    finer = next((r for r in aug if abs(r["h"] * 2 ** 0.5 / plan.h - 1) < 0.01), None)
+    if mine and finer:
+        md += [f"**This report's mesh** (h = {plan.h:g}) against h/sqrt(2) = {finer['h']:g}: the onset changes by "
+               f"{finer['onset_mu'] - mine['onset_mu']:+.2e} and Delta r by "
+               + ", ".join(f"{finer[k] - mine[k]:+.1e} at mu = {mu:g}" for k, mu in zip(dr, mus))
+               + ": the discretisation error of its FEM numbers.", ""]
+    plain = next((r for r in rows if r["augmentation"] == 0 and r["h"] == paper.PAPER_H), None)
+    if plain is not None:
+        same = next((r for r in aug if r["h"] == paper.PAPER_H), None)
+        parts = []
+        for k, mu in zip(dr, mus):
+            a, b = value(plain, k), value(ref, k)
+            if a is None:
+                parts.append(f"does not reach mu = {mu:g}")
+                continue
+            text = f"gives Delta r({mu:g}) = {a:.5f}, {a - b:+.2e} ({100 * (a - b) / b:+.1f} %) from the reference {b:.5f}"
+            if same is not None and value(same, k) is not None:
+                text += f" (the augmented term on the same mesh: {value(same, k) - b:+.1e})"
+            parts.append(text)
+        md += [f"**The paper's amplitudes.** Its formulation on its mesh (plain P2/P0, h = {paper.PAPER_H:g}) "
+               + "; it ".join(parts) + ". The paper's Fig. 5 carries errors of this size; the augmented formulation's "
+               "are those of the table.", ""]
+    return md
 
 
 def _tension_section(ten: dict) -> list:

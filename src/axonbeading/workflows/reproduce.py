@@ -48,14 +48,20 @@ class Plan:
     strain_grid: tuple = (0.3, 1.0, 8)  # (start, stop, count) of lambda_theta and of lambda_z (rho = 0.9, Gamma = 0)
     capillary_length: float = 30.0  # the tethered axon of the capillary FEM run (units of Ro)
     capillary_h: float = 0.3
+    error_rho: float = 0.9  # the discretisation-error table: its axon (lambda_a = paper.LAMBDA_FEM) ...
+    error_hs: tuple = (0.1, 0.0707)  # ... its meshes ...
+    error_augmentations: tuple = (1.0,)  # ... its formulations (1: this package's augmented term; 0: the paper's plain P2/P0) ...
+    error_mus: tuple = (700.0, 2000.0)  # ... and where it reads Delta r
+    plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     expected_minutes: float = 0.0
 
 
-QUICK = Plan("quick", h=0.1, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
+QUICK = Plan("quick", h=paper.DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
              azimuthal_points=40, expected_minutes=2.5)
-FULL = Plan("full", h=0.0354, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
+FULL = Plan("full", h=paper.PAPER_H, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
-            capillary_length=40.0, capillary_h=0.2, expected_minutes=11)
+            capillary_length=40.0, capillary_h=0.2, error_hs=(0.1, 0.05, 0.0354, 0.025), error_augmentations=(1.0, 0.0),
+            expected_minutes=11)
 
 #: The axon of the capillary FEM run (weak activity) and the end of its continuation in Gamma.
 CAPILLARY_AXON, CAPILLARY_GAMMA = Axon(0.9, 0.9, mu=2.0), 8.0
@@ -198,6 +204,43 @@ def step_pitchfork(plan: Plan, out: Path, progress) -> dict:
     return res
 
 
+def step_discretisation(plan: Plan, out: Path, progress) -> dict:
+    """The discretisation error of the FEM numbers: the onset and Delta r at ``plan.error_mus`` of the axon
+    ``(plan.error_rho, LAMBDA_FEM)`` on every mesh of ``plan.error_hs``, with every formulation of
+    ``plan.error_augmentations``.  The run of the post-buckling step is reused where it is the same run.
+
+    The plain P2/P0 runs (augmentation 0) go without the stability and with steps of at most ``plan.plain_ds``:
+    with the default step the predictor past the onset lands nearer the unstable near-straight branch, which Newton
+    then follows (Delta r ~ 2e-4 at mu = 2000 on every mesh tried).  Where such a run stops (Newton fails on the
+    plain branch) the point reached is recorded and the values beyond it are missing."""
+    from ..fem.forms import Discretisation
+    from ..plotting.postbuckling import read_branch
+    from .postbuckle import delta_r_at, run_postbuckle
+
+    rows = []
+    for c in plan.error_augmentations:
+        for h in plan.error_hs:
+            if c == 1.0 and h == plan.h and plan.error_rho in paper.FIGURE_RHOS and max(plan.error_mus) <= plan.mu_max:
+                run_dir = out / "runs" / f"rho{plan.error_rho:g}"  # done by step_postbuckle, same parameters
+                summary = json.loads((run_dir / "summary.json").read_text())
+            else:
+                run_dir = out / "runs" / "discretisation" / f"h{h:g}_c{c:g}"
+                summary = run_postbuckle(paper.fem_axon(plan.error_rho), run_dir, disc=Discretisation(h=h, augmentation=c),
+                                         mu_max=max(plan.error_mus), resume=has_checkpoint(run_dir), eigenvalues=c > 0,
+                                         ds=0.2 if c > 0 else plan.plain_ds)
+                if summary["error"] and c > 0:
+                    raise RuntimeError(summary["error"])
+            branch = read_branch(run_dir / "branch.csv")
+            rows.append({"h": h, "augmentation": c, "dofs": summary["dofs"], "onset_mu": summary["onset_mu"],
+                         "linear_mu": summary["linear_mu"], "mu_reached": summary["mu_reached"],
+                         "delta_r_reached": summary["delta_r_final"],
+                         **{f"delta_r_{mu:g}": delta_r_at(branch["mu"], branch["delta_r"], mu) for mu in plan.error_mus},
+                         "run_dir": str(run_dir.relative_to(out))})
+            progress()
+    write_csv(out / "tables" / "discretisation.csv", rows, list(rows[0]))
+    return {"rho": plan.error_rho, "lambda_a": paper.LAMBDA_FEM, "mus": list(plan.error_mus), "rows": rows}
+
+
 def step_figures(plan: Plan, out: Path, progress) -> dict:
     """Figs. 5-8 and the animations from the two post-buckling runs."""
     from ..plotting.postbuckling import load_run, write_figures
@@ -272,7 +315,8 @@ def step_tension(plan: Plan, out: Path, progress) -> dict:
 def _steps(plan):
     steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5)]
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
-    steps += [("pitchfork", step_pitchfork, 1), ("figures", step_figures, 1)]
+    steps += [("discretisation", step_discretisation, len(plan.error_hs) * len(plan.error_augmentations)),
+              ("pitchfork", step_pitchfork, 1), ("figures", step_figures, 1)]
     return steps
 
 

@@ -1,0 +1,482 @@
+"""Parameter sweeps on Dask's distributed scheduler: one task = one run folder of a single-run workflow.
+
+A sweep is the Cartesian product of parameter lists (``expand``) for one task kind (``TASKS``:
+``critical``, ``postbuckle``, ``damage``).  Each task runs the existing workflow
+(``critical_point``, ``run_postbuckle``, ``run_damage``) in its own folder with that workflow's
+layout and resume, on one MPI rank (``COMM_SELF``) and one thread, inside a Dask worker.
+
+Sweep folder ``out/``::
+
+    sweep.json       the task kind, the grid, the extra outputs; a resume must match it
+    tasks/<id>/      the task's run folder, plus task.json: parameters, status (ok | failed), the
+                     summary numbers, the error, seconds, attempts, worker
+    sweep.csv        one row per task: its parameters, status, numbers, error (rewritten atomically
+                     from the task.json files as tasks finish, so no task is ever counted twice)
+    *.png / *.pdf    phase diagrams (``plotting.sweep``)
+
+Robustness: a task that raises is recorded as ``failed`` with its error and the sweep goes on; a
+worker that dies has its task rerun on another worker by the scheduler (Dask's
+``allowed-failures``), and the rerun resumes from the task's checkpoint; a task already recorded
+``ok`` returns its record without running again.  ``resume=True`` skips the ``ok`` tasks and
+resumes the others from their checkpoints.
+
+The folder must be visible to every worker (a shared file system on a cluster).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import socket
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..io import write_csv, write_json
+from ..paper import DEFAULT_H
+from ..model import ParameterError, check_gamma, check_lambda_a, check_m, check_mu, check_rho, check_stretch
+
+__all__ = ["TASKS", "TaskKind", "SweepSpec", "expand", "check_tasks", "run_task", "run_sweep", "read_table", "task_id", "THREAD_VARIABLES"]
+
+#: Thread pools of BLAS / OpenMP (MUMPS) held to one thread in a task (set before the FEM libraries load).
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _range(check, text):
+    """A model check (``model.check_*``) whose message also names the valid range."""
+    def conv(value):
+        try:
+            return check(value)
+        except (ParameterError, TypeError, ValueError) as exc:
+            raise ParameterError(f"{exc} (valid: {text})") from None
+    return conv
+
+
+def _number(name, low, high=math.inf, low_open=True):
+    """A checker of a number in ``(low, high]`` (``[low, high]`` with ``low_open=False``), the message naming both."""
+    text = f"in {'(' if low_open else '['}{low:g}, {high:g}]" if math.isfinite(high) else f"{'>' if low_open else '>='} {low:g}"
+
+    def check(value):
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            x = math.nan
+        if not (math.isfinite(x) and (x > low if low_open else x >= low) and x <= high):
+            raise ParameterError(f"{name} must be {text}, got {value!r}")
+        return x
+    return check
+
+
+def _choice(name, options):
+    def check(value):
+        if value not in options:
+            raise ParameterError(f"{name} must be one of {', '.join(options)}, got {value!r}")
+        return value
+    return check
+
+
+#: Every parameter a task can take: its check (raising ``ParameterError`` with the valid range).
+CHECKS = {
+    "rho": _range(check_rho, "rho in (0, 1)"), "lambda_a": _range(check_lambda_a, "lambda_a in (0, 1]"),
+    "lambda_theta": _range(lambda v: check_stretch(v, "lambda_theta"), "lambda_theta in (0, 1]"),
+    "lambda_z": _range(lambda v: check_stretch(v, "lambda_z"), "lambda_z in (0, 1]"),
+    "gamma": _range(check_gamma, "gamma >= 0"), "m": _range(check_m, "m an integer >= 0"),
+    "mu_min": _number("mu_min", 0, low_open=False), "k": _number("k", 0), "h": _number("h", 0, 0.5),
+    "mu_max": _number("mu_max", 1), "imperfection": _number("imperfection", 0, low_open=False), "ds": _number("ds", 0),
+    "profile": _choice("profile", ("uniform", "front", "ramp", "lesion")),
+    "mu_healthy": _range(check_mu, "mu_healthy > 0"), "mu_damaged": _range(check_mu, "mu_damaged > 0"),
+    "front": _number("front", 0, low_open=False), "centre": _number("centre", 0, low_open=False),
+    "end": _number("end", 0, low_open=False), "width": _number("width", 0), "length": _number("length", 0),
+    "continue": _choice("continue", ("deepen", "advance")), "front_stop": _number("front_stop", 0, low_open=False),
+}
+STRINGS = {"profile", "continue"}  # parameters that are words, not numbers
+
+
+@dataclass(frozen=True)
+class TaskKind:
+    """One kind of task: its parameters (name -> default; ``None``: not set, ``REQUIRED``: must be given), the
+    numbers it reports (the columns of ``sweep.csv`` after the parameters) and ``run(params, folder, resume, spec)``
+    returning them."""
+
+    name: str
+    parameters: dict
+    columns: tuple
+    run: Callable
+    describe: str
+    validate: Callable  # (params) -> None, raising ParameterError: the model objects of one task, built before any work
+
+
+REQUIRED = "required"
+_STRAIN = {"rho": REQUIRED, "lambda_a": None, "lambda_theta": None, "lambda_z": None}
+
+
+def _axon(params, mu=None):
+    from ..model import Axon
+
+    la, lt, lz = params.get("lambda_a"), params.get("lambda_theta"), params.get("lambda_z")
+    if la is None and (lt is None or lz is None):
+        raise ParameterError("the active strain needs lambda_a, or both lambda_theta and lambda_z (each in (0, 1])")
+    if la is not None and lt is not None and lz is not None:
+        raise ParameterError("give lambda_a or (lambda_theta, lambda_z), not all three")
+    return Axon(params["rho"], la, lambda_theta=lt, lambda_z=lz, gamma=params.get("gamma", 0.0), mu=mu)
+
+
+def _check_axon(params) -> None:
+    _axon(params)
+
+
+def _check_damage(params) -> None:
+    from ..damage import DamageProfile
+
+    _axon(params, params["mu_healthy"])
+    if params["length"] is not None:  # else the default length needs the critical point: checked when the task runs
+        kind = params["profile"]
+        DamageProfile(params["length"], params["mu_healthy"], params["mu_damaged"], kind,
+                      position=params["centre"] if kind == "lesion" else params["front"], width=params["width"], end=params["end"])
+
+
+def _run_critical(params, folder: Path, resume: bool, spec) -> dict:
+    from ..linear import critical_point
+
+    cp = critical_point(_axon(params), params["m"], params["mu_min"])
+    numbers = {"k_cr": cp.k_cr, "mu_cr": cp.mu_cr, "wavelength": cp.wavelength, "critical_status": cp.status}
+    write_json(folder / "summary.json", {**params, **numbers})
+    return numbers
+
+
+class TaskStopped(RuntimeError):
+    """A task whose run stopped (a continuation that could not go on): its message, and the numbers it has."""
+
+    def __init__(self, message: str, numbers: dict):
+        super().__init__(message)
+        self.numbers = numbers
+
+
+def _fem_on_this_rank():
+    """``MPI.COMM_SELF``, with PETSc initialised on it: the workers of ``dask-mpi`` are ranks of one MPI job, and
+    PETSc's initialisation, collective over its world (``COMM_WORLD`` by default), would wait forever for the other
+    ranks (the scheduler, workers busy elsewhere).  A no-op if PETSc is already initialised in this process."""
+    import dolfinx_solver  # noqa: F401  (orders the bundled MPI first)
+    import petsc4py
+    from mpi4py import MPI
+
+    petsc4py.init(comm=MPI.COMM_SELF)
+    return MPI.COMM_SELF
+
+
+def _run_postbuckle(params, folder: Path, resume: bool, spec) -> dict:
+    comm = _fem_on_this_rank()
+
+    from ..fem.forms import Discretisation
+    from .postbuckle import delta_r_at, run_postbuckle
+
+    axon = _axon(params)
+    disc = Discretisation(h=params["h"], imperfection=params["imperfection"])
+    s = run_postbuckle(axon, folder, k=params["k"], disc=disc, mu_max=params["mu_max"], mu_min=params["mu_min"], resume=resume,
+                       ds=params["ds"], comm=comm)
+    numbers = {key: s[key] for key in ("k", "onset_mu", "linear_mu", "relative_difference", "mu_reached", "delta_r_final",
+                                       "points", "dofs")}
+    numbers["bead_spacing"] = 2 * math.pi / s["k"]
+    if s["points"]:
+        from ..plotting.postbuckling import read_branch
+
+        branch = read_branch(folder / "branch.csv")
+        numbers["stable_all"] = bool(np.all(branch["stable"]))
+        for mu in spec.delta_r_at:
+            numbers[f"delta_r_at_{mu:g}"] = delta_r_at(branch["mu"], branch["delta_r"], mu)
+    if s["error"]:
+        raise TaskStopped(f"continuation stopped at mu = {s['mu_reached']}: {s['error']}", numbers)
+    return numbers
+
+
+def _run_damage(params, folder: Path, resume: bool, spec) -> dict:
+    comm = _fem_on_this_rank()
+
+    from ..damage import DamageProfile
+    from .damage import default_length, run_damage
+
+    axon = _axon(params, params["mu_healthy"])
+    length = params["length"] if params["length"] is not None else default_length(_axon(params))
+    kind = params["profile"]
+    position = params["centre"] if kind == "lesion" else params["front"]
+    profile = DamageProfile(length, params["mu_healthy"], params["mu_damaged"], kind, position=position, width=params["width"],
+                            end=params["end"])
+    mode = params["continue"]
+    stop = params["mu_damaged"] if mode == "deepen" else params["front_stop"]
+    s = run_damage(axon, profile, folder, mode, stop, params["h"], params["ds"], resume, comm=comm)
+    spacings = s.get("bead_spacings") or []
+    k_cr = _critical_k(_axon(params))
+    numbers = {"onset": s["onset"], "onset_position": s.get("onset_position"), "linear_onset": s["linear_onset"],
+               "envelope_onset": s["envelope_onset"], "n_beads": s.get("n_beads"), "length": length,
+               "mean_spacing": float(np.mean(spacings)) if spacings else None,
+               "spacing_ratio": float(np.mean(spacings)) * k_cr / (2 * math.pi) if spacings and k_cr else None,
+               "points": s["points"]}
+    if s["error"]:
+        raise TaskStopped(f"continuation stopped: {s['error']}", numbers)
+    return numbers
+
+
+def _critical_k(axon):
+    from ..linear import critical_point
+
+    return critical_point(axon).k_cr
+
+
+TASKS = {
+    "critical": TaskKind("critical", {**_STRAIN, "gamma": 0.0, "m": 0, "mu_min": 1.0},
+                         ("k_cr", "mu_cr", "wavelength", "critical_status"), _run_critical,
+                         "critical point of the straight axon (linear stability)", _check_axon),
+    "postbuckle": TaskKind("postbuckle", {**_STRAIN, "gamma": 0.0, "k": None, "h": DEFAULT_H, "mu_max": 2000.0, "mu_min": 1.0,
+                                          "imperfection": 2.5e-5, "ds": 0.2},
+                           ("k", "bead_spacing", "onset_mu", "linear_mu", "relative_difference", "mu_reached", "delta_r_final",
+                            "stable_all", "points", "dofs"), _run_postbuckle,
+                           "finite-element post-buckling of one periodic cell, continued in mu", _check_axon),
+    "damage": TaskKind("damage", {**_STRAIN, "profile": "front", "mu_healthy": REQUIRED, "mu_damaged": REQUIRED, "front": None,
+                                  "centre": None, "width": None, "end": None, "length": None, "continue": "deepen",
+                                  "front_stop": 0.0, "h": 0.1, "ds": 0.1},
+                       ("onset", "onset_position", "linear_onset", "envelope_onset", "n_beads", "mean_spacing", "spacing_ratio",
+                        "length", "points"), _run_damage, "a damaged stretch of a tethered axon (deepen or advance)",
+                       _check_damage),
+}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A sweep: the task kind, the values of each parameter (a list; one value is fixed, more are a grid axis) and the
+    values of mu at which ``postbuckle`` tasks report Delta r (``delta_r_at_<mu>`` columns)."""
+
+    task: str
+    grid: dict
+    delta_r_at: tuple = ()
+
+    def __post_init__(self):
+        if self.task not in TASKS:
+            raise ParameterError(f"task must be one of {', '.join(TASKS)}, got {self.task!r}")
+        kind = TASKS[self.task]
+        unknown = [name for name in self.grid if name not in kind.parameters]
+        if unknown:
+            raise ParameterError(f"{', '.join(unknown)}: not a parameter of task {self.task} "
+                                 f"(its parameters: {', '.join(kind.parameters)})")
+        grid = {}
+        for name, values in self.grid.items():
+            values = [values] if isinstance(values, (str, int, float)) else list(values)
+            if not values:
+                raise ParameterError(f"{name}: the grid has no points (give start:stop:count with count >= 1, or values)")
+            grid[name] = [CHECKS[name](v) for v in values]
+        missing = [name for name, default in kind.parameters.items() if default == REQUIRED and name not in grid]
+        if missing:
+            raise ParameterError(f"task {self.task} needs {', '.join(missing)}")
+        object.__setattr__(self, "grid", grid)
+        if self.delta_r_at and self.task != "postbuckle":
+            raise ParameterError("delta_r_at: only the postbuckle task reports Delta r at given mu")
+        object.__setattr__(self, "delta_r_at", tuple(CHECKS["mu_max"](v) for v in self.delta_r_at))
+
+    @property
+    def axes(self) -> list:
+        """The parameters with more than one value (the axes of the phase diagrams), in the order given."""
+        return [name for name, values in self.grid.items() if len(values) > 1]
+
+    @property
+    def columns(self) -> list:
+        extra = [f"delta_r_at_{mu:g}" for mu in self.delta_r_at]
+        return [*TASKS[self.task].columns, *extra]
+
+    def to_dict(self) -> dict:
+        return {"task": self.task, "grid": self.grid, "delta_r_at": list(self.delta_r_at)}
+
+
+def _fmt(value) -> str:
+    return value if isinstance(value, str) else f"{value:.8g}"
+
+
+def task_id(params: dict, axes) -> str:
+    """The folder name of a task: its values of the varying parameters (``rho0.8_lambda_a0.3``), ``task`` if none vary."""
+    return "_".join(f"{name}{_fmt(params[name])}" for name in axes) or "task"
+
+
+def expand(spec: SweepSpec) -> list[tuple[str, dict]]:
+    """The tasks of a sweep: ``(id, parameters)`` for every point of the product of the parameter lists (the defaults
+    of the task kind for the others), in the order of the grid (the last axis fastest)."""
+    kind = TASKS[spec.task]
+    names = list(spec.grid)
+    tasks = []
+    for combo in itertools.product(*(spec.grid[n] for n in names)):
+        params = {name: default for name, default in kind.parameters.items()}
+        params.update(zip(names, combo))
+        tasks.append((task_id(params, spec.axes), params))
+    return tasks
+
+
+def check_tasks(spec: SweepSpec) -> list[tuple[str, dict]]:
+    """``expand(spec)``, each task's model objects built once (``TaskKind.validate``): bad input is one
+    ``ParameterError`` naming the task before anything runs."""
+    tasks = expand(spec)
+    for tid, params in tasks:
+        try:
+            TASKS[spec.task].validate(params)
+        except ParameterError as exc:
+            raise ParameterError(f"task {tid}: {exc}") from None
+    return tasks
+
+
+def _record(folder: Path) -> dict | None:
+    path = folder / "task.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or exc.__class__.__name__
+    return text if isinstance(exc, (ParameterError, RuntimeError)) else f"{exc.__class__.__name__}: {text}"
+
+
+def run_task(spec_dict: dict, params: dict, folder: str) -> dict:
+    """Run one task in ``folder`` (on a Dask worker): its record (also ``task.json``).
+
+    A record ``ok`` already there is returned as it is (a rerun after a lost result counts nothing twice); otherwise the
+    task runs, resuming from the folder's checkpoint if there is one.  Any exception is the record's ``error`` (its
+    traceback in ``error.txt``), status ``failed``."""
+    for name in THREAD_VARIABLES:  # before the first import of PETSc / MUMPS in this process
+        os.environ.setdefault(name, "1")
+    from ..continuation.store import has_checkpoint
+
+    spec = SweepSpec(spec_dict["task"], spec_dict["grid"], tuple(spec_dict["delta_r_at"]))
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    previous = _record(folder)
+    if previous and previous["status"] == "ok" and previous["parameters"] == params:
+        return previous
+    attempts = (previous or {}).get("attempts", 0) + 1
+    record = {"parameters": params, "status": "running", "attempts": attempts, "worker": f"{socket.gethostname()}:{os.getpid()}",
+              "numbers": {}, "error": None, "seconds": None}
+    write_json(folder / "task.json", record)
+    t0 = time.perf_counter()
+    try:
+        record["numbers"] = TASKS[spec.task].run(params, folder, has_checkpoint(folder), spec)
+        record["status"] = "ok"
+    except Exception as exc:  # recorded, never raised: the sweep goes on (a stopped run keeps its numbers)
+        record.update(status="failed", error=_one_line(exc), numbers=getattr(exc, "numbers", {}))
+        (folder / "error.txt").write_text(traceback.format_exc())
+    record["seconds"] = time.perf_counter() - t0
+    write_json(folder / "task.json", record)
+    return record
+
+
+def read_table(out) -> list[dict]:
+    """The rows of ``sweep.csv`` built from the task records in ``out/tasks`` (one per task of the sweep)."""
+    out = Path(out)
+    spec = _load_spec(out)
+    rows = []
+    for tid, params in expand(spec):
+        rec = _record(out / "tasks" / tid) or {"status": "pending", "numbers": {}, "error": None, "seconds": None, "attempts": 0}
+        rows.append({"task": tid, **params, "status": rec["status"], **{c: rec["numbers"].get(c) for c in spec.columns},
+                     "seconds": rec["seconds"], "attempts": rec["attempts"], "error": rec["error"] or ""})
+    return rows
+
+
+def _load_spec(out: Path) -> SweepSpec:
+    d = json.loads((out / "sweep.json").read_text())
+    return SweepSpec(d["task"], d["grid"], tuple(d["delta_r_at"]))
+
+
+def write_table(out) -> Path:
+    """``sweep.csv`` from the task records (atomic)."""
+    out = Path(out)
+    rows = read_table(out)
+    return write_csv(out / "sweep.csv", [{k: ("" if v is None else v) for k, v in r.items()} for r in rows], list(rows[0]))
+
+
+def _client(scheduler, workers: int, threads_per_worker: int, timeout: float):
+    """A ``distributed.Client``: on the cluster at ``scheduler`` (an address, or a scheduler file as ``dask-mpi`` writes;
+    ``OSError`` naming it if unreachable within ``timeout`` seconds), or on a ``LocalCluster`` of ``workers`` processes started here (closed with the client)."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        is_file = "://" not in scheduler and (scheduler.endswith(".json") or Path(scheduler).is_file())
+        if is_file and not Path(scheduler).is_file():
+            raise OSError(f"scheduler file {scheduler} does not exist (give an address tcp://host:port or a scheduler file)")
+        try:
+            if is_file:
+                return Client(scheduler_file=scheduler, timeout=f"{timeout}s")
+            return Client(scheduler, timeout=f"{timeout}s")
+        except (OSError, TimeoutError) as exc:
+            raise OSError(f"scheduler {scheduler} is not reachable within {timeout:g} s ({_one_line(exc)})") from None
+    env = {name: "1" for name in THREAD_VARIABLES}
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker, processes=True, dashboard_address=None,
+                           env=env)
+    client = Client(cluster)
+    client._axonbeading_cluster = cluster
+    return client
+
+
+def _close(client) -> None:
+    cluster = getattr(client, "_axonbeading_cluster", None)
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int = 2, threads_per_worker: int = 1,
+              resume: bool = False, progress=None, timeout: float = 10.0, figures: bool = True, started=None) -> dict:
+    """Run every task of ``spec`` on Dask into ``out`` (layout: module docstring); returns the summary
+    (also ``summary.json``): counts of tasks ok / failed / skipped, ``sweep.csv`` and the figures.
+
+    ``scheduler``: the address of a running cluster (``tcp://host:8786``); default a ``LocalCluster`` of ``workers``
+    processes with ``threads_per_worker`` threads each.  ``resume``: continue a sweep in ``out`` (the same spec),
+    skipping the tasks recorded ``ok``.  ``started(pending, done)`` runs once the cluster is there and the tasks are
+    submitted, ``progress(record)`` on every finished task."""
+    out = Path(out).resolve()
+    tasks = check_tasks(spec)
+    if workers < 1 or threads_per_worker < 1:
+        raise ParameterError(f"workers and threads-per-worker must be integers >= 1, got {workers}, {threads_per_worker}")
+    spec_file = out / "sweep.json"
+    if spec_file.exists():
+        if not resume:
+            raise ValueError(f"{out} holds a sweep: give --resume to continue it, or another --out")
+        if _load_spec(out).to_dict() != spec.to_dict():
+            raise ValueError(f"--resume with a sweep different from the one in {out} (task, grid or delta_r_at)")
+    done = {tid for tid, _ in tasks if (_record(out / "tasks" / tid) or {}).get("status") == "ok"}
+    pending = [(tid, params) for tid, params in tasks if tid not in done]
+    t0 = time.perf_counter()
+    client = _client(scheduler, workers, threads_per_worker, timeout) if pending else None  # nothing written before it connects
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(spec_file, spec.to_dict())
+    if client is not None:
+        from distributed import as_completed
+
+        try:
+            futures = {client.submit(run_task, spec.to_dict(), params, str(out / "tasks" / tid), pure=False,
+                                     key=f"{spec.task}-{tid}-{os.getpid()}-{time.time_ns()}"): tid for tid, params in pending}
+            if started is not None:
+                started(len(pending), len(done))
+            for future in as_completed(futures):
+                tid = futures[future]
+                try:
+                    record = future.result()
+                except Exception as exc:  # the task never finished (e.g. its workers died too often): recorded failed
+                    record = {**(_record(out / "tasks" / tid) or {"parameters": dict(tasks)[tid], "attempts": 0, "numbers": {},
+                                                                   "seconds": None}),
+                              "status": "failed", "error": _one_line(exc)}
+                    write_json(out / "tasks" / tid / "task.json", record)
+                write_table(out)
+                if progress is not None:
+                    progress({"task": tid, **record})
+        finally:
+            _close(client)
+    table = write_table(out)
+    rows = read_table(out)
+    summary = {"task": spec.task, "tasks": len(rows), "ok": sum(r["status"] == "ok" for r in rows),
+               "failed": sum(r["status"] == "failed" for r in rows), "skipped": len(done), "seconds": time.perf_counter() - t0,
+               "axes": spec.axes, "sweep_csv": str(table), "failures": {r["task"]: r["error"] for r in rows if r["status"] == "failed"},
+               "figures": []}
+    if figures:
+        from ..plotting.sweep import write_phase_diagrams
+
+        summary["figures"] = [str(p) for p in write_phase_diagrams(out, spec, rows)]
+    write_json(out / "summary.json", summary)
+    return summary

@@ -130,6 +130,21 @@ def test_eigenvalues_at_every_nth_point_with_the_inertia_between(tmp_path):
         settings(eigenvalue_every=0)
 
 
+@pytest.mark.parametrize("method", ["natural", "arclength"])
+def test_the_branch_lands_on_given_values(method, tmp_path):
+    """``land_on``: a step that would cross one of the values ends on it; the branch (the exact x1 = sqrt(lam/lam_c - 1)
+    past the switch) and its event are those of the run without."""
+    kw = dict(stop=30.0, ds=0.1, ds_max=0.1, method=method, switch_amplitude=0.05, locate_tol=1e-12)
+    plain = continuation(Pitchfork(), settings(**kw), tmp_path / "plain")
+    landed = continuation(Pitchfork(), settings(land_on=(5.0, 12.345, 25.0), **kw), tmp_path / "landed")
+    lams = [r["lam"] for r in landed.points]
+    for v in (5.0, 12.345, 25.0):
+        assert min(abs(x / v - 1) for x in lams) < 1e-14
+    assert landed.bifurcations[0] == pytest.approx(plain.bifurcations[0], rel=1e-12)
+    at = next(r for r in landed.points if abs(r["lam"] / 12.345 - 1) < 1e-14)
+    assert at["amplitude"] == pytest.approx(math.sqrt(12.345 / LAM_C - 1), rel=1e-10)
+
+
 def test_imperfect_branch_has_no_event_and_is_stable(tmp_path):
     branch = continuation(Pitchfork(eps=1e-3), settings(stop=30.0, method="arclength"), tmp_path)
     assert branch.events == [] and all(r["stable"] for r in branch.points)

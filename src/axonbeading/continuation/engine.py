@@ -73,6 +73,7 @@ class Settings:
     zero_tol: float = 1e-6  # |eigenvalue| below this is neutral, when the problem gives no inertia
     method: str = "natural"  # or "arclength"
     switch_amplitude: float = 0.0  # > 0: at a bifurcation, step onto the new branch along the critical mode
+    land_on: tuple = ()  # parameter values the branch must have a point at (a step that would cross one ends on it)
     newton: NewtonSettings = field(default_factory=NewtonSettings)
 
     def __post_init__(self):
@@ -89,6 +90,8 @@ class Settings:
             problems.append(f"eigenvalue_every must be an integer >= 1, got {self.eigenvalue_every!r}")
         if self.max_points < 1 or self.locate_tol <= 0 or self.zero_tol < 0 or self.switch_amplitude < 0:
             problems.append("need max_points >= 1, locate_tol > 0, zero_tol >= 0, switch_amplitude >= 0")
+        if not all(math.isfinite(v) for v in self.land_on):
+            problems.append(f"land_on must be finite values, got {self.land_on!r}")
         if self.switch_amplitude > 0 and not self.eigenvalues:
             problems.append("branch switching (switch_amplitude > 0) needs the stability (eigenvalues=True)")
         if problems:
@@ -203,19 +206,30 @@ class _Engine:
             return self.s_start
         return None
 
+    def _landing(self, s_old, s_new) -> float | None:
+        """The ``Settings.land_on`` value (in ``s``) nearest ``s_old`` strictly between ``s_old`` and ``s_new``, or None."""
+        lo, hi = min(s_old, s_new), max(s_old, s_new)
+        inside = [v for v in (self.par.to_s(x) for x in self.cfg.land_on) if lo + 1e-12 < v < hi - 1e-12]
+        return min(inside, key=lambda v: abs(v - s_old)) if inside else None
+
     def _step(self, cur):
         cfg, p = self.cfg, self.p
         ds = cur.ds
         arclength = cfg.method == "arclength" and cur.x_prev is not None
         if not arclength:
             ds = min(ds, self.dir * (self.s_stop - cur.s))
+            landing = self._landing(cur.s, cur.s + self.dir * ds)
+            if landing is not None:
+                ds = abs(landing - cur.s)
         s_new = cur.s + self.dir * ds
         stab = None
         try:
             if arclength:
                 its, s_new = self._arclength_step(cur, ds)
                 bound = self._outside(s_new)
-                if bound is not None:  # overshot a bound: land on it by a natural step
+                if bound is None:
+                    bound = self._landing(cur.s, s_new)
+                if bound is not None:  # overshot a bound or a land_on value: land on it by a natural step
                     its = self.newton.natural(self.par.from_s(bound))
                     s_new = bound
             else:

@@ -154,7 +154,7 @@ def _check_resume(params_file: Path, mine: dict, k):
 
 def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation = Discretisation(), mu_max: float = 2000.0,
                    mu_min: float = 1.0, resume: bool = False, ds: float = 0.2, method: str = "arclength", progress=None, comm=None,
-                   save_at=(), eigenvalues: bool = True, eigenvalue_every: int = 1) -> dict:
+                   save_at=(), eigenvalues: bool = True, eigenvalue_every: int = 1, land_on=()) -> dict:
     """Continue one cell (wave number ``k``, default the critical ``k_cr``) from mu = 1 to ``mu_max``; returns the
     summary dict (also in ``summary.json``).
 
@@ -164,7 +164,8 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     stability along the branch (the ``stable`` and eigenvalue columns stay empty; for the plain P2/P0 formulation,
     ``disc.augmentation = 0``, whose spurious negative modes past the onset would be taken for events);
     ``eigenvalue_every``: the smallest eigenvalues at every this-many-th point only (the inertia at every point; events
-    are located with the eigenvalues), ``Settings.eigenvalue_every``.
+    are located with the eigenvalues), ``Settings.eigenvalue_every``.  ``land_on``: values of mu the branch has a
+    point at (``Settings.land_on``), so that ``delta_r_at`` reads them exactly rather than between points.
     """
     from mpi4py import MPI
 
@@ -190,7 +191,7 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         write_json(params_file, {"parameters": {**mine, "k": k, "mu_min": mu_min, "length": problem.domain.length},
                                  "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})
     settings = Settings(start=1.0, stop=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5, eigenvalues=eigenvalues,
-                        eigenvalue_every=eigenvalue_every,
+                        eigenvalue_every=eigenvalue_every, land_on=tuple(float(v) for v in land_on),
                         switch_amplitude=2e-2 if disc.imperfection == 0 and eigenvalues else 0.0)
     done = checkpointed_rows(out, comm.rank) if resume else []  # the points a resume keeps
     # fields at mu up to the last kept point were written before the interruption

@@ -241,8 +241,8 @@ def _discretisation_section(d: dict, plan) -> list:
           f"The axon rho = {d['rho']:g}, lambda_a = {d['lambda_a']:g} (imperfection 2.5e-5, k = k_cr) on every mesh, with the "
           "augmented term and without it (the paper's formulation), against the finest mesh with the augmented term. "
           "The onset is the perfect axon's on the same mesh (the linear value is "
-          f"{ref['linear_mu']:.6f}); Delta r at mu = {', '.join(f'{mu:g}' for mu in mus)} is read off the branch (a branch "
-          "point, or the shape-preserving cubic in log mu through the points). The plain runs take steps of at most "
+          f"{ref['linear_mu']:.6f}); Delta r at mu = {', '.join(f'{mu:g}' for mu in mus)} is that of a branch point (the "
+          "continuation lands on these values). The plain runs take steps of at most "
           f"{plan.plain_ds:g} (0.2 for the others): with larger ones they leave the beaded branch past the onset for the "
           "unstable near-straight one.", "",
           markdown_table(table, ["h", "formulation", "dofs", "onset mu", *(f"Delta r({mu:g})" for mu in mus), "onset - reference",

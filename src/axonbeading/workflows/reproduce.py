@@ -57,11 +57,11 @@ class Plan:
 
 
 QUICK = Plan("quick", h=paper.DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
-             azimuthal_points=40, expected_minutes=2.5)
+             azimuthal_points=40, expected_minutes=3.5)
 FULL = Plan("full", h=paper.PAPER_H, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
             capillary_length=40.0, capillary_h=0.2, error_hs=(0.1, 0.05, 0.0354, 0.025), error_augmentations=(1.0, 0.0),
-            expected_minutes=11)
+            expected_minutes=50)
 
 #: The axon of the capillary FEM run (weak activity) and the end of its continuation in Gamma.
 CAPILLARY_AXON, CAPILLARY_GAMMA = Axon(0.9, 0.9, mu=2.0), 8.0
@@ -183,7 +183,7 @@ def step_postbuckle(plan: Plan, out: Path, progress, rho: float) -> dict:
 
     run_dir = out / "runs" / f"rho{rho:g}"
     summary = run_postbuckle(paper.fem_axon(rho), run_dir, disc=Discretisation(h=plan.h), mu_max=plan.mu_max,
-                             resume=has_checkpoint(run_dir), save_at=plan.save_at, progress=progress)
+                             resume=has_checkpoint(run_dir), save_at=plan.save_at, progress=progress, land_on=plan.error_mus)
     if summary["error"]:
         raise RuntimeError(summary["error"])
     branch = read_branch(run_dir / "branch.csv")
@@ -227,7 +227,7 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
                 run_dir = out / "runs" / "discretisation" / f"h{h:g}_c{c:g}"
                 summary = run_postbuckle(paper.fem_axon(plan.error_rho), run_dir, disc=Discretisation(h=h, augmentation=c),
                                          mu_max=max(plan.error_mus), resume=has_checkpoint(run_dir), eigenvalues=c > 0,
-                                         ds=0.2 if c > 0 else plan.plain_ds)
+                                         ds=0.2 if c > 0 else plan.plain_ds, land_on=plan.error_mus)
                 if summary["error"] and c > 0:
                     raise RuntimeError(summary["error"])
             branch = read_branch(run_dir / "branch.csv")

@@ -179,7 +179,7 @@ def _run_postbuckle(params, folder: Path, resume: bool, spec) -> dict:
     axon = _axon(params)
     disc = Discretisation(h=params["h"], imperfection=params["imperfection"])
     s = run_postbuckle(axon, folder, k=params["k"], disc=disc, mu_max=params["mu_max"], mu_min=params["mu_min"], resume=resume,
-                       ds=params["ds"], comm=comm)
+                       ds=params["ds"], comm=comm, land_on=spec.delta_r_at)
     numbers = {key: s[key] for key in ("k", "onset_mu", "linear_mu", "relative_difference", "mu_reached", "delta_r_final",
                                        "points", "dofs")}
     numbers["bead_spacing"] = 2 * math.pi / s["k"]

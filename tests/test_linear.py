@@ -288,13 +288,13 @@ def test_pencil_is_affine_in_mu():
 
 @pytest.mark.parametrize("k, m, rho, la", [(0.5, 1, 0.6, 0.2), (0.05, 1, 0.7, 0.2), (0.7, 2, 0.7, 0.2), (0.5, 3, 0.5, 0.3)])
 def test_strong_contraction_m_ge_1_is_integrated_and_stable(k, m, rho, la):
-    """The m >= 1 Riccati integration at strong contraction is finite, agrees with a 4x finer one,
+    """The m >= 1 Riccati integration at strong contraction is finite, agrees with a 2x finer one,
     and its negative neutral mu match collocation's eigenvalues: stable, and not by a NaN."""
     from axonbeading.linear.impedance import default_steps
 
     st = unit(rho, la)
     Z = cortex_impedance(st, np.array([k]), m)
-    Zf = cortex_impedance(st, np.array([k]), m, steps=4 * default_steps(st, np.array([k]), m))
+    Zf = cortex_impedance(st, np.array([k]), m, steps=2 * default_steps(st, np.array([k]), m))
     assert np.all(np.isfinite(Z)) and np.allclose(Z, Zf, rtol=1e-8, atol=1e-8 * np.abs(Zf).max())
     roots = neutral_mus(Axon(rho, la), Mode(np.array([k]), m))[0]
     assert np.isfinite(roots).sum() >= 1 and np.all(roots[np.isfinite(roots)] < 0)

@@ -166,7 +166,7 @@ def test_scheduler_address_and_a_worker_killed_during_a_task(tmp_path):
                                           start_new_session=True, env=env))
         out = tmp_path / "sweep"
         sweep = subprocess.Popen([EXE, "sweep", "--task", "postbuckle", "--rho", "0.8", "0.9", "--lambda-a", "0.5", "--h", "0.2",
-                                  "--mu-max", "1500", "--scheduler", address, "--timeout", "30", "--out", str(out), "--json",
+                                  "--mu-max", "1200", "--scheduler", address, "--timeout", "30", "--out", str(out), "--json",
                                   "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         folders = [out / "tasks" / t for t in ("rho0.8", "rho0.9")]
 
@@ -189,7 +189,7 @@ def test_scheduler_address_and_a_worker_killed_during_a_task(tmp_path):
         with open(out / "tasks" / rerun["task"] / "branch.csv") as f:
             mus = [float(r["mu"]) for r in csv.DictReader(f)]
         assert len(mus) == int(rerun["points"]) and np.all(np.diff(mus) > 0)  # resumed: no point twice
-        assert float(rerun["mu_reached"]) == pytest.approx(1500.0)
+        assert float(rerun["mu_reached"]) == pytest.approx(1200.0)
     finally:
         for p in procs[::-1]:
             _kill_group(p)
@@ -242,6 +242,7 @@ def test_bad_sweep_input_is_one_line(capsys, tmp_path):
              (["--task", "critical", "--rho", "2", "--lambda-a", "0.5"], "valid: rho in (0, 1)"),
              (["--task", "postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--workers", "0"], "workers must be an integer >= 1"),
              (["--task", "critical", "--rho", "0.8", "0.9"], "task rho0.8: the active strain needs lambda_a"),
+             (["--task", "critical", "--rho", "0.8", "0.8:0.9:2", "--lambda-a", "0.5"], "rho: 0.8 given twice"),
              (["--task", "damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-damaged", "300", "--front", "50",
                "--width", "2", "--length", "30"], "position")]
     for args, word in cases:

@@ -57,7 +57,7 @@ class Plan:
 
 
 QUICK = Plan("quick", h=paper.DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
-             azimuthal_points=40, expected_minutes=3.5)
+             azimuthal_points=40, expected_minutes=4.5)
 FULL = Plan("full", h=paper.PAPER_H, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
             capillary_length=40.0, capillary_h=0.2, error_hs=(0.1, 0.05, 0.0354, 0.025), error_augmentations=(1.0, 0.0),

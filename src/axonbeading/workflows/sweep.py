@@ -269,6 +269,9 @@ class SweepSpec:
             if not values:
                 raise ParameterError(f"{name}: the grid has no points (give start:stop:count with count >= 1, or values)")
             grid[name] = [CHECKS[name](v) for v in values]
+            twice = sorted({_fmt(v) for v in grid[name] if sum(_fmt(w) == _fmt(v) for w in grid[name]) > 1})
+            if twice:  # two tasks would share one run folder
+                raise ParameterError(f"{name}: {', '.join(twice)} given twice (to 8 digits; each task has its own folder)")
         missing = [name for name, default in kind.parameters.items() if default == REQUIRED and name not in grid]
         if missing:
             raise ParameterError(f"task {self.task} needs {', '.join(missing)}")

@@ -141,6 +141,9 @@ def test_the_branch_lands_on_given_values(method, tmp_path):
     for v in (5.0, 12.345, 25.0):
         assert min(abs(x / v - 1) for x in lams) < 1e-14
     assert landed.bifurcations[0] == pytest.approx(plain.bifurcations[0], rel=1e-12)
+    assert len(landed.points) <= len(plain.points) + 6  # a landing cuts one step, not the ones after it
+    near = continuation(Pitchfork(), settings(land_on=(1.0 + 1e-7, 3.0), **kw), tmp_path / "near")  # just past the start
+    assert len(near.points) <= len(plain.points) + 4
     at = next(r for r in landed.points if abs(r["lam"] / 12.345 - 1) < 1e-14)
     assert at["amplitude"] == pytest.approx(math.sqrt(12.345 / LAM_C - 1), rel=1e-10)
 

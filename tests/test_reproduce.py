@@ -67,7 +67,8 @@ def test_the_discretisation_table(tiny, tmp_path):
     assert 0.3 < plain["delta_r_reached"] < 0.5 and 600 < plain["mu_reached"] < 700 and math.isnan(plain["delta_r_700"])
     section = "\n".join(_discretisation_section({"rho": 0.9, "lambda_a": 0.5, "mus": [700.0], "rows": [rows[(0.15, 1.0)], plain]},
                                                 TINY))
-    assert "| 0.3 | plain P2/P0 (the paper's) | 3434 |" in section and "| not reached |" in section
+    line = next(x for x in section.splitlines() if x.startswith("| 0.3 | plain P2/P0 (the paper's) | 3434 |"))
+    assert line.split(" | ")[4] == "not reached"  # its Delta r(700) cell
     assert f"h = 0.3: at mu = {plain['mu_reached']:.6g}" in section
 
 

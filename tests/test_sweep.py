@@ -223,8 +223,12 @@ def test_resume_after_the_whole_sweep_is_killed_skips_finished_tasks(tmp_path):
     args = [EXE, "sweep", "--task", "postbuckle", "--rho", "0.8", "0.85", "--lambda-a", "0.5", "--h", "0.3", "--mu-max", "1000",
             "--workers", "1", "--out", str(out), "--no-progress"]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    first = out / "tasks" / "rho0.8"
-    _wait(lambda: _status(first) == "ok", 240, "the first task")
+    first, second = out / "tasks" / "rho0.8", out / "tasks" / "rho0.85"
+
+    def second_under_way():
+        return _status(first) == "ok" and (second / "branch.csv").exists() and len((second / "branch.csv").read_text().splitlines()) > 5
+
+    _wait(second_under_way, 240, "the first task done and the second under way")
     _kill_group(proc)
     record = (first / "task.json").read_text()
     p = subprocess.run([*args, "--resume", "--json"], capture_output=True, text=True, timeout=400)
@@ -232,7 +236,12 @@ def test_resume_after_the_whole_sweep_is_killed_skips_finished_tasks(tmp_path):
     summary = json.loads(p.stdout)
     assert (summary["skipped"], summary["ok"]) == (1, 2)
     assert (first / "task.json").read_text() == record  # not run again
-    assert [r["task"] for r in _table(out)] == ["rho0.8", "rho0.85"]
+    rows = _table(out)
+    assert [r["task"] for r in rows] == ["rho0.8", "rho0.85"] and rows[1]["attempts"] == "2" and rows[1]["status"] == "ok"
+    with open(second / "branch.csv") as f:
+        mus = [float(r["mu"]) for r in csv.DictReader(f)]
+    assert len(mus) == int(rows[1]["points"]) and np.all(np.diff(mus) > 0)  # resumed from its checkpoint, no point twice
+    assert not (second / "task.lock").exists()
 
 
 def test_bad_sweep_input_is_one_line(capsys, tmp_path):
@@ -243,6 +252,7 @@ def test_bad_sweep_input_is_one_line(capsys, tmp_path):
              (["--task", "postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--workers", "0"], "workers must be an integer >= 1"),
              (["--task", "critical", "--rho", "0.8", "0.9"], "task rho0.8: the active strain needs lambda_a"),
              (["--task", "critical", "--rho", "0.8", "0.8:0.9:2", "--lambda-a", "0.5"], "rho: 0.8 given twice"),
+             (["--task", "postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--threads-per-worker", "2"], "threads-per-worker must be 1"),
              (["--task", "damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-damaged", "300", "--front", "50",
                "--width", "2", "--length", "30"], "position")]
     for args, word in cases:
@@ -258,4 +268,9 @@ def test_bad_sweep_input_is_one_line(capsys, tmp_path):
     assert main(["sweep", "--task", "critical", "--rho", "0.8", "--lambda-a", "0.5", "--scheduler", str(tmp_path / "sched.json"),
                  "--out", str(tmp_path / "never"), "--no-progress"]) == 2
     assert "sched.json does not exist" in capsys.readouterr().err
+    (tmp_path / "bad.json").write_text("{}")
+    assert main(["sweep", "--task", "critical", "--rho", "0.8", "--lambda-a", "0.5", "--scheduler", str(tmp_path / "bad.json"),
+                 "--timeout", "2", "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "is not reachable" in err and len(err.splitlines()) == 1, err
     assert not (tmp_path / "never").exists()

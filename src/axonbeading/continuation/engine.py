@@ -214,13 +214,13 @@ class _Engine:
 
     def _step(self, cur):
         cfg, p = self.cfg, self.p
-        ds = cur.ds
+        ds = uncut = cur.ds
         arclength = cfg.method == "arclength" and cur.x_prev is not None
         if not arclength:
             ds = min(ds, self.dir * (self.s_stop - cur.s))
             landing = self._landing(cur.s, cur.s + self.dir * ds)
             if landing is not None:
-                ds = abs(landing - cur.s)
+                ds = abs(landing - cur.s)  # the step after it goes on from the length before the cut
         s_new = cur.s + self.dir * ds
         stab = None
         try:
@@ -259,7 +259,7 @@ class _Engine:
         x0, s0, n0 = cur.x, cur.s, cur.n_unstable
         cur.x_prev2, cur.s_prev2 = cur.x_prev, cur.s_prev
         cur.x_prev, cur.s_prev, cur.x, cur.s = cur.x, cur.s, p.get_state(), s_new
-        cur.ds = min(cfg.ds_max, ds * cfg.grow) if its <= cfg.easy_iterations else ds
+        cur.ds = min(cfg.ds_max, uncut * cfg.grow) if its <= cfg.easy_iterations else uncut
         self._accept(cur, its, ds=ds, stab=stab)
         if self.dir * (s_new - self.s_start) <= 0:
             cur.finished = True  # back at the start (after a fold)

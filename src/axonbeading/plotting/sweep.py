@@ -26,8 +26,14 @@ LABELS = {"rho": r"$\rho$", "lambda_a": r"$\lambda_a$", "lambda_theta": r"$\lamb
           "gamma": r"$\Gamma$", "mu_healthy": r"$\mu_h$", "mu_damaged": r"$\mu_d$", "width": "width", "h": "h", "k": "k"}
 
 
+def _positions(values):
+    """Where the cells of a swept parameter go: its values, or 0, 1, ... for words (``profile``, ``continue``)."""
+    words = any(isinstance(v, str) for v in values)
+    return (np.arange(len(values), dtype=float) if words else np.asarray(values, dtype=float)), words
+
+
 def _edges(values):
-    v = np.asarray(values, dtype=float)
+    v = _positions(values)[0]
     if len(v) == 1:
         return np.array([v[0] - 0.5, v[0] + 0.5])
     mid = 0.5 * (v[1:] + v[:-1])
@@ -47,6 +53,7 @@ def phase_map(ax, rows, axes, grid, column, label, fmt="{:.4g}", missing="-"):
     written in it (``missing`` where the task has none)."""
     x, y = axes
     X, Y = grid[x], grid[y]
+    (px, x_words), (py, y_words) = _positions(X), _positions(Y)
     Z = np.full((len(Y), len(X)), math.nan)
     failed = np.zeros_like(Z, dtype=bool)
     for row in rows:
@@ -58,13 +65,17 @@ def phase_map(ax, rows, axes, grid, column, label, fmt="{:.4g}", missing="-"):
     if Z.size <= 144:
         finite = Z[np.isfinite(Z)]
         mid = 0.5 * (finite.min() + finite.max()) if finite.size else 0.0
-        for i, yv in enumerate(Y):
-            for j, xv in enumerate(X):
+        for i, yv in enumerate(py):
+            for j, xv in enumerate(px):
                 text = "failed" if failed[i, j] else (missing if not np.isfinite(Z[i, j]) else fmt.format(Z[i, j]))
                 ax.text(xv, yv, text, ha="center", va="center", fontsize=7, color="white" if Z[i, j] < mid else "black")
     for i, j in zip(*np.nonzero(failed)):
         ex, ey = _edges(X), _edges(Y)
         ax.fill_between(ex[j:j + 2], ey[i], ey[i + 1], facecolor="none", edgecolor="0.5", hatch="//", linewidth=0)
+    if x_words:
+        ax.set_xticks(px, X)
+    if y_words:
+        ax.set_yticks(py, Y)
     ax.set_xlabel(LABELS.get(x, x))
     ax.set_ylabel(LABELS.get(y, y))
     return mesh

@@ -238,13 +238,15 @@ def _discretisation_section(d: dict, plan) -> list:
     table = [(f"{r['h']:g}", name[r["augmentation"] > 0], r["dofs"], cell(r, "onset_mu"), *(cell(r, k) for k in dr),
               diff(r, "onset_mu", "+.2e"), *(diff(r, k) for k in dr)) for r in rows]
     md = ["## Discretisation error of the FEM numbers", "",
-          f"The axon rho = {d['rho']:g}, lambda_a = {d['lambda_a']:g} (imperfection 2.5e-5, k = k_cr) on every mesh, with the "
-          "augmented term and without it (the paper's formulation), against the finest mesh with the augmented term. "
+          f"The axon rho = {d['rho']:g}, lambda_a = {d['lambda_a']:g} (imperfection 2.5e-5, k = k_cr) on every mesh, "
+          + ("with the augmented term and without it (the paper's formulation), " if any(r["augmentation"] == 0 for r in rows) else "")
+          + "against the finest mesh with the augmented term. "
           "The onset is the perfect axon's on the same mesh (the linear value is "
           f"{ref['linear_mu']:.6f}); Delta r at mu = {', '.join(f'{mu:g}' for mu in mus)} is that of a branch point (the "
-          "continuation lands on these values). The plain runs take steps of at most "
-          f"{plan.plain_ds:g} (0.2 for the others): with larger ones they leave the beaded branch past the onset for the "
-          "unstable near-straight one.", "",
+          "continuation lands on these values)."
+          + (f" The plain runs take steps of at most {plan.plain_ds:g} (0.2 for the others): with larger ones they leave the "
+             "beaded branch past the onset for the unstable near-straight one." if any(r["augmentation"] == 0 for r in rows) else ""),
+          "",
           markdown_table(table, ["h", "formulation", "dofs", "onset mu", *(f"Delta r({mu:g})" for mu in mus), "onset - reference",
                                  *(f"Delta r({mu:g}) - reference" for mu in mus)]), ""]
     stops = [r for r in rows if r["mu_reached"] is not None and r["mu_reached"] < max(mus) * (1 - 1e-9)]

@@ -113,6 +113,7 @@ class TaskKind:
 
 
 REQUIRED = "required"
+FEM_TASKS = ("postbuckle", "damage")  # one per process: PETSc is not thread-safe
 _STRAIN = {"rho": REQUIRED, "lambda_a": None, "lambda_theta": None, "lambda_z": None}
 
 
@@ -278,7 +279,7 @@ class SweepSpec:
         object.__setattr__(self, "grid", grid)
         if self.delta_r_at and self.task != "postbuckle":
             raise ParameterError("delta_r_at: only the postbuckle task reports Delta r at given mu")
-        object.__setattr__(self, "delta_r_at", tuple(CHECKS["mu_max"](v) for v in self.delta_r_at))
+        object.__setattr__(self, "delta_r_at", tuple(sorted({CHECKS["mu_max"](v) for v in self.delta_r_at})))
 
     @property
     def axes(self) -> list:
@@ -346,14 +347,54 @@ def run_task(spec_dict: dict, params: dict, folder: str) -> dict:
     traceback in ``error.txt``), status ``failed``."""
     for name in THREAD_VARIABLES:  # before the first import of PETSc / MUMPS in this process
         os.environ.setdefault(name, "1")
-    from ..continuation.store import has_checkpoint
-
     spec = SweepSpec(spec_dict["task"], spec_dict["grid"], tuple(spec_dict["delta_r_at"]))
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     previous = _record(folder)
     if previous and previous["status"] == "ok" and previous["parameters"] == params:
         return previous
+    holder = _lock(folder)
+    if holder is not None:  # another process on this host still runs this task (e.g. after a Ctrl-C and a quick --resume)
+        raise RuntimeError(f"task {folder.name} is running in process {holder} on this host: resume once it has finished")
+    try:
+        return _run_locked(spec, params, folder, previous)
+    finally:
+        (folder / "task.lock").unlink(missing_ok=True)
+
+
+def _lock(folder: Path) -> str | None:
+    """Take ``task.lock`` (``host:pid``); the holder if a live process on this host has it (a lock left by a dead
+    process, or taken on another host, is taken over: a worker of another host that is declared dead is gone)."""
+    path, me = folder / "task.lock", f"{socket.gethostname()}:{os.getpid()}"
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            holder = path.read_text().strip() if path.exists() else ""
+            host, _, pid = holder.partition(":")
+            if host == socket.gethostname() and pid.isdigit() and int(pid) != os.getpid() and _alive(int(pid)):
+                return holder
+            path.unlink(missing_ok=True)
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(me)
+        return None
+    return None
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _run_locked(spec: SweepSpec, params: dict, folder: Path, previous: dict | None) -> dict:
+    from ..continuation.store import has_checkpoint
+
     attempts = (previous or {}).get("attempts", 0) + 1
     record = {"parameters": params, "status": "running", "attempts": attempts, "worker": f"{socket.gethostname()}:{os.getpid()}",
               "numbers": {}, "error": None, "seconds": None}
@@ -407,7 +448,7 @@ def _client(scheduler, workers: int, threads_per_worker: int, timeout: float):
             if is_file:
                 return Client(scheduler_file=scheduler, timeout=f"{timeout}s")
             return Client(scheduler, timeout=f"{timeout}s")
-        except (OSError, TimeoutError) as exc:
+        except Exception as exc:  # unreachable, or a scheduler file that is not one: one line
             raise OSError(f"scheduler {scheduler} is not reachable within {timeout:g} s ({_one_line(exc)})") from None
     env = {name: "1" for name in THREAD_VARIABLES}
     cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker, processes=True, dashboard_address=None,
@@ -437,12 +478,16 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int =
     tasks = check_tasks(spec)
     if workers < 1 or threads_per_worker < 1:
         raise ParameterError(f"workers and threads-per-worker must be integers >= 1, got {workers}, {threads_per_worker}")
+    if threads_per_worker > 1 and spec.task in FEM_TASKS:
+        raise ParameterError(f"threads-per-worker must be 1 for the {spec.task} task (two finite-element tasks in one process "
+                             "would share PETSc, which is not thread-safe): use more workers")
     spec_file = out / "sweep.json"
     if spec_file.exists():
         if not resume:
             raise ValueError(f"{out} holds a sweep: give --resume to continue it, or another --out")
-        if _load_spec(out).to_dict() != spec.to_dict():
-            raise ValueError(f"--resume with a sweep different from the one in {out} (task, grid or delta_r_at)")
+        saved = _load_spec(out)
+        if saved.to_dict() != spec.to_dict() or list(saved.grid) != list(spec.grid):  # the order names the folders
+            raise ValueError(f"--resume with a sweep different from the one in {out} (task, grid, its order or delta_r_at)")
     done = {tid for tid, _ in tasks if (_record(out / "tasks" / tid) or {}).get("status") == "ok"}
     pending = [(tid, params) for tid, params in tasks if tid not in done]
     t0 = time.perf_counter()
@@ -477,9 +522,10 @@ def run_sweep(spec: SweepSpec, out, scheduler: str | None = None, workers: int =
                "failed": sum(r["status"] == "failed" for r in rows), "skipped": len(done), "seconds": time.perf_counter() - t0,
                "axes": spec.axes, "sweep_csv": str(table), "failures": {r["task"]: r["error"] for r in rows if r["status"] == "failed"},
                "figures": []}
+    write_json(out / "summary.json", summary)
     if figures:
         from ..plotting.sweep import write_phase_diagrams
 
         summary["figures"] = [str(p) for p in write_phase_diagrams(out, spec, rows)]
-    write_json(out / "summary.json", summary)
+        write_json(out / "summary.json", summary)
     return summary

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .paper import DEFAULT_H, PAPER_H
+from .paper import DEFAULT_H, H_MAX, PAPER_H
 from .model import Axon, Mode, ParameterError, check_gamma, check_k, check_lambda_a, check_m, check_mu, check_rho, check_stretch
 
 MAX_GRID = 10_000
@@ -71,7 +71,6 @@ def _folder(text):
     return path
 
 
-H_MAX = 0.5  # the coarsest mesh: cells no larger than half the radius, >= 18 cells per critical wavelength
 
 
 def _mesh_size(text):
@@ -274,7 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
 SWEEP_HELP = {"rho": "aspect ratio Ri/Ro in (0, 1)", "lambda_a": "isotropic active stretch in (0, 1]",
               "lambda_theta": "hoop active stretch in (0, 1]", "lambda_z": "axial active stretch in (0, 1]",
               "gamma": "surface tension Gamma >= 0", "m": "azimuthal number (critical)", "mu_min": "lower end of the mu search",
-              "k": "wave number (postbuckle; default k_cr)", "h": "maximum cell diameter in (0, 0.5] (default 0.1)",
+              "k": "wave number (postbuckle; default k_cr)", "h": f"maximum cell diameter in (0, {H_MAX:g}] (default {DEFAULT_H:g})",
               "mu_max": "end of the continuation in mu (postbuckle)", "imperfection": "imperfection amplitude (postbuckle)",
               "ds": "largest continuation step", "profile": "damage profile: uniform, front, ramp, lesion",
               "mu_healthy": "mu where the axon is healthy (damage)", "mu_damaged": "mu where it is damaged (damage)",

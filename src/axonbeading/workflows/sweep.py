@@ -39,7 +39,7 @@ from typing import Callable
 import numpy as np
 
 from ..io import write_csv, write_json
-from ..paper import DEFAULT_H
+from ..paper import DEFAULT_H, H_MAX
 from ..model import ParameterError, check_gamma, check_lambda_a, check_m, check_mu, check_rho, check_stretch
 
 __all__ = ["TASKS", "TaskKind", "SweepSpec", "expand", "check_tasks", "run_task", "run_sweep", "read_table", "task_id", "THREAD_VARIABLES"]
@@ -87,7 +87,7 @@ CHECKS = {
     "lambda_theta": _range(lambda v: check_stretch(v, "lambda_theta"), "lambda_theta in (0, 1]"),
     "lambda_z": _range(lambda v: check_stretch(v, "lambda_z"), "lambda_z in (0, 1]"),
     "gamma": _range(check_gamma, "gamma >= 0"), "m": _range(check_m, "m an integer >= 0"),
-    "mu_min": _number("mu_min", 0, low_open=False), "k": _number("k", 0), "h": _number("h", 0, 0.5),
+    "mu_min": _number("mu_min", 0, low_open=False), "k": _number("k", 0), "h": _number("h", 0, H_MAX),
     "mu_max": _number("mu_max", 1), "imperfection": _number("imperfection", 0, low_open=False), "ds": _number("ds", 0),
     "profile": _choice("profile", ("uniform", "front", "ramp", "lesion")),
     "mu_healthy": _range(check_mu, "mu_healthy > 0"), "mu_damaged": _range(check_mu, "mu_damaged > 0"),
@@ -240,7 +240,7 @@ TASKS = {
                            "finite-element post-buckling of one periodic cell, continued in mu", _check_axon),
     "damage": TaskKind("damage", {**_STRAIN, "profile": "front", "mu_healthy": REQUIRED, "mu_damaged": REQUIRED, "front": None,
                                   "centre": None, "width": None, "end": None, "length": None, "continue": "deepen",
-                                  "front_stop": 0.0, "h": 0.1, "ds": 0.1},
+                                  "front_stop": 0.0, "h": DEFAULT_H, "ds": 0.1},
                        ("onset", "onset_position", "linear_onset", "envelope_onset", "n_beads", "mean_spacing", "spacing_ratio",
                         "length", "points"), _run_damage, "a damaged stretch of a tethered axon (deepen or advance)",
                        _check_damage),

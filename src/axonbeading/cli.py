@@ -115,6 +115,33 @@ def _grid(name):
     return conv
 
 
+def _values(name, lo, hi):
+    """argparse type for a list of values in ``[lo, hi]``: a number or ``start:stop:count``."""
+
+    def conv(text):
+        parts = text.split(":")
+        try:
+            if len(parts) == 1:
+                values = [float(parts[0])]
+            elif len(parts) == 3 and 1 <= int(parts[2]) <= MAX_GRID:
+                values = np.linspace(float(parts[0]), float(parts[1]), int(parts[2])).tolist()
+            else:
+                raise ValueError
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be numbers or start:stop:count, got {text!r}") from None
+        if not all(np.isfinite(v) and lo <= v <= hi for v in values):
+            top = "inf" if hi == math.inf else f"{hi:.6g}"
+            raise argparse.ArgumentTypeError(f"{name} must be in [{lo:g}, {top}], got {text!r}")
+        return values
+
+    conv.__name__ = name
+    return conv
+
+
+def _flat(lists):
+    return None if lists is None else [v for part in lists for v in part]
+
+
 def _strain(p, grid=False):
     """``--lambda-a`` or ``--lambda-theta`` and ``--lambda-z`` (either defaults to ``--lambda-a``), and ``--gamma``."""
     conv = _grid if grid else _param
@@ -258,6 +285,43 @@ def build_parser() -> argparse.ArgumentParser:
 
     _sweep_parser(sub)
 
+    p = sub.add_parser("bloch", help="Bloch-Floquet stability of a beaded (or the straight) state on a long axon, any theta "
+                                     "and azimuthal number m")
+    p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
+    _strain(p)
+    p.add_argument("--k", type=_param("k"), help="wave number of the cell (default: k_cr; with --run: the run's)")
+    p.add_argument("--mu", type=_param("mu"), help="stiffness ratio of the state (a beaded state: needed)")
+    p.add_argument("--theta", type=_values("theta", 0.0, 2 * math.pi), nargs="+", default=None, metavar="THETA",
+                   help="Bloch phases in [0, 2 pi]: values or start:stop:count (default 0:3.14159:9)")
+    p.add_argument("--m", type=_param("m"), nargs="+", default=[0], help="azimuthal numbers (default 0; e.g. --m 0 1 2 3)")
+    p.add_argument("--h", type=_mesh_size, default=DEFAULT_H, help=f"maximum cell diameter (default {DEFAULT_H:g})")
+    p.add_argument("--run", type=Path, help="a postbuckle run folder: its state nearest --mu (Newton-corrected at --mu)")
+    p.add_argument("--straight", action="store_true", help="the straight axon (no beads) on the cell of wave number --k")
+    p.add_argument("--neutral", action="store_true", help="with --straight: the mu at which lambda_min(theta) reaches zero")
+    p.add_argument("--out", type=_folder, required=True, help="output folder (bloch.json, bloch.csv, bloch.png)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+
+    p = sub.add_parser("balloon", help="the stability balloon: beaded branches at several k with their Bloch stability, "
+                                       "the band of stable bead spacings")
+    p.add_argument("--rho", type=_param("rho"), required=True, help="aspect ratio Ri/Ro in (0, 1)")
+    _strain(p)
+    p.add_argument("--k", type=_values("k", 1e-6, math.inf), nargs="+", required=True, metavar="K",
+                   help="wave numbers: values or start:stop:count (e.g. 0.45:0.9:10)")
+    p.add_argument("--mu-max", dest="mu_max", type=_positive("mu-max"), default=2000.0, help="end of each branch (default 2000)")
+    p.add_argument("--band-at", dest="band_at", type=_positive("band-at"), nargs="+", default=[1000.0, 2000.0], metavar="MU",
+                   help="the stiffness ratios of the band of stable spacings (branch points; default 1000 2000)")
+    p.add_argument("--theta", type=_values("theta", 0.0, 2 * math.pi), nargs="+", default=None, metavar="THETA",
+                   help="Bloch phases (default 0:3.14159:9)")
+    p.add_argument("--m", type=_param("m"), nargs="+", default=[0], help="azimuthal numbers (default 0)")
+    p.add_argument("--states", type=_count("states"), default=8,
+                   help="beaded states analysed per k: the branch points nearest a log-spaced grid past the onset (default 8), "
+                        "and those at --band-at")
+    p.add_argument("--radius", help="outer radius Ro with a unit (e.g. 0.5um): the spacings in um too")
+    p.add_argument("--h", type=_mesh_size, default=DEFAULT_H, help=f"maximum cell diameter (default {DEFAULT_H:g})")
+    p.add_argument("--out", type=_folder, required=True, help="output folder")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted balloon in --out")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+
     p = sub.add_parser("units", help="bead spacing, critical moduli and stability of an axon in physical units")
     p.add_argument("--radius", required=True, help="outer radius Ro with a unit, e.g. 400nm or 0.4um")
     p.add_argument("--cortex", required=True, help="cortex thickness with a unit, e.g. 80nm")
@@ -279,7 +343,8 @@ SWEEP_HELP = {"rho": "aspect ratio Ri/Ro in (0, 1)", "lambda_a": "isotropic acti
               "mu_healthy": "mu where the axon is healthy (damage)", "mu_damaged": "mu where it is damaged (damage)",
               "front": "front position (damage)", "centre": "lesion centre (damage)", "end": "the ramp's end (damage)",
               "width": "front or lesion width (damage)", "length": "axon length in Ro (damage; default 12 wavelengths)",
-              "continue": "deepen or advance (damage)", "front_stop": "where an advancing front stops (damage)"}
+              "continue": "deepen or advance (damage)", "front_stop": "where an advancing front stops (damage)",
+              "states": "beaded states analysed per k (bloch; default 8)"}
 
 
 def _sweep_parser(sub):
@@ -751,6 +816,57 @@ def cmd_reproduce(a):
     print(f"report: {a.out / 'report.md'} and {a.out / 'report.html'}")
 
 
+def cmd_bloch(a):
+    from .fem.forms import Discretisation
+    from .workflows.bloch import THETAS, run_bloch
+
+    thetas = _flat(a.theta) or list(THETAS)
+    summary = run_bloch(_axon(a), a.out, mu=a.mu, k=a.k, thetas=thetas, ms=tuple(a.m), disc=Discretisation(h=a.h), run=a.run,
+                        straight=a.straight, neutral=a.neutral)
+    if a.json:
+        print(json.dumps(summary))
+        return
+    if a.neutral:
+        for m in a.m:
+            d = summary if len(a.m) == 1 else summary["m"][str(m)]
+            for t, fem_mu, lin in zip(summary["theta"], d["neutral_mu"], d["linear_neutral_mu"]):
+                print(f"m = {m}  theta = {t:.6g}  neutral_mu = {_fmt(fem_mu)}  linear = {_fmt(lin)}")
+        return
+    print(f"k = {summary['k']:.10g}  mu = {summary['mu']:.10g}  delta_r = {summary['delta_r']:.6g}  stable = {summary['stable']}")
+    for m in a.m:
+        d = summary if len(a.m) == 1 else summary["m"][str(m)]
+        for t, lam, neg in zip(summary["theta"], d["min_eigenvalue"], d["negative_directions"]):
+            print(f"m = {m}  theta = {t:.6g}  min_eigenvalue = {lam:.8g}  negative_directions = {neg}")
+
+
+def cmd_balloon(a):
+    from .fem.forms import Discretisation
+    from .workflows.balloon import run_balloon
+    from .workflows.bloch import THETAS
+
+    def progress(row):
+        if not a.json:
+            print(f"k = {row['k']:.6g}  mu = {row['mu']:.6g}  delta_r = {row['delta_r']:.4g}  stable = {row['stable']}", flush=True)
+
+    if a.radius is not None:
+        from .units import quantity
+
+        quantity(a.radius, "length", "radius")  # a bad radius is one line before anything runs
+    summary = run_balloon(_axon(a), _flat(a.k), a.out, mu_max=a.mu_max, disc=Discretisation(h=a.h), thetas=_flat(a.theta) or list(THETAS),
+                          ms=tuple(a.m), states=a.states, band_at=tuple(a.band_at), resume=a.resume, radius=a.radius, progress=progress)
+    if a.json:
+        print(json.dumps(summary))
+        return
+    for mu, band in summary["bands"].items():
+        if band["k_min"] is None:
+            print(f"mu = {mu}: no Bloch-stable beaded state among k = {band['k_analysed']}")
+        else:
+            um = f"  ({band['spacing_um'][0]:.4g} - {band['spacing_um'][1]:.4g} um)" if "spacing_um" in band else ""
+            print(f"mu = {mu}: stable k in [{band['k_min']:.4g}, {band['k_max']:.4g}], spacings "
+                  f"{band['spacing_min']:.4g} - {band['spacing_max']:.4g} Ro{um}; Datar et al. 11.78 +- 0.71 Ro")
+    print(f"balloon.csv, balloon.json, balloon.png in {a.out}")
+
+
 def cmd_units(a):
     from .units import predict
 
@@ -784,7 +900,8 @@ def cmd_units(a):
 
 COMMANDS = {"critical": cmd_critical, "marginal": cmd_marginal, "map": cmd_map, "postbuckle": cmd_postbuckle, "capillary": cmd_capillary,
             "damage": cmd_damage, "sweep": cmd_sweep,
-            "postbuckle-figures": cmd_postbuckle_figures, "figures": cmd_figures, "reproduce": cmd_reproduce, "units": cmd_units}
+            "postbuckle-figures": cmd_postbuckle_figures, "figures": cmd_figures, "reproduce": cmd_reproduce, "units": cmd_units,
+            "bloch": cmd_bloch, "balloon": cmd_balloon}
 
 
 def main(argv=None) -> int:

@@ -34,9 +34,10 @@ def unstable_directions(solver, n_pressure: int) -> int:
     return solver.inertia()[0] - n_pressure
 
 
-def nearest_eigenvalues(solver, M, comm, n: int = 2, tol: float = 1e-8, ncv: int = 8):
+def nearest_eigenvalues(solver, M, comm, n: int = 2, tol: float = 1e-8, ncv: int = 8, vectors: bool = False):
     """``(eigenvalues, eigenvector)``: the ``n`` eigenvalues nearest 0 (sorted ascending) and the eigenvector of the
-    smallest of them (a reduced PETSc vector; None if none converged)."""
+    smallest of them (a reduced PETSc vector; None if none converged); ``vectors=True``: all the eigenvectors, in the
+    same order, as numpy arrays (one process)."""
     from slepc4py import SLEPc
 
     A = solver.operator
@@ -63,7 +64,14 @@ def nearest_eigenvalues(solver, M, comm, n: int = 2, tol: float = 1e-8, ncv: int
     vals = np.array([eps.getEigenvalue(i).real for i in range(nconv)])
     order = np.argsort(vals)
     vec = None
-    if nconv:
+    if vectors:
+        vec = []
+        for i in order:
+            v = A.createVecRight()
+            eps.getEigenvector(int(i), v)
+            vec.append(v.getArray().copy())
+            v.destroy()
+    elif nconv:
         vec = A.createVecRight()
         eps.getEigenvector(int(order[0]), vec)
     eps.destroy()

@@ -45,18 +45,24 @@ __all__ = ["Discretisation", "AxonForms", "parameter_derivative"]
 @dataclass(frozen=True)
 class Discretisation:
     """``h`` (largest cell diameter; default ``paper.DEFAULT_H``, the paper's mesh ``paper.PAPER_H``), imperfection amplitude, quadrature
-    degree, augmentation ``c`` (0: the paper's plain P2/P0)."""
+    degree, augmentation ``c`` (0: the paper's plain P2/P0), ``cortex_cells``: at least this many cells across the
+    cortex (``geometry.build_mesh``; 4: the thin cortex's radial resolution dominates the onset error on coarse meshes,
+    2 was the rule before issue 11: rho = 0.9, h = 0.1, k = 0.6, the onset -7.9e-5 off the linear one with 2, +4.5e-6
+    with 4, for 13 % more dofs)."""
 
     h: float = DEFAULT_H
     imperfection: float = 2.5e-5
     quadrature_degree: int = 4
     augmentation: float = 1.0
+    cortex_cells: int = 4
 
     def __post_init__(self):
         if not (self.h > 0 and np.isfinite(self.h)):
             raise ValueError(f"h must be a finite number > 0, got {self.h}")
         if not (self.imperfection >= 0 and self.augmentation >= 0):
             raise ValueError("imperfection and augmentation must be >= 0")
+        if int(self.cortex_cells) != self.cortex_cells or self.cortex_cells < 1:
+            raise ValueError(f"cortex_cells must be an integer >= 1, got {self.cortex_cells!r}")
 
 
 def parameter_derivative(form: ufl.Form, variable) -> ufl.Form:
@@ -116,16 +122,18 @@ class AxonForms:
         # the axoplasm modulus: 1 (the unit), or a field mu_i(Z) (a UFL expression of the coordinates; ``damage``)
         field_vars = {name: variables[name] for name in (field_parameters or {})}
         mu_i = AXOPLASM_MODULUS if axoplasm_modulus is None else axoplasm_modulus(ufl.SpatialCoordinate(msh), field_vars, msh)
-        p = (1 - chi) * base.axoplasm_pressure(mu_i) + chi * base.cortex_pressure(R, log=ufl.ln) + q
+        self.base_pressure = (1 - chi) * base.axoplasm_pressure(mu_i) + chi * base.cortex_pressure(R, log=ufl.ln)
+        self._layers = (blended, mu_i + chi * (mu - mu_i), augmentation * mu)
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)
         fdim = msh.topology.dim - 1
         facets = np.unique(np.asarray(outer_facets, dtype=np.int32))
         tags = dolfinx.mesh.meshtags(msh, fdim, facets, np.ones(facets.size, dtype=np.int32))
         ds_outer = ufl.Measure("ds", domain=msh, subdomain_data=tags, metadata=meta)(1)
-        elastic = strain_energy(F, blended, mu_i + chi * (mu - mu_i)) * R * dx
+        self.dx, self.ds_outer, self.gamma = dx, ds_outer, gamma
+        elastic = strain_energy(F, *self._layers[:2]) * R * dx
         area = surface_area(u, msh, ds_outer)
-        Pi = elastic + gamma * area + (0.5 * augmentation * mu * (J - 1) ** 2 - p * (J - 1)) * R * dx
+        Pi = self.density(F, J, q) * R * dx + gamma * area
         v, dw = ufl.TestFunction(W), ufl.TrialFunction(W)
         residual = ufl.derivative(Pi, self.w, v)
         self.F = fem.form(residual)
@@ -136,3 +144,10 @@ class AxonForms:
         du, _ = ufl.split(dw)
         vu, _ = ufl.split(v)
         self.M = fem.form(ufl.inner(du, vu) * R * dx)
+
+    def density(self, F, J, q):
+        """The Lagrangian per unit reference volume, ``W(F) + (c mu/2)(J - 1)^2 - (p_base + q)(J - 1)``, for any
+        ``F`` (3x3, basis R, Theta, Z) with ``J = det F``: the axisymmetric forms above and the second variation
+        of the non-axisymmetric perturbations (``fem.bloch``) share it."""
+        metric, modulus, c = self._layers
+        return strain_energy(F, metric, modulus) + 0.5 * c * (J - 1) ** 2 - (self.base_pressure + q) * (J - 1)

@@ -65,17 +65,23 @@ class Imperfection:
             x[:, 1] *= self.factor(x[:, 0])
 
 
-def build_mesh(comm, rho: float, domain: Domain, h: float):
+def build_mesh(comm, rho: float, domain: Domain, h: float, cortex_cells: int = 2):
     """Structured triangles over ``(0, L) x (0, 1)`` with a grid line on ``R = rho`` and cell diameter ``<= h``, at
-    least two cells across the cortex.
+    least ``cortex_cells`` (>= 2) cells across the cortex.
 
     Cells are right triangles of sides ``dz, dr`` with ``sqrt(dz^2 + dr^2) <= h`` and ``dz ~ dr``;
-    an even number of cells along Z (a vertex at ``Z = L/2``).
+    an even number of cells along Z (a vertex at ``Z = L/2``).  A periodic domain of ``N`` cells of the pattern
+    (``Domain.cell(mode, N)``) is ``N`` copies of the one-cell mesh along Z, so that a supercell holds the cell's
+    state exactly (``fem.bloch``).
     """
     d = h / math.sqrt(2.0)
     n_in = max(1, math.ceil(rho / d))
-    n_out = max(2, math.ceil((1.0 - rho) / d))  # with one quadratic cell the cortex base state is 50x less exact (E_num/E_th)
-    nz = 2 * max(1, math.ceil(domain.length / d / 2))
+    # with one quadratic cell the cortex base state is 50x less exact (E_num/E_th); 4 for accurate onsets (Discretisation)
+    n_out = max(2, int(cortex_cells), math.ceil((1.0 - rho) / d))
+    cells = 1
+    if domain.periodic and domain.k:
+        cells = max(1, round(domain.length * domain.k / (2.0 * math.pi)))
+    nz = cells * 2 * max(1, math.ceil(domain.length / cells / d / 2))
     ny = n_in + n_out
     msh = mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([domain.length, 1.0])], [nz, ny], mesh.CellType.triangle,
                                 diagonal=mesh.DiagonalType.right)

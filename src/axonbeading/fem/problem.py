@@ -68,7 +68,7 @@ class AxonProblem:
         self.columns = (parameter, *self.COLUMNS)
         self.axon, self.domain, self.disc = axon, domain, disc
         self.comm = comm = MPI.COMM_WORLD if comm is None else comm
-        self.mesh = msh = build_mesh(comm, axon.rho, domain, disc.h)
+        self.mesh = msh = build_mesh(comm, axon.rho, domain, disc.h, disc.cortex_cells)
         msh.topology.create_connectivity(msh.topology.dim - 1, msh.topology.dim)
         outer = dolfinx.mesh.locate_entities_boundary(msh, msh.topology.dim - 1, lambda x: np.isclose(x[1], 1.0))
         P2 = basix.ufl.element("Lagrange", msh.basix_cell(), 2, shape=(2,))

@@ -19,6 +19,8 @@ FIGURES = {
     "critical": [("mu_cr", "mu_cr", r"$\mu_{cr}$"), ("wavelength", "wavelength", r"critical wavelength $2\pi/k_{cr}$ ($R_o$)")],
     "postbuckle": [("bead_spacing", "bead_spacing", r"bead spacing $2\pi/k$ ($R_o$)"),
                    ("delta_r_final", "delta_r_final", r"$\Delta r / R_o$ at the end")],
+    "bloch": [("stable_mu_min", "stable_mu_min", r"smallest Bloch-stable $\mu$"),
+              ("first_unstable_mu", "first_unstable_mu", r"first Bloch-unstable $\mu$")],
     "damage": [("onset", "onset", "FEM onset"), ("n_beads", "n_beads", "beads at the end"),
                ("spacing_ratio", "spacing_ratio", r"mean spacing / $(2\pi/k_{cr})$ at the end")],
 }

@@ -181,10 +181,11 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
         raise ValueError(f"gamma-max ({gamma_stop:g}) must exceed the start of the continuation ({gamma_start:g})")
     disc = Discretisation(h=h, imperfection=0.0)
     problem = AxonProblem(axon.replace(gamma=gamma_start), Domain.tethered(length), disc, comm=comm, parameter="gamma")
-    params = {**axon.parameters(include_mu=True), "length": length, "h": h, "gamma_start": gamma_start, "gamma_max": gamma_stop}
+    params = {**axon.parameters(include_mu=True), "length": length, "h": h, "cortex_cells": disc.cortex_cells,
+              "gamma_start": gamma_start, "gamma_max": gamma_stop}
     params_file = out / "params.json"
     if resume and params_file.exists():
-        check_resume(params_file, params)
+        check_resume(params_file, params, defaults={"cortex_cells": 2})
     if comm.rank == 0:
         versions = {name: version(name) for name in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
         write_json(params_file, {"parameters": params, "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})

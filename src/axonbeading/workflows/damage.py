@@ -189,7 +189,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     problem = AxonProblem(axon, Domain.tethered(profile.length), Discretisation(h=h, imperfection=0.0), comm=comm,
                           parameter=name, axoplasm_modulus=start_profile, mode_sign=-1 if neck_first else 1)
     params = {**axon.parameters(include_mu=True), "profile": "custom" if profile.shape else profile.kind,
-              "length": profile.length, "h": h, "continue": mode,
+              "length": profile.length, "h": h, "cortex_cells": problem.disc.cortex_cells, "continue": mode,
               "first": "neck" if neck_first else "bead",
               "start": start, "stop": stop, "mu_damaged": profile.mu_damaged, "position": profile.position,
               "width": profile.width, "end": profile.end}
@@ -202,7 +202,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
 
             save_npz(out / "damage_shape.npz", z=z, H=samples)
     if resume and (out / "params.json").exists():
-        check_resume(out / "params.json", params, defaults={"first": "bead"})
+        check_resume(out / "params.json", params, defaults={"first": "bead", "cortex_cells": 2})
     if comm.rank == 0:
         versions = {n: version(n) for n in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
         write_json(out / "params.json", {"parameters": params, "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})

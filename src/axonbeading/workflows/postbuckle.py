@@ -3,7 +3,8 @@
 Run folder ``out/``: ``params.json`` (parameters and software versions), ``branch.csv`` (mu,
 delta_r, energy_ratio, min_eigenvalue, stable, ...; appended point by point),
 ``checkpoint_rank*.npz`` (resume), ``profiles.npz`` (outer surface and interface at every
-point; its append-only store during the run is ``profiles.npy``), ``state_mu<MU>.xdmf`` and
+point; its append-only store during the run is ``profiles.npy``), ``states.npy`` (the state at every point, one
+process; the Bloch analysis reads it), ``state_mu<MU>.xdmf`` and
 ``final_state.xdmf`` (fields), ``onset_check/`` (the perfect-axon onset), ``summary.json``.
 """
 
@@ -26,7 +27,8 @@ from ..model import Axon, Mode
 
 from .onset import fem_onset
 
-__all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "continue_with_profiles", "check_resume", "delta_r_at"]
+__all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "States", "read_states", "continue_with_profiles", "check_resume",
+           "delta_r_at"]
 
 
 def delta_r_at(mu, delta_r, at: float) -> float:
@@ -106,17 +108,50 @@ class Profiles:
                  interface=rec[:, 1 + 2 * n_o:].reshape(-1, n_i, 2))
 
 
+class States:
+    """The full state at every accepted point, ``states.npy`` (one record ``[value, w...]`` per point, append-only;
+    one process only: under MPI the state is distributed and nothing is stored).  The Bloch analysis of a run's
+    states reads it (``read_states``); a resume keeps the first ``keep`` records, as ``Profiles``."""
+
+    FILE = "states.npy"
+
+    def __init__(self, out: Path, size: int, comm, keep: int = 0):
+        self.store = None
+        if comm.size == 1:
+            path = Path(out) / self.FILE
+            if not keep:
+                path.unlink(missing_ok=True)
+            self.store = AppendableArray(path, (1 + size,))
+            self.store.truncate(keep)
+
+    def add(self, value, state) -> None:
+        if self.store is not None:
+            self.store.append(np.concatenate([[value], state]))
+
+
+def read_states(out) -> tuple:
+    """``(values, states)`` of a run folder's ``states.npy`` (``ValueError`` if the run stored none)."""
+    path = Path(out) / States.FILE
+    if not path.exists():
+        raise ValueError(f"{out} has no stored states ({States.FILE}): runs before issue 11 and MPI runs have none; "
+                         "run postbuckle again (one process) or leave out --run")
+    rec = np.load(path, mmap_mode="r")
+    return np.array(rec[:, 0]), rec[:, 1:]
+
+
 def continue_with_profiles(problem, settings: Settings, out: Path, resume: bool, comm, progress=None, extra=None):
     """Run the engine on ``problem`` into ``out``, recording the surfaces at every point (``Profiles``, keyed by the
-    continued parameter); ``extra(row)`` runs at each point before ``progress(row)``.  Returns ``(branch, error)``:
-    a ``ContinuationError`` is kept as its message with the points accepted so far."""
+    continued parameter) and the states (``States``); ``extra(row)`` runs at each point before ``progress(row)``.
+    Returns ``(branch, error)``: a ``ContinuationError`` is kept as its message with the points accepted so far."""
     name = problem.parameter.name
     done = checkpointed_rows(out, comm.rank) if resume else []
     outer, inner = problem.curve("outer"), problem.curve("interface")
     profiles = Profiles(out, len(outer), len(inner), comm.rank, keep=len(done), name=name)
+    states = States(out, problem.get_state().size, comm, keep=len(done))
 
     def on_point(row):
         profiles.add(row[name], problem.curve("outer"), problem.curve("interface"))
+        states.add(row[name], problem.get_state())
         if extra is not None:
             extra(row)
         if progress is not None:
@@ -148,7 +183,7 @@ def check_resume(params_file: Path, mine: dict, defaults: dict | None = None) ->
 
 
 def _check_resume(params_file: Path, mine: dict, k):
-    saved = check_resume(params_file, {**mine, **({} if k is None else {"k": k})}, defaults={"augmentation": 1.0})
+    saved = check_resume(params_file, {**mine, **({} if k is None else {"k": k})}, defaults={"augmentation": 1.0, "cortex_cells": 2})
     return saved["k"]
 
 
@@ -176,7 +211,8 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     comm = MPI.COMM_WORLD if comm is None else comm
     out = Path(out)
     params_file = out / "params.json"
-    mine = {**axon.parameters(), "h": disc.h, "imperfection": disc.imperfection, "augmentation": disc.augmentation, "mu_max": mu_max}
+    mine = {**axon.parameters(), "h": disc.h, "imperfection": disc.imperfection, "augmentation": disc.augmentation,
+            "cortex_cells": disc.cortex_cells, "mu_max": mu_max}
     if resume and params_file.exists():
         k = _check_resume(params_file, mine, k)
     if k is None:
@@ -212,7 +248,7 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         onset = fem_onset(axon, mode, disc, out / "onset_check", linear=linear, comm=comm, resume=resume)
     summary = {
         **axon.parameters(), "k": k, "h": disc.h, "imperfection": disc.imperfection, "augmentation": disc.augmentation,
-        "onset_mu": onset, "onset_mu_imperfect_branch": onset_dip, "linear_mu": linear if np.isfinite(linear) else None,
+        "cortex_cells": disc.cortex_cells, "onset_mu": onset, "onset_mu_imperfect_branch": onset_dip, "linear_mu": linear if np.isfinite(linear) else None,
         "relative_difference": (onset / linear - 1) if onset and np.isfinite(linear) else None,
         "points": len(rows), "dofs": problem.dofs, "mu_reached": rows[-1]["mu"] if rows else None,
         "delta_r_final": rows[-1]["delta_r"] if rows else None,

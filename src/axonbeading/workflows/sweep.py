@@ -94,6 +94,7 @@ CHECKS = {
     "front": _number("front", 0, low_open=False), "centre": _number("centre", 0, low_open=False),
     "end": _number("end", 0, low_open=False), "width": _number("width", 0), "length": _number("length", 0),
     "continue": _choice("continue", ("deepen", "advance")), "front_stop": _number("front_stop", 0, low_open=False),
+    "states": _number("states", 1, low_open=False),
 }
 STRINGS = {"profile", "continue"}  # parameters that are words, not numbers
 
@@ -113,7 +114,7 @@ class TaskKind:
 
 
 REQUIRED = "required"
-FEM_TASKS = ("postbuckle", "damage")  # one per process: PETSc is not thread-safe
+FEM_TASKS = ("postbuckle", "damage", "bloch")  # one per process: PETSc is not thread-safe
 _STRAIN = {"rho": REQUIRED, "lambda_a": None, "lambda_theta": None, "lambda_z": None}
 
 
@@ -196,6 +197,32 @@ def _run_postbuckle(params, folder: Path, resume: bool, spec) -> dict:
     return numbers
 
 
+def _run_bloch(params, folder: Path, resume: bool, spec) -> dict:
+    """One wave number of the stability balloon (``balloon.analyse_branch``): the branch and its states' Bloch
+    stability; the stable range of mu and the stability at the band's mu (1000 and 2000, when reached)."""
+    _fem_on_this_rank()
+
+    from ..fem.forms import Discretisation
+    from .balloon import BAND_AT, analyse_branch
+
+    axon = _axon(params)
+    k = params["k"] if params["k"] is not None else _critical_k(axon)
+    res = analyse_branch(axon, k, folder, params["mu_max"], Discretisation(h=params["h"]), states=int(params["states"]),
+                         resume=resume)
+    rows = res["rows"]
+    stable = [float(r["mu"]) for r in rows if str(r["stable"]) == "True"]
+    unstable = [float(r["mu"]) for r in rows if str(r["stable"]) != "True"]
+    numbers = {"k": k, "bead_spacing": 2 * math.pi / k, "onset_mu": res["onset_mu"], "states": len(rows),
+               "first_unstable_mu": min(unstable) if unstable else None,
+               "stable_mu_min": min(stable) if stable else None, "stable_mu_max": max(stable) if stable else None}
+    for mu in BAND_AT:
+        at = [r for r in rows if abs(float(r["mu"]) / mu - 1) < 1e-9]
+        numbers[f"stable_at_{mu:g}"] = (str(at[0]["stable"]) == "True") if at else None
+    if res["error"]:
+        raise TaskStopped(f"the branch stopped: {res['error']}", numbers)
+    return numbers
+
+
 def _run_damage(params, folder: Path, resume: bool, spec) -> dict:
     comm = _fem_on_this_rank()
 
@@ -238,6 +265,11 @@ TASKS = {
                            ("k", "bead_spacing", "onset_mu", "linear_mu", "relative_difference", "mu_reached", "delta_r_final",
                             "stable_all", "points", "dofs"), _run_postbuckle,
                            "finite-element post-buckling of one periodic cell, continued in mu", _check_axon),
+    "bloch": TaskKind("bloch", {**_STRAIN, "gamma": 0.0, "k": None, "h": DEFAULT_H, "mu_max": 2000.0, "states": 8},
+                      ("k", "bead_spacing", "onset_mu", "states", "first_unstable_mu", "stable_mu_min", "stable_mu_max",
+                       "stable_at_1000", "stable_at_2000"), _run_bloch,
+                      "one wave number of the stability balloon: the beaded branch and the Bloch stability of its states",
+                      _check_axon),
     "damage": TaskKind("damage", {**_STRAIN, "profile": "front", "mu_healthy": REQUIRED, "mu_damaged": REQUIRED, "front": None,
                                   "centre": None, "width": None, "end": None, "length": None, "continue": "deepen",
                                   "front_stop": 0.0, "h": DEFAULT_H, "ds": 0.1},

@@ -1,0 +1,376 @@
+"""Bloch-Floquet and azimuthal stability of an axisymmetric state on one periodic cell (``docs/derivations.md``,
+"Bloch-Floquet and azimuthal perturbations").
+
+A state of the cell (length ``L``) is an equilibrium of the infinite axon repeated with period
+``L``.  Its second variation on the infinite axon decouples by the Bloch (Floquet) phase
+``theta`` and the azimuthal number ``m``: perturbations
+
+    u_R = U_R(Z, R) cos m Theta,  u_Theta = U_Theta(Z, R) sin m Theta,  u_Z = U_Z(Z, R) cos m Theta,
+    p = p_0 + q(Z, R) cos m Theta,     U(Z + L) = exp(i theta) U(Z),
+
+with ``theta`` in ``[0, pi]`` (``-theta`` is the complex conjugate).  ``theta = 2 pi j / N`` are
+exactly the perturbations of a supercell of ``N`` cells.
+
+* ``m = 0``: the problem's own axisymmetric Hessian (``forms.J``, the mixed P2/P0 space).
+* ``m >= 1``: the same Lagrangian (``AxonForms.density``) evaluated on
+  ``F = F_0 + dF_m(U)``, ``J = det F`` (the 3x3 determinant), with ``dF_m`` the perturbation's
+  gradient in the cylindrical basis with its Theta factors dropped: the Theta-average of the
+  second variation, since the cross terms of the cos and sin parts vanish for an untwisted
+  axisymmetric ``F_0`` (the reflection ``Theta -> -Theta``).  The surface tension acts on
+  the current area ``|cof(F) N|``.  Regularity on the axis: ``U_R = 0`` (m = 0; ``U_Theta``
+  is absent), ``U_Z = 0`` and ``U_Theta = -U_R`` (m = 1: a rigid transverse translation is
+  ``U_R = 1, U_Theta = -1``), all zero (m >= 2).
+
+The Bloch condition ties the dofs on ``Z = L`` to those on ``Z = 0`` with the factor
+``exp(i theta)``: a complex prolongation ``P``.  The DOLFINx build is real, so the Hermitian
+reduced problem ``P^H K P`` is solved as the real symmetric matrix ``[[A, -B], [B, A]]``
+(``A + i B = P^H K P``), whose eigenvalues are those of the Hermitian one, each twice; at
+``theta = 0`` and ``pi``, ``P`` is real and one copy is solved.
+
+Zero modes at ``theta = 0``: the rigid translation (axial for m = 0, transverse for m = 1) is an
+exact null vector of the discrete Hessian; it is removed by the constraint ``t^T M u = 0`` (a
+bordered row, a Lagrange multiplier).  The translation of the pattern (the phase,
+``-dU/dZ`` of a beaded state) is an eigenvector only up to the discretisation: it is identified
+among the computed eigenvectors by its M-overlap with ``dU/dZ``, reported as
+``phase_eigenvalue`` and excluded from ``min_eigenvalue`` and ``negative_directions``.
+
+Counting: the LDL^T inertia of the reduced saddle-point matrix has one negative pivot per
+pressure unknown and per bordered constraint more than the Hessian on the constrained
+incompressible subspace (Sylvester), so ``negative_directions`` is exact, and the smallest
+eigenvalues (SLEPc shift-and-invert at 0 on the same factorisation) are computed until every
+negative one is found.  One process (the matrices are gathered as SciPy matrices).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+import basix.ufl
+import dolfinx.fem.petsc
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from .constraints import collapse
+from .eigen import nearest_eigenvalues
+from .forms import kinematics
+from .solver import LDLSolver
+
+__all__ = ["BlochSpectrum", "BlochProblem", "perturbation_gradient", "replicate_state", "MS"]
+
+#: The azimuthal numbers the analysis takes (m = 0 axisymmetric; m >= 1 the 3-component problems).
+MS = (0, 1, 2, 3, 4, 5, 6, 7, 8)
+
+
+def perturbation_gradient(U, R, m: int):
+    """``dF_m``: the gradient of ``(U_R cos m Theta, U_Theta sin m Theta, U_Z cos m Theta)`` in the cylindrical basis
+    (rows current R, Theta, Z; columns reference R, Theta, Z) with the Theta factors dropped; ``U = (U_Z, U_R, U_Theta)``
+    over ``x = (Z, R)``::
+
+        [[dU_R/dR, -(m U_R + U_Theta)/R, dU_R/dZ], [dU_Theta/dR, (m U_Theta + U_R)/R, dU_Theta/dZ],
+         [dU_Z/dR, -m U_Z/R, dU_Z/dZ]].
+    """
+    g = ufl.grad(U)  # g[i, 0] = d U_i/dZ, g[i, 1] = d U_i/dR
+    UZ, UR, UT = U[0], U[1], U[2]
+    return ufl.as_matrix([[g[1, 1], -(m * UR + UT) / R, g[1, 0]],
+                          [g[2, 1], (m * UT + UR) / R, g[2, 0]],
+                          [g[0, 1], -m * UZ / R, g[0, 0]]])
+
+
+@dataclass
+class BlochSpectrum:
+    """The stability of one state to perturbations of Bloch phase ``theta`` and azimuthal number ``m``.
+
+    ``eigenvalues``: the smallest eigenvalues of the constrained Hessian (ascending, the phase mode excluded, each
+    once); ``negative_directions``: the exact count of negative ones (inertia); ``phase_eigenvalue``: the phase
+    mode's (theta = 0, m = 0 on a beaded state), else None."""
+
+    theta: float
+    m: int
+    eigenvalues: np.ndarray
+    negative_directions: int
+    phase_eigenvalue: float | None = None
+    constraints: tuple = field(default_factory=tuple)
+
+    @property
+    def min_eigenvalue(self) -> float:
+        return float(self.eigenvalues[0]) if len(self.eigenvalues) else math.nan
+
+    @property
+    def stable(self) -> bool:
+        return self.negative_directions == 0
+
+
+class BlochProblem:
+    """The Bloch-Floquet problems of azimuthal number ``m`` about the current state of ``problem`` (an
+    ``AxonProblem`` on a periodic cell, one process).
+
+    ``assemble()`` takes the Hessian and the mass at the problem's current state and parameters; ``spectrum(theta)``
+    solves one Bloch phase.  ``three_d=True`` with ``m = 0`` uses the 3-component route (a check of it against the
+    axisymmetric forms)."""
+
+    def __init__(self, problem, m: int = 0, three_d: bool = False, prefix: str = "bloch_", augmentation: float | None = None,
+                 quadrature_degree: int | None = None):
+        if problem.comm.size > 1:
+            raise ValueError("the Bloch analysis runs on one process (run it without mpirun)")
+        if not problem.domain.periodic:
+            raise ValueError("the Bloch analysis needs a periodic cell (Domain.cell), not a tethered axon")
+        if int(m) != m or m < 0:
+            raise ValueError(f"m must be an integer >= 0, got {m!r}")
+        self.problem, self.m = problem, int(m)
+        self.L = problem.domain.length
+        forms = problem.forms
+        msh = problem.mesh
+        R = ufl.SpatialCoordinate(msh)[1]
+        if self.m == 0 and not three_d:
+            self.W, self.n_components = problem.W, 2
+            self.hessian, self.mass = forms.J, forms.M
+        else:
+            P2 = basix.ufl.element("Lagrange", msh.basix_cell(), 2, shape=(3,))
+            P0 = basix.ufl.element("DG", msh.basix_cell(), 0)
+            self.W, self.n_components = fem.functionspace(msh, basix.ufl.mixed_element([P2, P0])), 3
+            z = fem.Function(self.W)  # the perturbation, 0: the forms below are its second variation at the state
+            U, dq = ufl.split(z)
+            u0, q0 = ufl.split(problem.w)
+            F0, _ = kinematics(u0, R)
+            F = F0 + perturbation_gradient(U, R, self.m)
+            n = ufl.FacetNormal(msh)
+            N = ufl.as_vector([n[1], 0, n[0]])  # the reference outer normal in (R, Theta, Z)
+            cN = ufl.cofac(F) * N
+            J = ufl.det(F)
+            dx = forms.dx if quadrature_degree is None else ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": quadrature_degree})
+            Pi = forms.density(F, J, q0 + dq) * R * dx + forms.gamma * ufl.sqrt(ufl.inner(cN, cN)) * R * forms.ds_outer
+            v, dw = ufl.TestFunction(self.W), ufl.TrialFunction(self.W)
+            H = ufl.derivative(ufl.derivative(Pi, z, v), z, dw)
+            if augmentation:
+                C0 = ufl.cofac(F0)
+                dJ = lambda w: ufl.inner(C0, perturbation_gradient(ufl.split(w)[0], R, self.m))  # noqa: E731
+                H += augmentation * forms.constants["mu"] * dJ(dw) * dJ(v) * R * dx
+            self.hessian = fem.form(H)
+            dU, _ = ufl.split(dw)
+            vU, _ = ufl.split(v)
+            self.mass = fem.form(ufl.inner(dU, vU) * R * dx)
+        self._classify()
+        self.prefix, self._solvers = prefix, {}
+        self.K = self.M = self.phase = None
+
+    def _solver(self, size: int) -> LDLSolver:
+        """One LDL^T solver per matrix size (a KSP keeps its sizes): the real and the doubled problems, bordered or not."""
+        if size not in self._solvers:
+            self._solvers[size] = LDLSolver(MPI.COMM_SELF, self.prefix)
+        return self._solvers[size]
+
+    # -- the dofs and the Bloch prolongation -------------------------------------------------
+    def _classify(self):
+        W, L, m = self.W, self.L, self.m
+        n = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
+        self.n = n
+        comps, self.spaces = [], []
+        for c in range(self.n_components):
+            V, dofs = collapse(W.sub(0).sub(c))
+            comps.append((np.asarray(dofs, dtype=np.int64), V.tabulate_dof_coordinates()[:, :2]))
+            self.spaces.append(V)
+        self.components = comps
+        self.pressure = np.asarray(collapse(W.sub(1))[1], dtype=np.int64)
+        fixed = np.zeros(n, dtype=bool)
+        tie = np.full(n, -1, dtype=np.int64)  # tied to this dof (same node, other component) with the factor -1
+        axis = [np.isclose(x[:, 1], 0.0) for _, x in comps]
+        if m == 0:
+            fixed[comps[1][0][axis[1]]] = True
+            if self.n_components == 3:
+                fixed[comps[2][0]] = True  # u_Theta = U sin(0) = 0
+        elif m == 1:
+            fixed[comps[0][0][axis[0]]] = True
+            theta_dofs, r_dofs = comps[2][0][axis[2]], comps[1][0][axis[1]]
+            order_t = np.argsort(comps[2][1][axis[2], 0])
+            order_r = np.argsort(comps[1][1][axis[1], 0])
+            if not np.allclose(comps[2][1][axis[2], 0][order_t], comps[1][1][axis[1], 0][order_r]):
+                raise RuntimeError("the axis nodes of U_R and U_Theta differ")
+            tie[theta_dofs[order_t]] = r_dofs[order_r]
+        else:
+            for c in range(3):
+                fixed[comps[c][0][axis[c]]] = True
+        slave = np.full(n, -1, dtype=np.int64)  # on Z = L: its master on Z = 0
+        tol = 1e-8 * max(1.0, L)
+        for dofs, x in comps:
+            left, right = np.abs(x[:, 0]) < tol, np.abs(x[:, 0] - L) < tol
+            lR, rR = x[left, 1], x[right, 1]
+            ol, orr = np.argsort(lR), np.argsort(rR)
+            if lR.size != rR.size or not np.allclose(lR[ol], rR[orr], atol=1e-10):
+                raise RuntimeError("the dofs on Z = 0 and Z = L do not match")
+            slave[dofs[right][orr]] = dofs[left][ol]
+        free = ~fixed & (tie < 0) & (slave < 0)
+        self.free = np.flatnonzero(free)
+        index = np.full(n, -1, dtype=np.int64)
+        index[self.free] = np.arange(self.free.size)
+        # every constrained dof as (free column, coefficient without the Bloch factor, carries the Bloch factor)
+        rows, cols, coef, bloch = [self.free], [np.arange(self.free.size)], [np.ones(self.free.size)], [np.zeros(self.free.size, bool)]
+
+        def resolve(d):  # a dof on Z < L: its free column and factor (-1 if fixed)
+            if fixed[d]:
+                return -1, 0.0
+            if tie[d] >= 0:
+                t = tie[d]
+                return (index[t], -1.0) if not fixed[t] else (-1, 0.0)
+            return index[d], 1.0
+
+        for d in np.flatnonzero(tie >= 0):
+            if slave[d] < 0 and not fixed[d]:
+                c, f = resolve(d)
+                if c >= 0:
+                    rows.append([d]), cols.append([c]), coef.append([f]), bloch.append([False])
+        for d in np.flatnonzero(slave >= 0):
+            if fixed[d]:
+                continue
+            c, f = resolve(slave[d])
+            if c >= 0:
+                rows.append([d]), cols.append([c]), coef.append([f]), bloch.append([True])
+        self._P = tuple(np.concatenate(a) for a in (rows, cols, coef, bloch))
+
+    def prolongation(self, theta: float):
+        """``(Pr, Pi)``: the real and imaginary parts of the Bloch prolongation (full x free), sparse."""
+        rows, cols, coef, bloch = self._P
+        shape = (self.n, self.free.size)
+        c, s = math.cos(theta), math.sin(theta)
+        Pr = sp.csr_matrix((np.where(bloch, c * coef, coef), (rows, cols)), shape=shape)
+        Pi = sp.csr_matrix((np.where(bloch, s * coef, 0.0), (rows, cols)), shape=shape)
+        Pi.eliminate_zeros()
+        return Pr, Pi
+
+    # -- the matrices at the state -----------------------------------------------------------
+    def assemble(self):
+        """The Hessian ``K`` and mass ``M`` (full space, SciPy) at the problem's current state and parameters, the
+        rigid translation and the phase field ``dU/dZ`` (m = 0) in the full space."""
+        self.K, self.M = _scipy(self.hessian), _scipy(self.mass)
+        self.rigid = np.zeros(self.n)
+        if self.m == 0:
+            self.rigid[self.components[0][0]] = 1.0
+        elif self.m == 1:
+            self.rigid[self.components[1][0]] = 1.0
+            self.rigid[self.components[2][0]] = -1.0
+        else:
+            self.rigid = None
+        self.phase = self._phase_field() if self.m == 0 else None
+        return self
+
+    def _phase_field(self):
+        """``dU/dZ`` of the state's displacement (P2, interpolated), in this space; None on a straight state."""
+        prob = self.problem
+        u = prob.w.sub(0)
+        out = np.zeros(self.n)
+        for c in range(2):
+            f = fem.Function(self.spaces[c])
+            f.interpolate(fem.Expression(ufl.grad(u)[c, 0], self.spaces[c].element.interpolation_points))
+            out[self.components[c][0]] = f.x.array
+        return out
+
+    def spectrum(self, theta: float, n: int = 4, tol: float = 1e-10) -> BlochSpectrum:
+        """The Bloch phase ``theta``: the ``n`` smallest eigenvalues (more if there are more negative ones) and the
+        exact number of negative directions."""
+        if self.K is None:
+            self.assemble()
+        theta = float(theta)
+        Pr, Pi = self.prolongation(theta)
+        real = abs(math.sin(theta)) < 1e-12
+        if real:
+            P, copies = Pr, 1
+        else:
+            P, copies = sp.bmat([[Pr, -Pi], [Pi, Pr]], format="csr"), 2
+        K = self.K if copies == 1 else sp.block_diag((self.K, self.K), format="csr")
+        M = self.M if copies == 1 else sp.block_diag((self.M, self.M), format="csr")
+        A = (P.T @ K @ P).tocsr()
+        B = (P.T @ M @ P).tocsr()
+        constraints = []
+        at_zero = real and math.cos(theta) > 0
+        if at_zero and self.rigid is not None:
+            t = self.rigid[self.free]
+            constraints.append(("rigid translation", B @ t))
+        k = len(constraints)
+        if k:
+            C = sp.csr_matrix(np.column_stack([c for _, c in constraints]))
+            A = sp.bmat([[A, C], [C.T, None]], format="csr")
+            B = sp.bmat([[B, None], [None, sp.csr_matrix((k, k))]], format="csr")
+        n_pressure = copies * self.pressure.size + k
+        Ap, Bp = _petsc(A), _petsc(B)
+        Ap.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        solver = self._solver(A.shape[0])
+        solver.factorize(Ap)
+        negative = solver.inertia()[0] - n_pressure
+        # doubled: each direction twice; an odd count is a pair at 0 to rounding (split by the pivoting), counted neutral
+        negative //= copies
+        phase_vec = None
+        if at_zero and self.phase is not None:
+            phi = self.phase[self.free]
+            if math.sqrt(abs(phi @ (B[: phi.size, : phi.size] @ phi))) > 1e-10:
+                phase_vec = np.concatenate([phi, np.zeros(k)])
+        want = copies * (max(n, negative + 1) + (phase_vec is not None))
+        while True:
+            vals, vecs = nearest_eigenvalues(solver, Bp, MPI.COMM_SELF, n=want, tol=tol, ncv=max(2 * want + 1, 16),
+                                             vectors=phase_vec is not None)
+            if (vals < 0).sum() >= copies * negative or want >= 4 * (negative + n + 2) * copies or len(vals) < want:
+                break
+            want *= 2
+        phase_value = None
+        if phase_vec is not None and len(vals):
+            Bs = B @ phase_vec
+            overlaps = [abs(v @ Bs) / math.sqrt(abs(v @ (B @ v)) * abs(phase_vec @ Bs)) for v in vecs]
+            j = int(np.argmax(overlaps))
+            if overlaps[j] > 0.5:
+                phase_value = float(vals[j])
+                vals = np.delete(vals, j)
+                if phase_value < 0:
+                    negative -= 1
+        if copies == 2:
+            vals = vals[::2]
+        Ap.destroy(), Bp.destroy()
+        return BlochSpectrum(theta, self.m, np.asarray(vals), int(negative), phase_value, tuple(name for name, _ in constraints))
+
+
+def _scipy(form):
+    """The assembled bilinear ``form`` as a SciPy CSR matrix (one process)."""
+    A = dolfinx.fem.petsc.assemble_matrix(form)
+    A.assemble()
+    indptr, indices, data = A.getValuesCSR()
+    out = sp.csr_matrix((data, indices, indptr), shape=A.getSize())
+    A.destroy()
+    return out
+
+
+def _petsc(A):
+    A = A.tocsr()
+    A.sort_indices()
+    return PETSc.Mat().createAIJ(size=A.shape, csr=(A.indptr.astype(PETSc.IntType), A.indices.astype(PETSc.IntType), A.data),
+                                 comm=MPI.COMM_SELF)
+
+
+def replicate_state(cell, supercell) -> None:
+    """Set the state of ``supercell`` (an ``AxonProblem`` on ``N`` cells, ``Domain.cell(mode, N)``) to ``N`` copies of
+    ``cell``'s state (same mode, mesh rule and imperfection: its mesh is ``N`` copies of the cell's), dof by dof through
+    the coordinates (Z modulo the cell's length, R); also sets its parameters to the cell's."""
+    L = cell.domain.length
+    dst = np.zeros(supercell.w.x.array.size)
+    for (Vc, dc), (Vs, ds) in zip(_subspaces(cell.W), _subspaces(supercell.W)):
+        xc, xs = Vc.tabulate_dof_coordinates()[:, :2], Vs.tabulate_dof_coordinates()[:, :2]
+        key = {_key(z, r, L): d for (z, r), d in zip(xc, dc)}
+        try:
+            dst[ds] = cell.w.x.array[[key[_key(z, r, L)] for z, r in xs]]
+        except KeyError as exc:
+            raise ValueError("the supercell's mesh is not copies of the cell's (same h, rho, k and imperfection?)") from exc
+    supercell.set_state(dst)
+    for name, c in cell.forms.constants.items():
+        supercell.forms.constants[name].value = float(c.value)
+
+
+def _subspaces(W):
+    """``(collapsed space, parent dofs)`` of each displacement component and of the pressure."""
+    return [collapse(W.sub(0).sub(c)) for c in range(2)] + [collapse(W.sub(1))]
+
+
+def _key(z, r, L):
+    z = z - L * math.floor(z / L + 1e-9)
+    return (round(z if z < L * (1 - 1e-9) else 0.0, 7), round(r, 7))

@@ -1,0 +1,123 @@
+"""Secondary bifurcations of a periodic beaded branch: where ``lambda_min(theta)`` crosses zero along it, the supercell
+of ``N`` cells with ``theta* = 2 pi / N``, the switch onto the secondary branch and its continuation.
+
+``locate_secondary``: along a ``postbuckle`` run (its stored states), for each ``N = 2 ... n_max``
+the stiffness ratio ``mu*(N)`` where the smallest eigenvalue at ``theta = 2 pi/N`` crosses zero
+between two analysed states of different Bloch stability (Brent's method; each trial state by
+Newton from the nearest stored one); the secondary bifurcation is the ``N`` of the first
+crossing.  ``follow_secondary``: the supercell (``Domain.cell(mode, N)``, ``N`` copies of the
+cell's mesh and state, ``fem.bloch.replicate_state``) continued from the stable side through
+``mu*``: the engine locates the bifurcation (the supercell's mode at ``theta*`` is periodic on it)
+and switches along its critical mode onto the secondary branch (period ``N`` beads: coarsening,
+period doubling), which it follows with its stability; its run folder holds ``branch.csv``,
+``profiles.npz`` and ``secondary.gif``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..continuation import NewtonSettings, Settings
+from ..continuation.newton import Correctors
+from ..fem.bloch import BlochProblem, replicate_state
+from ..fem.geometry import Domain
+from ..fem.problem import AxonProblem
+from ..io import write_json
+from ..model import Mode
+
+__all__ = ["locate_secondary", "follow_secondary"]
+
+
+class _Branch:
+    """States of a run folder and Newton to any mu between them on the cell problem."""
+
+    def __init__(self, run):
+        from .bloch import _state_from_run
+        from .postbuckle import read_states
+
+        self.run = Path(run)
+        self.values, self.states = read_states(self.run)
+        self.problem = _state_from_run(self.run, float(self.values[-1]), None)
+
+    def at(self, mu: float) -> AxonProblem:
+        i = int(np.argmin(np.abs(np.log(self.values / mu))))
+        self.problem.set_state(np.array(self.states[i]))
+        Correctors(self.problem, self.problem.parameter, NewtonSettings()).natural(float(mu))
+        self.problem.mu.value = float(mu)
+        return self.problem
+
+
+def locate_secondary(run, mu_a: float, mu_b: float, n_max: int = 8, m: int = 0) -> dict:
+    """The first zero crossing of ``lambda_min(2 pi/N)`` between the branch points ``mu_a`` and ``mu_b`` of the run
+    folder ``run`` (Bloch-stable at one end, unstable at the other), over ``N = 2 ... n_max``; returns ``{"N", "theta",
+    "mu", "per_N": {N: mu* or None}}`` (``mu`` None if no ``theta = 2 pi/N`` crosses: the instability is at another
+    phase, e.g. long waves beyond ``n_max`` cells)."""
+    from scipy.optimize import brentq
+
+    branch = _Branch(run)
+    bp = BlochProblem(branch.problem, m)
+
+    def lam(mu, theta):
+        branch.at(mu)
+        bp.assemble()
+        return bp.spectrum(theta, n=2).min_eigenvalue
+
+    per_n = {}
+    for n in range(2, n_max + 1):
+        theta = 2 * math.pi / n
+        fa, fb = lam(mu_a, theta), lam(mu_b, theta)
+        per_n[n] = float(brentq(lambda mu: lam(mu, theta), mu_a, mu_b, xtol=1e-8 * mu_a)) if fa * fb < 0 else None
+    found = {n: v for n, v in per_n.items() if v is not None}
+    if not found:
+        return {"N": None, "theta": None, "mu": None, "per_N": per_n}
+    first = min(found, key=lambda n: found[n] if mu_b > mu_a else -found[n])
+    return {"N": first, "theta": 2 * math.pi / first, "mu": found[first], "per_N": per_n}
+
+
+def follow_secondary(run, n_cells: int, mu_star: float, out, mu_range=(300.0, 2000.0), offset: float = 0.01,
+                     switch_amplitude: float = 2e-2, ds: float = 0.1, progress=None) -> dict:
+    """The supercell of ``n_cells`` cells of the run's branch, continued over ``mu_star * (1 -+ offset, 1 +- 3 offset)``
+    from the side where the cell is stable to ``theta = 2 pi/N`` (``switch/``): the engine locates the bifurcation and
+    switches onto the secondary branch, which leaves the window at one end; from there the secondary branch is
+    followed to the end of ``mu_range`` on that side (``secondary/``: branch, profiles, ``secondary.gif``).  Returns
+    the summary (also ``out/summary.json``)."""
+    from .postbuckle import continue_with_profiles
+
+    out = Path(out)
+    branch = _Branch(run)
+    k = branch.problem.domain.k
+    bp = BlochProblem(branch.problem, 0)
+    theta = 2 * math.pi / n_cells
+    below = mu_star * (1 - offset)
+    bp_state = branch.at(below)
+    bp.assemble()
+    stable_below = bp.spectrum(theta, n=2).min_eigenvalue > 0
+    start, through = (below, mu_star * (1 + 3 * offset)) if stable_below else (mu_star * (1 + offset), mu_star * (1 - 3 * offset))
+    cell = branch.at(start) if start != below else bp_state
+    sup = AxonProblem(cell.axon, Domain.cell(Mode(k), n_cells), cell.disc)
+    replicate_state(cell, sup)
+    Correctors(sup, sup.parameter, NewtonSettings()).natural(start)
+    settings = Settings(start=start, stop=through, ds=ds, ds_max=ds, method="arclength", easy_iterations=5,
+                        switch_amplitude=switch_amplitude)
+    first, error = continue_with_profiles(sup, settings, out / "switch", False, sup.comm, progress)
+    summary = {**cell.axon.parameters(), "k": k, "cells": n_cells, "theta": theta, "h": cell.disc.h, "mu_star_bloch": mu_star,
+               "switch_window": [start, through], "bifurcations": first.bifurcations, "error": error, "run": str(run)}
+    if first.bifurcations and first.points and error is None:
+        last = first.points[-1]["mu"]
+        end = mu_range[1] if last > mu_star else mu_range[0]
+        settings = Settings(start=last, stop=end, ds=ds, ds_max=ds, method="arclength", easy_iterations=5)
+        second, error = continue_with_profiles(sup, settings, out / "secondary", False, sup.comm, progress)
+        rows = second.points
+        summary.update({"secondary_direction": "up" if end > last else "down", "points": len(rows),
+                        "mu_reached": rows[-1]["mu"] if rows else None, "delta_r_final": rows[-1]["delta_r"] if rows else None,
+                        "stable": [bool(r["stable"]) for r in rows], "mu": [r["mu"] for r in rows], "error": error})
+        write_json(out / "secondary" / "summary.json", summary)
+        if rows:
+            from ..plotting.postbuckling import animate, load_run
+
+            animate(load_run(out / "secondary"), out / "secondary.gif", periods=1)
+    write_json(out / "summary.json", summary)
+    return summary

@@ -1,0 +1,202 @@
+"""Bloch-Floquet and azimuthal stability (fem.bloch, workflows.bloch): each result against a second route."""
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+import scipy.linalg as sl  # noqa: E402
+
+from axonbeading.fem.bloch import BlochProblem, replicate_state  # noqa: E402
+from axonbeading.fem.forms import Discretisation  # noqa: E402
+from axonbeading.fem.geometry import Domain  # noqa: E402
+from axonbeading.fem.problem import AxonProblem  # noqa: E402
+from axonbeading.linear import critical_point, marginal_mu  # noqa: E402
+from axonbeading.model import Axon, Mode  # noqa: E402
+from axonbeading.workflows.bloch import bloch_neutral_mu, cell_state, linear_bloch_neutral, straight_state  # noqa: E402
+
+AXON = Axon(0.9, 0.5)
+COARSE = Discretisation(h=0.5, imperfection=0.0)
+
+
+@pytest.fixture(scope="module")
+def beaded(tmp_path_factory):
+    """A beaded cell at mu = 900 (Delta r ~ 0.4) on the coarsest mesh, from the perfect axon's switched branch."""
+    problem = cell_state(AXON, 900.0, tmp_path_factory.mktemp("beaded"), disc=COARSE)
+    assert problem.delta_r() > 0.3
+    return problem
+
+
+def _dense_spectrum(bp, theta=0.0):
+    """The eigenvalues of the reduced Hessian on the discrete incompressible subspace, dense (null space of the
+    pressure rows, LAPACK): no bordering, no SLEPc, no MUMPS."""
+    Pr, Pi = bp.prolongation(theta)
+    assert abs(Pi).sum() == 0
+    A, M = (Pr.T @ bp.K @ Pr).toarray(), (Pr.T @ bp.M @ Pr).toarray()
+    p = np.isin(bp.free, bp.pressure)
+    u = ~p
+    assert np.abs(A[np.ix_(p, p)]).max() == 0.0  # P0 pressure: no pressure-pressure block
+    Z = sl.null_space(A[np.ix_(p, u)])
+    return sl.eigh(Z.T @ A[np.ix_(u, u)] @ Z, Z.T @ M[np.ix_(u, u)] @ Z, eigvals_only=True)
+
+
+def test_theta_zero_is_the_periodic_spectrum_less_the_phase_mode(beaded):
+    """theta = 0 without the mirror section: the dense spectrum of the periodic cell has the exact zero of the rigid
+    translation and the phase mode; the Bloch spectrum is the rest, and its phase mode is the dense one."""
+    bp = BlochProblem(beaded, 0).assemble()
+    spec = bp.spectrum(0.0, n=6, tol=1e-13)
+    dense = _dense_spectrum(bp)
+    scale = np.abs(dense).max()
+    rigid = int(np.argmin(np.abs(dense)))
+    assert abs(dense[rigid]) < 1e-9 * scale
+    rest = np.delete(dense, rigid)
+    phase = int(np.argmin(np.abs(rest - spec.phase_eigenvalue)))
+    assert spec.phase_eigenvalue == pytest.approx(rest[phase], rel=1e-8, abs=1e-10 * scale)
+    assert abs(spec.phase_eigenvalue) < 1e-2 * abs(np.delete(rest, phase)[0])  # a near-zero mode
+    np.testing.assert_allclose(spec.eigenvalues, np.delete(rest, phase)[:6], rtol=1e-8)
+    assert spec.negative_directions == int((np.delete(rest, phase) < 0).sum()) == 0
+
+
+@pytest.mark.parametrize("cells", [2, 3])
+def test_supercell_spectrum_is_the_union_of_the_cell_bloch_spectra(beaded, cells):
+    """N cells at theta = 0 hold exactly the cell's Bloch spectra at theta = 2 pi j / N (j and N - j: one complex pair)."""
+    sup = AxonProblem(AXON, Domain.cell(beaded.domain.k and Mode(beaded.domain.k), cells), COARSE)
+    replicate_state(beaded, sup)
+    ss = BlochProblem(sup, 0).assemble().spectrum(0.0, n=10, tol=1e-13)
+    cell = BlochProblem(beaded, 0).assemble()
+    union = []
+    for j in range(cells // 2 + 1):
+        s = cell.spectrum(2 * math.pi * j / cells, n=10, tol=1e-13)
+        union += list(s.eigenvalues) * (1 if j == 0 or 2 * j == cells else 2)
+    np.testing.assert_allclose(ss.eigenvalues, np.sort(union)[:10], rtol=1e-8)
+    assert ss.phase_eigenvalue == pytest.approx(cell.spectrum(0.0, n=2, tol=1e-13).phase_eigenvalue, rel=1e-8)
+
+
+def test_m0_by_the_three_component_route_is_the_axisymmetric_spectrum(beaded):
+    """m = 0 through the 3-D Lagrangian (F_0 + dF_m, det F, |cof F N|) equals the axisymmetric forms' Hessian."""
+    a, b = BlochProblem(beaded, 0).assemble(), BlochProblem(beaded, 0, three_d=True).assemble()
+    for theta in (0.0, 1.0, math.pi):
+        sa, sb = a.spectrum(theta, n=5, tol=1e-13), b.spectrum(theta, n=5, tol=1e-13)
+        np.testing.assert_allclose(sb.eigenvalues, sa.eigenvalues, rtol=1e-9)
+        assert sa.negative_directions == sb.negative_directions
+
+
+def test_m1_rigid_transverse_translation_is_an_exact_zero_mode(beaded):
+    """U_R = 1, U_Theta = -1, U_Z = 0 (a rigid translation across the axis) satisfies the axis and Bloch constraints
+    and is in the kernel of the m = 1 Hessian of a beaded state; the constrained spectrum has no eigenvalue near 0."""
+    bp = BlochProblem(beaded, 1).assemble()
+    t = bp.rigid
+    Pr, _ = bp.prolongation(0.0)
+    np.testing.assert_array_equal(Pr @ t[bp.free], t)  # an admissible perturbation
+    assert np.abs(bp.K @ t).max() < 1e-11 * np.abs(bp.K).max()
+    assert t @ (bp.M @ t) > 0
+    spec = bp.spectrum(0.0, n=3, tol=1e-12)
+    assert spec.constraints == ("rigid translation",) and np.abs(spec.eigenvalues).min() > 1e-3
+
+
+def test_straight_axon_bloch_neutral_mu_is_the_linear_min_over_n():
+    """The straight axon on a cell of k = 0.6 at the default mesh: the Bloch neutral mu at theta equals the linear
+    engine's min_n mu(|k (n + theta/2 pi)|) within 1e-4 (theta = pi: the subharmonic q = k/2)."""
+    problem = straight_state(AXON, 0.6)
+    for theta in (math.pi / 2, math.pi):
+        linear = linear_bloch_neutral(AXON, 0.6, theta)
+        fem = bloch_neutral_mu(problem, theta, guess=linear)
+        assert abs(fem / linear - 1) < 1e-4, (theta, fem, linear)
+    assert linear_bloch_neutral(AXON, 0.6, math.pi) == pytest.approx(float(marginal_mu(AXON, Mode(0.3))), rel=1e-12)
+
+
+def test_m1_straight_neutral_with_tension_is_the_linear_one():
+    """A strong hoop contraction with surface tension has an m = 1 neutral mu (linear engine, 3x3 surface matrix); the
+    m = 1 FEM problem (3-D Lagrangian, tension on |cof F N|) finds it."""
+    axon = Axon(0.7, lambda_theta=0.4, lambda_z=1.0, gamma=5.0)
+    linear = float(marginal_mu(axon, Mode(0.3, 1)))
+    fem = bloch_neutral_mu(straight_state(axon, 0.3, Discretisation(h=0.2)), 0.0, m=1, guess=linear)
+    assert abs(fem / linear - 1) < 2e-4, (fem, linear)
+
+
+def test_negative_directions_are_counted_per_bloch_phase():
+    """Just past the theta = pi/2 neutral mu: one unstable direction at theta = pi/2 (one complex mode), two at theta = 0
+    past the cell's own (cos and sin of q = k), none at theta = pi below its subharmonic threshold."""
+    k = critical_point(AXON).k_cr
+    problem = straight_state(AXON, k, COARSE)
+    bp = BlochProblem(problem, 0)
+    problem.mu.value = 1.05 * linear_bloch_neutral(AXON, k, math.pi / 2)
+    bp.assemble()
+    assert [bp.spectrum(t).negative_directions for t in (0.0, math.pi / 2, math.pi)] == [2, 1, 0]
+
+
+@pytest.fixture(scope="module")
+def balloon(tmp_path_factory):
+    from axonbeading.workflows.balloon import run_balloon
+
+    out = tmp_path_factory.mktemp("balloon")
+    summary = run_balloon(AXON, [0.55, 0.7], out, mu_max=900.0, disc=Discretisation(h=0.5), thetas=(0.0, math.pi / 2, math.pi),
+                          states=2, band_at=(800.0, 900.0), radius="0.5um")
+    return out, summary
+
+
+def test_balloon_table_bands_and_resume(balloon):
+    """Every analysed state is past its branch's FEM onset; the band at mu is the stable k among the states at exactly
+    that mu; the um spacings are the Ro ones times the radius; a resume recomputes nothing and keeps the table."""
+    import csv
+
+    from axonbeading.workflows.balloon import run_balloon
+
+    out, summary = balloon
+    rows = list(csv.DictReader(open(out / "balloon.csv")))
+    onsets = {p["k"]: p["onset_mu"] for p in summary["per_k"]}
+    assert rows and all(float(r["mu"]) > onsets[float(r["k"])] for r in rows)
+    assert {800.0, 900.0} <= {round(float(r["mu"]), 6) for r in rows}
+    for key, band in summary["bands"].items():
+        at = [r for r in rows if abs(float(r["mu"]) / float(key) - 1) < 1e-9]
+        assert sorted(band["k_stable"]) == sorted(float(r["k"]) for r in at if r["stable"] == "True")
+        if band["k_min"] is not None:
+            assert band["spacing_um"] == pytest.approx([0.5 * band["spacing_min"], 0.5 * band["spacing_max"]], rel=1e-12)
+    assert (out / "balloon.png").stat().st_size > 0
+    before = (out / "k0.55" / "bloch_states.csv").read_text()
+    again = run_balloon(AXON, [0.55, 0.7], out, mu_max=900.0, disc=Discretisation(h=0.5), thetas=(0.0, math.pi / 2, math.pi),
+                        states=2, band_at=(800.0, 900.0), resume=True)
+    assert (out / "k0.55" / "bloch_states.csv").read_text() == before
+    assert again["bands"] == {k: {kk: vv for kk, vv in v.items() if kk != "spacing_um"} for k, v in summary["bands"].items()}
+
+
+def test_state_from_a_run_folder_is_the_branch_point(balloon, tmp_path):
+    """``bloch --run``: the stored state at a branch point, Newton-corrected there, has the branch's Delta r and the
+    Bloch stability the balloon recorded for it."""
+    import csv
+
+    out, _ = balloon
+    row = next(r for r in csv.DictReader(open(out / "k0.55" / "bloch_states.csv")) if abs(float(r["mu"]) - 900.0) < 1e-6)
+    problem = cell_state(AXON, 900.0, tmp_path, run=out / "k0.55")
+    assert problem.domain.k == 0.55 and problem.disc.h == 0.5
+    assert problem.delta_r() == pytest.approx(float(row["delta_r"]), rel=1e-8)
+    bp = BlochProblem(problem, 0).assemble()
+    lam = min(bp.spectrum(t, n=2).min_eigenvalue for t in (0.0, math.pi / 2, math.pi))
+    assert lam == pytest.approx(float(row["min_eigenvalue"]), rel=1e-6)
+    with pytest.raises(ValueError, match="within the run's branch"):
+        cell_state(AXON, 5000.0, tmp_path, run=out / "k0.55")
+
+
+def test_bloch_command_line(tmp_path, capsys):
+    """The documented command lines: JSON keys and lengths; bad input is one line and exit code 2."""
+    import json
+
+    from axonbeading.cli import main
+
+    assert main(["bloch", "--straight", "--rho", "0.9", "--lambda-a", "0.5", "--k", "0.6", "--theta", "3.14159", "--neutral",
+                 "--h", "0.5", "--json", "--out", str(tmp_path / "n")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["theta"] == [3.14159] and len(d["neutral_mu"]) == 1
+    assert d["neutral_mu"][0] == pytest.approx(d["linear_neutral_mu"][0], rel=1e-2)  # the coarsest mesh: 5e-3
+    assert main(["bloch", "--straight", "--rho", "0.9", "--lambda-a", "0.5", "--k", "0.6", "--mu", "700", "--theta", "0:3.14159:3",
+                 "--m", "0", "2", "--h", "0.5", "--json", "--out", str(tmp_path / "s")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert len(d["theta"]) == 3 and set(d["m"]) == {"0", "2"} and d["m"]["0"]["negative_directions"][0] == 2
+    assert d["stable"] is False and len(d["min_eigenvalue"]) == 3
+    for argv, words in ((["--theta", "7"], "theta must be in [0, 6.28319]"), (["--neutral"], "--neutral is for the straight axon"),
+                        (["--mu", "700", "--run", str(tmp_path / "none")], "not a postbuckle run folder")):
+        assert main(["bloch", "--rho", "0.9", "--lambda-a", "0.5", "--h", "0.5", "--out", str(tmp_path / "e"), *argv]) == 2
+        err = capsys.readouterr().err.strip()
+        assert words in err and len(err.splitlines()) == 1

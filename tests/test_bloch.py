@@ -52,9 +52,9 @@ def test_theta_zero_is_the_periodic_spectrum_less_the_phase_mode(beaded):
     rigid = int(np.argmin(np.abs(dense)))
     assert abs(dense[rigid]) < 1e-9 * scale
     rest = np.delete(dense, rigid)
-    phase = int(np.argmin(np.abs(rest - spec.phase_eigenvalue)))
-    assert spec.phase_eigenvalue == pytest.approx(rest[phase], rel=1e-8, abs=1e-10 * scale)
-    assert abs(spec.phase_eigenvalue) < 1e-2 * abs(np.delete(rest, phase)[0])  # a near-zero mode
+    phase = int(np.argmin(np.abs(rest)))  # the near-zero mode of the periodic cell: the translation of the pattern
+    assert spec.phase_eigenvalue == pytest.approx(rest[phase], rel=1e-8, abs=1e-10 * scale) and spec.phase_overlap > 0.9
+    assert abs(spec.phase_eigenvalue) < 1e-2 * abs(np.delete(rest, phase)).min()
     np.testing.assert_allclose(spec.eigenvalues, np.delete(rest, phase)[:6], rtol=1e-8)
     assert spec.negative_directions == int((np.delete(rest, phase) < 0).sum()) == 0
 
@@ -108,12 +108,15 @@ def test_straight_axon_bloch_neutral_mu_is_the_linear_min_over_n():
 
 
 def test_m1_straight_neutral_with_tension_is_the_linear_one():
-    """A strong hoop contraction with surface tension has an m = 1 neutral mu (linear engine, 3x3 surface matrix); the
-    m = 1 FEM problem (3-D Lagrangian, tension on |cof F N|) finds it."""
+    """A strong hoop contraction with surface tension has an m = 1 neutral mu at q = 0.3 (linear engine, 3x3 surface
+    matrix); the m = 1 FEM problem (3-D Lagrangian, tension on |cof F N|) finds it on a cell of k = 1.2 at
+    theta = pi/2 (q = k/4: a complex Bloch wave, with the axis tie U_Theta = -U_R carried across Z = L)."""
     axon = Axon(0.7, lambda_theta=0.4, lambda_z=1.0, gamma=5.0)
     linear = float(marginal_mu(axon, Mode(0.3, 1)))
-    fem = bloch_neutral_mu(straight_state(axon, 0.3, Discretisation(h=0.2)), 0.0, m=1, guess=linear)
+    problem = straight_state(axon, 1.2, Discretisation(h=0.2))
+    fem = bloch_neutral_mu(problem, math.pi / 2, m=1, guess=linear)
     assert abs(fem / linear - 1) < 2e-4, (fem, linear)
+    assert float(problem.mu.value) == 1.0 and not problem.get_state().any()  # restored
 
 
 def test_negative_directions_are_counted_per_bloch_phase():
@@ -195,7 +198,13 @@ def test_bloch_command_line(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     assert len(d["theta"]) == 3 and set(d["m"]) == {"0", "2"} and d["m"]["0"]["negative_directions"][0] == 2
     assert d["stable"] is False and len(d["min_eigenvalue"]) == 3
+    for ms in (["1"], ["0", "0"]):  # text output: one m that is not 0, and a repeated m
+        assert main(["bloch", "--straight", "--rho", "0.9", "--lambda-a", "0.5", "--k", "0.6", "--mu", "700", "--theta", "0",
+                     "--m", *ms, "--h", "0.5", "--out", str(tmp_path / "t")]) == 0
+        lines = [x for x in capsys.readouterr().out.splitlines() if x.startswith("m = ")]
+        assert len(lines) == 1 and f"m = {ms[0]}  theta = 0" in lines[0]
     for argv, words in ((["--theta", "7"], "theta must be in [0, 6.28319]"), (["--neutral"], "--neutral is for the straight axon"),
+                        (["--straight"], "--straight needs --mu"),
                         (["--mu", "700", "--run", str(tmp_path / "none")], "not a postbuckle run folder")):
         assert main(["bloch", "--rho", "0.9", "--lambda-a", "0.5", "--h", "0.5", "--out", str(tmp_path / "e"), *argv]) == 2
         err = capsys.readouterr().err.strip()

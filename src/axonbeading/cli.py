@@ -821,6 +821,11 @@ def cmd_bloch(a):
     from .workflows.bloch import THETAS, run_bloch
 
     thetas = _flat(a.theta) or list(THETAS)
+    a.m = list(dict.fromkeys(a.m))  # each m once
+    if a.run is not None and a.k is not None:
+        raise ParameterError("--run takes the run's own k, mesh and axon: leave out --k")
+    if a.straight and a.mu is None and not a.neutral:
+        raise ParameterError("--straight needs --mu (the spectrum at mu) or --neutral (the mu where it reaches zero)")
     summary = run_bloch(_axon(a), a.out, mu=a.mu, k=a.k, thetas=thetas, ms=tuple(a.m), disc=Discretisation(h=a.h), run=a.run,
                         straight=a.straight, neutral=a.neutral)
     if a.json:
@@ -828,13 +833,13 @@ def cmd_bloch(a):
         return
     if a.neutral:
         for m in a.m:
-            d = summary if len(a.m) == 1 else summary["m"][str(m)]
+            d = summary["m"][str(m)] if "m" in summary else summary
             for t, fem_mu, lin in zip(summary["theta"], d["neutral_mu"], d["linear_neutral_mu"]):
                 print(f"m = {m}  theta = {t:.6g}  neutral_mu = {_fmt(fem_mu)}  linear = {_fmt(lin)}")
         return
     print(f"k = {summary['k']:.10g}  mu = {summary['mu']:.10g}  delta_r = {summary['delta_r']:.6g}  stable = {summary['stable']}")
     for m in a.m:
-        d = summary if len(a.m) == 1 else summary["m"][str(m)]
+        d = summary["m"][str(m)] if "m" in summary else summary
         for t, lam, neg in zip(summary["theta"], d["min_eigenvalue"], d["negative_directions"]):
             print(f"m = {m}  theta = {t:.6g}  min_eigenvalue = {lam:.8g}  negative_directions = {neg}")
 
@@ -852,6 +857,7 @@ def cmd_balloon(a):
         from .units import quantity
 
         quantity(a.radius, "length", "radius")  # a bad radius is one line before anything runs
+    a.m = list(dict.fromkeys(a.m))
     summary = run_balloon(_axon(a), _flat(a.k), a.out, mu_max=a.mu_max, disc=Discretisation(h=a.h), thetas=_flat(a.theta) or list(THETAS),
                           ms=tuple(a.m), states=a.states, band_at=tuple(a.band_at), resume=a.resume, radius=a.radius, progress=progress)
     if a.json:

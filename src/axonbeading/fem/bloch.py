@@ -37,8 +37,10 @@ among the computed eigenvectors by its M-overlap with ``dU/dZ``, reported as
 Counting: the LDL^T inertia of the reduced saddle-point matrix has one negative pivot per
 pressure unknown and per bordered constraint more than the Hessian on the constrained
 incompressible subspace (Sylvester), so ``negative_directions`` is exact, and the smallest
-eigenvalues (SLEPc shift-and-invert at 0 on the same factorisation) are computed until every
-negative one is found.  One process (the matrices are gathered as SciPy matrices).
+eigenvalues (SLEPc shift-and-invert at 0 on the same factorisation) are computed, doubling their
+number up to ``4 (negative + n + 2)``, until every negative one is found (``BlochSpectrum.complete``
+says whether they were: if not, ``min_eigenvalue`` is the smallest found, not the smallest).  One
+process (the matrices are gathered as SciPy matrices).
 """
 
 from __future__ import annotations
@@ -61,10 +63,7 @@ from .eigen import nearest_eigenvalues
 from .forms import kinematics
 from .solver import LDLSolver
 
-__all__ = ["BlochSpectrum", "BlochProblem", "perturbation_gradient", "replicate_state", "MS"]
-
-#: The azimuthal numbers the analysis takes (m = 0 axisymmetric; m >= 1 the 3-component problems).
-MS = (0, 1, 2, 3, 4, 5, 6, 7, 8)
+__all__ = ["BlochSpectrum", "BlochProblem", "perturbation_gradient", "replicate_state"]
 
 
 def perturbation_gradient(U, R, m: int):
@@ -88,7 +87,8 @@ class BlochSpectrum:
 
     ``eigenvalues``: the smallest eigenvalues of the constrained Hessian (ascending, the phase mode excluded, each
     once); ``negative_directions``: the exact count of negative ones (inertia); ``phase_eigenvalue``: the phase
-    mode's (theta = 0, m = 0 on a beaded state), else None."""
+    mode's (theta = 0, m = 0 on a beaded state), else None, with ``phase_overlap``, the M-cosine of its eigenvector
+    with ``dU/dZ``; ``complete``: every negative eigenvalue was found (else ``eigenvalues`` holds those found)."""
 
     theta: float
     m: int
@@ -96,6 +96,8 @@ class BlochSpectrum:
     negative_directions: int
     phase_eigenvalue: float | None = None
     constraints: tuple = field(default_factory=tuple)
+    phase_overlap: float | None = None
+    complete: bool = True
 
     @property
     def min_eigenvalue(self) -> float:
@@ -112,9 +114,11 @@ class BlochProblem:
 
     ``assemble()`` takes the Hessian and the mass at the problem's current state and parameters; ``spectrum(theta)``
     solves one Bloch phase.  ``three_d=True`` with ``m = 0`` uses the 3-component route (a check of it against the
-    axisymmetric forms)."""
+    axisymmetric forms).  For the m >= 1 forms only: ``penalty`` adds ``penalty mu (dJ)^2`` (zero on the continuum's
+    isochoric perturbations: a discrete stabilisation, off by default), ``quadrature_degree`` replaces the
+    problem's."""
 
-    def __init__(self, problem, m: int = 0, three_d: bool = False, prefix: str = "bloch_", augmentation: float | None = None,
+    def __init__(self, problem, m: int = 0, three_d: bool = False, prefix: str = "bloch_", penalty: float = 0.0,
                  quadrature_degree: int | None = None):
         if problem.comm.size > 1:
             raise ValueError("the Bloch analysis runs on one process (run it without mpirun)")
@@ -147,10 +151,10 @@ class BlochProblem:
             Pi = forms.density(F, J, q0 + dq) * R * dx + forms.gamma * ufl.sqrt(ufl.inner(cN, cN)) * R * forms.ds_outer
             v, dw = ufl.TestFunction(self.W), ufl.TrialFunction(self.W)
             H = ufl.derivative(ufl.derivative(Pi, z, v), z, dw)
-            if augmentation:
+            if penalty:
                 C0 = ufl.cofac(F0)
                 dJ = lambda w: ufl.inner(C0, perturbation_gradient(ufl.split(w)[0], R, self.m))  # noqa: E731
-                H += augmentation * forms.constants["mu"] * dJ(dw) * dJ(v) * R * dx
+                H += penalty * forms.constants["mu"] * dJ(dw) * dJ(v) * R * dx
             self.hessian = fem.form(H)
             dU, _ = ufl.split(dw)
             vU, _ = ufl.split(v)
@@ -306,29 +310,31 @@ class BlochProblem:
         phase_vec = None
         if at_zero and self.phase is not None:
             phi = self.phase[self.free]
-            if math.sqrt(abs(phi @ (B[: phi.size, : phi.size] @ phi))) > 1e-10:
+            if self.problem.delta_r() > 1e-6:  # a pattern to translate (the straight state: Delta r ~ 1e-9, rounding)
                 phase_vec = np.concatenate([phi, np.zeros(k)])
         want = copies * (max(n, negative + 1) + (phase_vec is not None))
         while True:
             vals, vecs = nearest_eigenvalues(solver, Bp, MPI.COMM_SELF, n=want, tol=tol, ncv=max(2 * want + 1, 16),
                                              vectors=phase_vec is not None)
-            if (vals < 0).sum() >= copies * negative or want >= 4 * (negative + n + 2) * copies or len(vals) < want:
+            complete = (vals < 0).sum() >= copies * negative
+            if complete or want >= 4 * (negative + n + 2) * copies or len(vals) < want:
                 break
             want *= 2
-        phase_value = None
+        phase_value = overlap = None
         if phase_vec is not None and len(vals):
             Bs = B @ phase_vec
             overlaps = [abs(v @ Bs) / math.sqrt(abs(v @ (B @ v)) * abs(phase_vec @ Bs)) for v in vecs]
             j = int(np.argmax(overlaps))
             if overlaps[j] > 0.5:
-                phase_value = float(vals[j])
+                phase_value, overlap = float(vals[j]), float(overlaps[j])
                 vals = np.delete(vals, j)
                 if phase_value < 0:
                     negative -= 1
         if copies == 2:
             vals = vals[::2]
         Ap.destroy(), Bp.destroy()
-        return BlochSpectrum(theta, self.m, np.asarray(vals), int(negative), phase_value, tuple(name for name, _ in constraints))
+        return BlochSpectrum(theta, self.m, np.asarray(vals), int(negative), phase_value, tuple(name for name, _ in constraints),
+                             overlap, bool(complete))
 
 
 def _scipy(form):

@@ -66,6 +66,8 @@ def balloon_figure(rows, marginal, title: str, datar=None, bands=None):
         if k_lo is not None:
             ax.plot([k_lo, k_hi], [mu_b, mu_b], "-", color="tab:green", lw=3, alpha=0.6)
     ax.set_yscale("log")
+    if len(mu):
+        ax.set_ylim(0.8 * np.nanmin(marginal[1]), 1.5 * mu.max())
     ax.set_xlabel(r"wave number $k$ ($1/R_o$)")
     ax.set_ylabel(r"$\mu = \mu_o/\mu_i$")
     ax.set_title(title, fontsize=9)

@@ -45,16 +45,27 @@ def _folder(out: Path, k: float) -> Path:
 
 def analyse_branch(axon: Axon, k: float, folder, mu_max: float = 2000.0, disc: Discretisation = Discretisation(),
                    thetas=THETAS, ms=(0,), states: int = 8, band_at=BAND_AT, resume: bool = False,
-                   progress=None) -> dict:
+                   progress=None, comm=None) -> dict:
     """One wave number: its beaded branch (``run_postbuckle`` into ``folder``, with a point at each ``band_at``) and the
-    Bloch spectra of its states; returns ``{"k", "onset_mu", "rows", "error"}``."""
+    Bloch spectra of its states; returns ``{"k", "onset_mu", "rows", "error"}``.  ``comm``: one process (default
+    ``MPI.COMM_SELF``; the Bloch analysis and the stored states are serial)."""
+    from mpi4py import MPI
+
     from ..fem.geometry import Domain
     from ..fem.problem import AxonProblem
-    from .postbuckle import read_states, run_postbuckle
+    from .postbuckle import check_resume, read_states, run_postbuckle
 
+    comm = MPI.COMM_SELF if comm is None else comm
+    if comm.size > 1:
+        raise ValueError("the balloon runs on one process per wave number (distribute the k with sweep --task bloch)")
     folder = Path(folder)
+    settings = {"thetas": [float(t) for t in thetas], "ms": [int(m) for m in ms], "band_at": [float(v) for v in band_at]}
+    if resume and (folder / "bloch_params.json").exists():
+        check_resume(folder / "bloch_params.json", settings)
     land = tuple(v for v in band_at if v <= mu_max)
-    summary = run_postbuckle(axon, folder, k=k, disc=disc, mu_max=mu_max, resume=resume and folder.exists(), land_on=land)
+    summary = run_postbuckle(axon, folder, k=k, disc=disc, mu_max=mu_max, resume=resume and folder.exists(), land_on=land,
+                             comm=comm)
+    write_json(folder / "bloch_params.json", {"parameters": settings})
     onset = summary["onset_mu"] or summary["linear_mu"]
     table = folder / "bloch_states.csv"
     done = _read(table) if resume and table.exists() else []
@@ -72,7 +83,7 @@ def analyse_branch(axon: Axon, k: float, folder, mu_max: float = 2000.0, disc: D
         chosen = sorted({beaded[int(np.argmin(np.abs(lv - t)))] for t in targets}
                         | {i for i in beaded if any(abs(values[i] / v - 1) < 1e-9 for v in land)})
     seen = {round(float(r["mu"]), 9) for r in done}
-    problem = AxonProblem(axon, Domain.cell(Mode(k)), disc)
+    problem = AxonProblem(axon, Domain.cell(Mode(k)), disc, comm=comm)
     rows = list(done)
     for i in chosen:
         mu = float(values[i])
@@ -130,6 +141,10 @@ def run_balloon(axon: Axon, ks, out, mu_max: float = 2000.0, disc: Discretisatio
     spacings in um as well.  Returns the summary (also ``balloon.json``)."""
     import time
 
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.size > 1:
+        raise ValueError("balloon runs on one process (distribute the wave numbers with sweep --task bloch)")
     started = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

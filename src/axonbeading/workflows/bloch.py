@@ -97,11 +97,11 @@ def _axon_of(params: dict) -> Axon:
     return Axon(params["rho"], params.get("lambda_a"), **{key: params[key] for key in keys if key in params})
 
 
-def bloch_spectra(problem: AxonProblem, thetas=THETAS, ms=(0,), n: int = 4, augmentation: float | None = None) -> dict:
+def bloch_spectra(problem: AxonProblem, thetas=THETAS, ms=(0,), n: int = 4) -> dict:
     """``{m: [BlochSpectrum per theta]}`` at the problem's current state."""
     out = {}
     for m in ms:
-        bp = BlochProblem(problem, m, augmentation=augmentation).assemble()
+        bp = BlochProblem(problem, m).assemble()
         out[int(m)] = [bp.spectrum(float(t), n=n) for t in thetas]
     return out
 
@@ -114,7 +114,8 @@ def spectra_summary(spectra: dict) -> dict:
         per_m[m] = {"theta": [s.theta for s in specs], "min_eigenvalue": [s.min_eigenvalue for s in specs],
                     "negative_directions": [s.negative_directions for s in specs],
                     "stable": all(s.stable for s in specs),
-                    "phase_eigenvalue": next((s.phase_eigenvalue for s in specs if s.phase_eigenvalue is not None), None)}
+                    "phase_eigenvalue": next((s.phase_eigenvalue for s in specs if s.phase_eigenvalue is not None), None),
+                    "complete": all(s.complete for s in specs)}
     stable = all(v["stable"] for v in per_m.values())
     if list(per_m) == [0]:
         return {**per_m[0], "stable": stable}
@@ -136,22 +137,31 @@ def bloch_neutral_mu(problem: AxonProblem, theta: float, m: int = 0, guess: floa
                      bloch: BlochProblem | None = None) -> float | None:
     """The mu at which the straight axon's ``lambda_min(theta)`` (azimuthal number ``m``) crosses zero, by Brent's
     method on the smallest eigenvalue, bracketed around ``guess`` (default: ``linear_bloch_neutral``); None if no
-    crossing is bracketed within a factor 4 of the guess."""
-    from scipy.optimize import brentq
-
+    crossing is bracketed within a factor 4 of the guess.  The problem's state and mu are restored."""
+    if problem.disc.imperfection:
+        raise ValueError("the Bloch neutral mu is for the straight axon: a problem without imperfection (straight_state)")
     axon = problem.axon
     guess = linear_bloch_neutral(axon, problem.domain.k, theta, m) if guess is None else guess
     if not np.isfinite(guess):
         return None
     bp = BlochProblem(problem, m) if bloch is None else bloch
-    problem.set_state(np.zeros_like(problem.get_state()))
+    saved, saved_mu = problem.get_state(), float(problem.mu.value)
+    problem.set_state(np.zeros_like(saved))
+    try:
+        return _neutral(bp, problem, theta, guess, rtol)
+    finally:
+        problem.set_state(saved)
+        problem.mu.value = saved_mu
 
-    calls = []
+
+def _neutral(bp, problem, theta, guess, rtol):
+    """Brent's method on ``lambda_min(theta)`` of the straight state (zero displacement) over mu, bracketed from
+    ``guess`` outwards."""
+    from scipy.optimize import brentq
 
     def lam(mu):
         problem.mu.value = mu
         bp.assemble()
-        calls.append(mu)
         return bp.spectrum(theta, n=2).min_eigenvalue
 
     lo, hi = guess / 1.02, guess * 1.02

@@ -165,7 +165,7 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
     from ..fem.problem import AxonProblem
     from ..io import write_json
     from ..linear.critical import tethered_threshold
-    from .postbuckle import check_resume, continue_with_profiles
+    from .postbuckle import check_resume, continue_with_profiles, resumed_cortex_cells
 
     if axon.mu is None:
         raise ValueError("the capillary run continues in gamma at a fixed stiffness ratio: give mu (--mu)")
@@ -179,7 +179,8 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
         gamma_start = 0.9 * lin
     if not gamma_stop > gamma_start:
         raise ValueError(f"gamma-max ({gamma_stop:g}) must exceed the start of the continuation ({gamma_start:g})")
-    disc = Discretisation(h=h, imperfection=0.0)
+    cells = resumed_cortex_cells(out / "params.json", resume, Discretisation().cortex_cells)
+    disc = Discretisation(h=h, imperfection=0.0, cortex_cells=cells)
     problem = AxonProblem(axon.replace(gamma=gamma_start), Domain.tethered(length), disc, comm=comm, parameter="gamma")
     params = {**axon.parameters(include_mu=True), "length": length, "h": h, "cortex_cells": disc.cortex_cells,
               "gamma_start": gamma_start, "gamma_max": gamma_stop}

@@ -10,6 +10,7 @@ process; the Bloch analysis reads it), ``state_mu<MU>.xdmf`` and
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from importlib.metadata import version
@@ -28,7 +29,7 @@ from ..model import Axon, Mode
 from .onset import fem_onset
 
 __all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "States", "read_states", "continue_with_profiles", "check_resume",
-           "delta_r_at"]
+           "resumed_cortex_cells", "delta_r_at"]
 
 
 def delta_r_at(mu, delta_r, at: float) -> float:
@@ -110,14 +111,14 @@ class Profiles:
 
 class States:
     """The full state at every accepted point, ``states.npy`` (one record ``[value, w...]`` per point, append-only;
-    one process only: under MPI the state is distributed and nothing is stored).  The Bloch analysis of a run's
+    periodic cells on one process only: under MPI the state is distributed, and a tethered axon has no Bloch analysis).  The Bloch analysis of a run's
     states reads it (``read_states``); a resume keeps the first ``keep`` records, as ``Profiles``."""
 
     FILE = "states.npy"
 
-    def __init__(self, out: Path, size: int, comm, keep: int = 0):
+    def __init__(self, out: Path, size: int, comm, keep: int = 0, store: bool = True):
         self.store = None
-        if comm.size == 1:
+        if comm.size == 1 and store:
             path = Path(out) / self.FILE
             if not keep:
                 path.unlink(missing_ok=True)
@@ -147,7 +148,7 @@ def continue_with_profiles(problem, settings: Settings, out: Path, resume: bool,
     done = checkpointed_rows(out, comm.rank) if resume else []
     outer, inner = problem.curve("outer"), problem.curve("interface")
     profiles = Profiles(out, len(outer), len(inner), comm.rank, keep=len(done), name=name)
-    states = States(out, problem.get_state().size, comm, keep=len(done))
+    states = States(out, problem.get_state().size, comm, keep=len(done), store=problem.domain.periodic)  # Bloch: cells only
 
     def on_point(row):
         profiles.add(row[name], problem.curve("outer"), problem.curve("interface"))
@@ -164,6 +165,14 @@ def continue_with_profiles(problem, settings: Settings, out: Path, resume: bool,
         error, branch = str(exc), exc.branch
     profiles.export()
     return branch, error
+
+
+def resumed_cortex_cells(params_file: Path, resume: bool, default: int) -> int:
+    """The mesh rule of a run being resumed (cells across the cortex; 2 for runs before issue 11, which had no
+    ``cortex_cells``), else ``default``: a resume continues on the run's own mesh."""
+    if resume and Path(params_file).exists():
+        return int(json.loads(Path(params_file).read_text())["parameters"].get("cortex_cells", 2))
+    return default
 
 
 def check_resume(params_file: Path, mine: dict, defaults: dict | None = None) -> dict:
@@ -213,6 +222,8 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     params_file = out / "params.json"
     mine = {**axon.parameters(), "h": disc.h, "imperfection": disc.imperfection, "augmentation": disc.augmentation,
             "cortex_cells": disc.cortex_cells, "mu_max": mu_max}
+    disc = dataclasses.replace(disc, cortex_cells=resumed_cortex_cells(params_file, resume, disc.cortex_cells))
+    mine["cortex_cells"] = disc.cortex_cells
     if resume and params_file.exists():
         k = _check_resume(params_file, mine, k)
     if k is None:

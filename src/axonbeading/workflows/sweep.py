@@ -81,6 +81,20 @@ def _choice(name, options):
     return check
 
 
+def _count_check(name):
+    """A checker of a whole number >= 1."""
+
+    def check(value):
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            x = math.nan
+        if isinstance(value, bool) or not (math.isfinite(x) and x.is_integer() and x >= 1):
+            raise ParameterError(f"{name} must be an integer >= 1, got {value!r}")
+        return int(x)
+    return check
+
+
 #: Every parameter a task can take: its check (raising ``ParameterError`` with the valid range).
 CHECKS = {
     "rho": _range(check_rho, "rho in (0, 1)"), "lambda_a": _range(check_lambda_a, "lambda_a in (0, 1]"),
@@ -94,7 +108,7 @@ CHECKS = {
     "front": _number("front", 0, low_open=False), "centre": _number("centre", 0, low_open=False),
     "end": _number("end", 0, low_open=False), "width": _number("width", 0), "length": _number("length", 0),
     "continue": _choice("continue", ("deepen", "advance")), "front_stop": _number("front_stop", 0, low_open=False),
-    "states": _number("states", 1, low_open=False),
+    "states": _count_check("states"),
 }
 STRINGS = {"profile", "continue"}  # parameters that are words, not numbers
 
@@ -200,7 +214,7 @@ def _run_postbuckle(params, folder: Path, resume: bool, spec) -> dict:
 def _run_bloch(params, folder: Path, resume: bool, spec) -> dict:
     """One wave number of the stability balloon (``balloon.analyse_branch``): the branch and its states' Bloch
     stability; the stable range of mu and the stability at the band's mu (1000 and 2000, when reached)."""
-    _fem_on_this_rank()
+    comm = _fem_on_this_rank()
 
     from ..fem.forms import Discretisation
     from .balloon import BAND_AT, analyse_branch
@@ -208,7 +222,7 @@ def _run_bloch(params, folder: Path, resume: bool, spec) -> dict:
     axon = _axon(params)
     k = params["k"] if params["k"] is not None else _critical_k(axon)
     res = analyse_branch(axon, k, folder, params["mu_max"], Discretisation(h=params["h"]), states=int(params["states"]),
-                         resume=resume)
+                         resume=resume, comm=comm)
     rows = res["rows"]
     stable = [float(r["mu"]) for r in rows if str(r["stable"]) == "True"]
     unstable = [float(r["mu"]) for r in rows if str(r["stable"]) != "True"]

@@ -102,7 +102,7 @@ def test_straight_axon_bloch_neutral_mu_is_the_linear_min_over_n():
     problem = straight_state(AXON, 0.6)
     for theta in (math.pi / 2, math.pi):
         linear = linear_bloch_neutral(AXON, 0.6, theta)
-        fem = bloch_neutral_mu(problem, theta, guess=linear)
+        fem = bloch_neutral_mu(problem, theta, guess=linear, rtol=1e-7)
         assert abs(fem / linear - 1) < 1e-4, (theta, fem, linear)
     assert linear_bloch_neutral(AXON, 0.6, math.pi) == pytest.approx(float(marginal_mu(AXON, Mode(0.3))), rel=1e-12)
 
@@ -113,8 +113,8 @@ def test_m1_straight_neutral_with_tension_is_the_linear_one():
     theta = pi/2 (q = k/4: a complex Bloch wave, with the axis tie U_Theta = -U_R carried across Z = L)."""
     axon = Axon(0.7, lambda_theta=0.4, lambda_z=1.0, gamma=5.0)
     linear = float(marginal_mu(axon, Mode(0.3, 1)))
-    problem = straight_state(axon, 1.2, Discretisation(h=0.2))
-    fem = bloch_neutral_mu(problem, math.pi / 2, m=1, guess=linear)
+    problem = straight_state(axon, 1.2)
+    fem = bloch_neutral_mu(problem, math.pi / 2, m=1, guess=linear, rtol=1e-7)
     assert abs(fem / linear - 1) < 2e-4, (fem, linear)
     assert float(problem.mu.value) == 1.0 and not problem.get_state().any()  # restored
 
@@ -209,3 +209,16 @@ def test_bloch_command_line(tmp_path, capsys):
         assert main(["bloch", "--rho", "0.9", "--lambda-a", "0.5", "--h", "0.5", "--out", str(tmp_path / "e"), *argv]) == 2
         err = capsys.readouterr().err.strip()
         assert words in err and len(err.splitlines()) == 1
+
+
+def test_the_sweep_bloch_task_checks_its_parameters():
+    """``sweep --task bloch``: one k per task (the balloon distributed); a fractional state count or a k <= 0 is one
+    ParameterError before anything runs."""
+    from axonbeading.model import ParameterError
+    from axonbeading.workflows.sweep import SweepSpec, check_tasks
+
+    tasks = check_tasks(SweepSpec("bloch", {"rho": [0.9], "lambda_a": [0.5], "k": [0.5, 0.6], "states": [3]}))
+    assert [p["k"] for _, p in tasks] == [0.5, 0.6] and tasks[0][1]["states"] == 3
+    for grid, words in (({"states": [2.5]}, "states must be an integer >= 1"), ({"k": [0.0]}, "k must be > 0")):
+        with pytest.raises(ParameterError, match=words):
+            SweepSpec("bloch", {"rho": [0.9], "lambda_a": [0.5], **grid})

@@ -47,8 +47,7 @@ def test_every_step_and_the_report(tiny):
 def test_the_discretisation_table(tiny, tmp_path):
     """h = 0.15 and 0.3 with the augmented term: the run of the post-buckling step is reused (same numbers), the report's
     table puts each against the finest.  The plain P2/P0 formulation (augmentation 0, no stability, steps <= 0.02) on
-    h = 0.3: its beaded branch ends where Newton fails on it (mu = 587 here; 621 with two cells across the cortex), which
-    the table and the report say."""
+    h = 0.3: its beaded branch ends where Newton fails on it (mu = 621 here), which the table and the report say."""
     from axonbeading.workflows.report import _discretisation_section
     from axonbeading.workflows.reproduce import step_discretisation
 
@@ -60,15 +59,15 @@ def test_the_discretisation_table(tiny, tmp_path):
     for r in rows.values():
         assert abs(r["onset_mu"] / r["linear_mu"] - 1) < 5e-3 and 0.43 < r["delta_r_1000"] < 0.45
     md = (out / "report.md").read_text()
-    assert "## Discretisation error of the FEM numbers" in md and "| 0.15 | augmented (this package) | 12114 |" in md
+    assert "## Discretisation error of the FEM numbers" in md and "| 0.15 | augmented (this package) | 10306 |" in md
     assert "the paper's is h = 0.0354" in md and (out / "tables" / "discretisation.csv").exists()
     plain = step_discretisation(replace(TINY, error_hs=(0.3,), error_augmentations=(0.0,), error_mus=(700.0,)), tmp_path,
                                 lambda *_: None)["rows"][0]
     assert abs(plain["onset_mu"] / plain["linear_mu"] - 1) < 3e-2  # the plain onset converges more slowly: -2.3 % at h = 0.3
-    assert 0.3 < plain["delta_r_reached"] < 0.5 and 550 < plain["mu_reached"] < 700 and math.isnan(plain["delta_r_700"])
+    assert 0.3 < plain["delta_r_reached"] < 0.5 and 600 < plain["mu_reached"] < 700 and math.isnan(plain["delta_r_700"])
     section = "\n".join(_discretisation_section({"rho": 0.9, "lambda_a": 0.5, "mus": [700.0], "rows": [rows[(0.15, 1.0)], plain]},
                                                 TINY))
-    line = next(x for x in section.splitlines() if x.startswith("| 0.3 | plain P2/P0 (the paper's) | 4362 |"))
+    line = next(x for x in section.splitlines() if x.startswith("| 0.3 | plain P2/P0 (the paper's) | 3434 |"))
     assert line.split(" | ")[4] == "not reached"  # its Delta r(700) cell
     assert f"h = 0.3: at mu = {plain['mu_reached']:.6g}" in section
 

@@ -46,21 +46,24 @@ __all__ = ["Discretisation", "AxonForms", "parameter_derivative"]
 class Discretisation:
     """``h`` (largest cell diameter; default ``paper.DEFAULT_H``, the paper's mesh ``paper.PAPER_H``), imperfection amplitude, quadrature
     degree, augmentation ``c`` (0: the paper's plain P2/P0), ``cortex_cells``: at least this many cells across the
-    cortex (``geometry.build_mesh``; 4: the thin cortex's radial resolution dominates the onset error on coarse meshes,
-    2 was the rule before issue 11: rho = 0.9, h = 0.1, k = 0.6, the onset -7.9e-5 off the linear one with 2, +4.5e-6
-    with 4, for 13 % more dofs)."""
+    cortex (``geometry.build_mesh``).  Default (None): 4 on meshes with ``h <= paper.DEFAULT_H`` (the thin cortex's
+    radial resolution dominates their onset error: rho = 0.9, h = 0.1, k = 0.6, the onset -7.9e-5 off the linear one
+    with 2, +4.5e-6 with 4, for 13 % more dofs), 2 on the coarser quick-look meshes (the rule before issue 11, where
+    4 would make cells up to 14 times longer than thick)."""
 
     h: float = DEFAULT_H
     imperfection: float = 2.5e-5
     quadrature_degree: int = 4
     augmentation: float = 1.0
-    cortex_cells: int = 4
+    cortex_cells: int | None = None
 
     def __post_init__(self):
         if not (self.h > 0 and np.isfinite(self.h)):
             raise ValueError(f"h must be a finite number > 0, got {self.h}")
         if not (self.imperfection >= 0 and self.augmentation >= 0):
             raise ValueError("imperfection and augmentation must be >= 0")
+        if self.cortex_cells is None:
+            object.__setattr__(self, "cortex_cells", 4 if self.h <= DEFAULT_H * (1 + 1e-9) else 2)
         if int(self.cortex_cells) != self.cortex_cells or self.cortex_cells < 1:
             raise ValueError(f"cortex_cells must be an integer >= 1, got {self.cortex_cells!r}")
 

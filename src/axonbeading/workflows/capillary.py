@@ -179,7 +179,7 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
         gamma_start = 0.9 * lin
     if not gamma_stop > gamma_start:
         raise ValueError(f"gamma-max ({gamma_stop:g}) must exceed the start of the continuation ({gamma_start:g})")
-    cells = resumed_cortex_cells(out / "params.json", resume, Discretisation().cortex_cells)
+    cells = resumed_cortex_cells(out / "params.json", resume, Discretisation(h=h).cortex_cells)
     disc = Discretisation(h=h, imperfection=0.0, cortex_cells=cells)
     problem = AxonProblem(axon.replace(gamma=gamma_start), Domain.tethered(length), disc, comm=comm, parameter="gamma")
     params = {**axon.parameters(include_mu=True), "length": length, "h": h, "cortex_cells": disc.cortex_cells,

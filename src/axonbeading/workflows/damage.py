@@ -186,7 +186,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     name = PARAMETER[mode]
     start = profile.mu_healthy * (1 + 1e-6) if mode == "deepen" else float(profile.position)
     start_profile = dataclasses.replace(profile, mu_damaged=start) if mode == "deepen" else profile
-    cells = resumed_cortex_cells(out / "params.json", resume, Discretisation().cortex_cells)
+    cells = resumed_cortex_cells(out / "params.json", resume, Discretisation(h=h).cortex_cells)
     problem = AxonProblem(axon, Domain.tethered(profile.length), Discretisation(h=h, imperfection=0.0, cortex_cells=cells), comm=comm,
                           parameter=name, axoplasm_modulus=start_profile, mode_sign=-1 if neck_first else 1)
     params = {**axon.parameters(include_mu=True), "profile": "custom" if profile.shape else profile.kind,

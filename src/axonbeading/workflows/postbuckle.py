@@ -111,8 +111,9 @@ class Profiles:
 
 class States:
     """The full state at every accepted point, ``states.npy`` (one record ``[value, w...]`` per point, append-only;
-    periodic cells on one process only: under MPI the state is distributed, and a tethered axon has no Bloch analysis).  The Bloch analysis of a run's
-    states reads it (``read_states``); a resume keeps the first ``keep`` records, as ``Profiles``."""
+    periodic cells on one process only: under MPI the state is distributed, and a tethered axon has no Bloch
+    analysis).  The Bloch analysis of a run's states reads it (``read_states``); a resume keeps the first ``keep``
+    records, as ``Profiles``."""
 
     FILE = "states.npy"
 

@@ -11,6 +11,14 @@ cell's mesh and state, ``fem.bloch.replicate_state``) continued from the stable 
 and switches along its critical mode onto the secondary branch (period ``N`` beads: coarsening,
 period doubling), which it follows with its stability; its run folder holds ``branch.csv``,
 ``profiles.npz`` and ``secondary.gif``.
+
+Caveat: the supercell is continued as an ``AxonProblem``, whose gauge is the section ``u_Z = 0`` on
+``Z = 0``.  It fixes the translation but also restricts the perturbations to those with
+``u_Z(0, R) = 0``: a secondary mode that is not mirror-symmetric about ``Z = 0`` is seen late or
+not at all (rho = 0.8, k = 0.6, h = 0.1: the supercell of 4 cells switches at mu = 1855.5, the Bloch
+crossings are 1837.2 (N = 4) and 1851.1 (N = 2), and at mu = 1845 ``BlochProblem`` on the supercell
+has a negative direction that the sectioned problem lacks).  Check a followed branch with
+``BlochProblem`` on the supercell.
 """
 
 from __future__ import annotations

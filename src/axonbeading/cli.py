@@ -88,21 +88,22 @@ def _nonnegative(name):
     return _positive(name, allow_zero=True)
 
 
+def _grid_values(text: str) -> list:
+    """A number or ``start:stop:count`` (``1 <= count <= MAX_GRID``) as a list of floats; ValueError otherwise."""
+    parts = text.split(":")
+    if len(parts) == 1:
+        return [float(parts[0])]
+    if len(parts) == 3 and 1 <= int(parts[2]) <= MAX_GRID:
+        return np.linspace(float(parts[0]), float(parts[1]), int(parts[2])).tolist()
+    raise ValueError(text)
+
+
 def _grid(name):
     """argparse type for ``start:stop:count`` grids (or a single value)."""
 
     def conv(text):
-        parts = text.split(":")
         try:
-            if len(parts) == 1:
-                values = [float(parts[0])]
-            elif len(parts) == 3:
-                count = int(parts[2])
-                if not 1 <= count <= MAX_GRID:
-                    raise ValueError
-                values = np.linspace(float(parts[0]), float(parts[1]), count).tolist()
-            else:
-                raise ValueError
+            values = _grid_values(text)
         except ValueError:
             raise argparse.ArgumentTypeError(
                 f"{name} grid must be start:stop:count (1 <= count <= {MAX_GRID}) or a number, got {text!r}") from None
@@ -119,14 +120,8 @@ def _values(name, lo, hi):
     """argparse type for a list of values in ``[lo, hi]``: a number or ``start:stop:count``."""
 
     def conv(text):
-        parts = text.split(":")
         try:
-            if len(parts) == 1:
-                values = [float(parts[0])]
-            elif len(parts) == 3 and 1 <= int(parts[2]) <= MAX_GRID:
-                values = np.linspace(float(parts[0]), float(parts[1]), int(parts[2])).tolist()
-            else:
-                raise ValueError
+            values = _grid_values(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{name} must be numbers or start:stop:count, got {text!r}") from None
         if not all(np.isfinite(v) and lo <= v <= hi for v in values):

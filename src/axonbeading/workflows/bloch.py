@@ -28,7 +28,7 @@ from ..io import save_figure, write_csv, write_json
 from ..linear import critical_point, marginal_mu
 from ..model import Axon, Mode
 
-__all__ = ["THETAS", "cell_state", "straight_state", "bloch_spectra", "spectra_summary", "linear_bloch_neutral",
+__all__ = ["THETAS", "cell_state", "state_at", "straight_state", "bloch_spectra", "spectra_summary", "linear_bloch_neutral",
            "bloch_neutral_mu", "run_bloch"]
 
 #: The default Bloch phases: 9 values over [0, pi].
@@ -82,9 +82,15 @@ def _state_from_run(run: Path, mu: float, comm) -> AxonProblem:
     disc = Discretisation(h=params["h"], imperfection=params["imperfection"], augmentation=params.get("augmentation", 1.0),
                           cortex_cells=params.get("cortex_cells", 2))
     problem = AxonProblem(axon, Domain.cell(Mode(params["k"])), disc, comm=comm)
-    i = int(np.argmin(np.abs(np.log(values / mu))))
     if states.shape[1] != problem.get_state().size:
         raise ValueError(f"--run {run}: its states do not fit the mesh rebuilt from its parameters")
+    return state_at(problem, values, states, mu)
+
+
+def state_at(problem: AxonProblem, values, states, mu: float) -> AxonProblem:
+    """``problem`` at ``mu``: the stored state (``states`` at the branch's ``values``) nearest in log mu, corrected by
+    Newton at ``mu``."""
+    i = int(np.argmin(np.abs(np.log(values / mu))))
     problem.set_state(np.array(states[i]))
     Correctors(problem, problem.parameter, NewtonSettings()).natural(float(mu))
     problem.mu.value = float(mu)

@@ -26,8 +26,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-
 from ..continuation import NewtonSettings, Settings
 from ..continuation.newton import Correctors
 from ..fem.bloch import BlochProblem, replicate_state
@@ -51,11 +49,9 @@ class _Branch:
         self.problem = _state_from_run(self.run, float(self.values[-1]), None)
 
     def at(self, mu: float) -> AxonProblem:
-        i = int(np.argmin(np.abs(np.log(self.values / mu))))
-        self.problem.set_state(np.array(self.states[i]))
-        Correctors(self.problem, self.problem.parameter, NewtonSettings()).natural(float(mu))
-        self.problem.mu.value = float(mu)
-        return self.problem
+        from .bloch import state_at
+
+        return state_at(self.problem, self.values, self.states, mu)
 
 
 def locate_secondary(run, mu_a: float, mu_b: float, n_max: int = 8, m: int = 0) -> dict:

@@ -107,8 +107,13 @@ def riccati_rhs(state: BaseState, k, m: int, s, Z):
     """
     R = np.exp(s)
     N1, N2, N3 = stroh_blocks(R, k, m, state.cortex_moduli(R))
+    return _riccati(N1, np.diagonal(N2, axis1=-2, axis2=-1)[..., None, :], N3, Z)
+
+
+def _riccati(N1, n2, N3, Z):
+    """``N3 - N1^T Z - Z N1 - Z N2 Z`` (``Z`` symmetric; ``n2`` the diagonal of ``N2`` as a row)."""
     G = Z @ N1
-    return N3 - G - np.swapaxes(G, -1, -2) - (Z * np.diagonal(N2, axis1=-2, axis2=-1)[..., None, :]) @ Z
+    return N3 - G - np.swapaxes(G, -1, -2) - (Z * n2) @ Z
 
 
 def gbs_nodes(t0: float, t1: float, steps: int, levels: int = 6) -> np.ndarray:
@@ -258,9 +263,10 @@ def cortex_impedance(state: BaseState, k, m: int, settings: RiccatiSettings = DE
     if steps is None:
         steps = default_steps(state, k, m, settings)
     t = gbs_nodes(0.0, 1.0, steps, levels)
-    if k.size > 1 and k.size * t.size > settings.table_budget:  # bound the memory of the coefficient tables
+    budget = settings.table_budget if m == 0 else settings.table_budget // 4  # m >= 1 tabulates 3 blocks of 3 x 3
+    if k.size > 1 and k.size * t.size > budget:  # bound the memory of the coefficient tables
         flat_k, flat = k.reshape(-1), state.flattened(k.shape)
-        n = max(1, settings.table_budget // t.size)
+        n = max(1, budget // t.size)
         parts = [cortex_impedance(flat.take(slice(j, j + n)), flat_k[j:j + n], m, settings, steps) for j in range(0, flat_k.size, n)]
         return np.concatenate(parts).reshape(k.shape + parts[0].shape[1:])
     Z1 = surface_impedance(state, k, m, np.result_type(k.dtype, float))
@@ -268,10 +274,20 @@ def cortex_impedance(state: BaseState, k, m: int, settings: RiccatiSettings = DE
         rhs = _axisymmetric_rhs(state, t, k)
         Y = gbs_integrate(rhs, np.stack([Z1[..., 0, 0], Z1[..., 0, 1], Z1[..., 1, 1]]), 0.0, 1.0, steps, levels)
         return np.stack([np.stack([Y[0], Y[1]], -1), np.stack([Y[1], Y[2]], -1)], -2)
-    L = np.log(rho)
-    Lz = L[..., None, None]
-
-    def rhs(j, Y):
-        return riccati_rhs(state, k, m, t[j] * L, Y) * Lz
-
+    rhs = _general_rhs(state, t, k, m)
     return gbs_integrate(rhs, Z1, 0.0, 1.0, steps, levels)
+
+
+def _general_rhs(state: BaseState, t, k, m: int):
+    """``dZ/dt`` of eq. (A8) for any ``m`` (``riccati_rhs`` times ``d s/d t = log rho``) with the Stroh blocks
+    tabulated once at all abscissae ``t`` (as ``_axisymmetric_rhs``)."""
+    L = np.log(state.rho)
+    Lz = L[..., None, None]
+    R = np.exp(np.multiply.outer(t, L))  # (nodes, ...): R at s = t log rho
+    N1, N2, N3 = stroh_blocks(R, k, m, state.cortex_moduli(R))
+    n2 = np.diagonal(N2, axis1=-2, axis2=-1)[..., None, :]
+
+    def rhs(j, Z):
+        return _riccati(N1[j], n2[j], N3[j], Z) * Lz
+
+    return rhs

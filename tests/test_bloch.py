@@ -163,6 +163,9 @@ def test_balloon_table_bands_and_resume(balloon):
                         states=2, band_at=(800.0, 900.0), resume=True)
     assert (out / "k0.55" / "bloch_states.csv").read_text() == before
     assert again["bands"] == {k: {kk: vv for kk, vv in v.items() if kk != "spacing_um"} for k, v in summary["bands"].items()}
+    with pytest.raises(ValueError, match="different from the run in .*: thetas"):  # other Bloch phases: refused, named
+        run_balloon(AXON, [0.55], out, mu_max=900.0, disc=Discretisation(h=0.5), thetas=(0.0, math.pi), states=2,
+                    band_at=(800.0, 900.0), resume=True)
 
 
 def test_state_from_a_run_folder_is_the_branch_point(balloon, tmp_path):

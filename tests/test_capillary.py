@@ -9,7 +9,8 @@ from scipy.spatial import ConvexHull
 from axonbeading import Axon
 from axonbeading.linear.general import long_wave_gamma
 from axonbeading.linear.critical import tethered_threshold
-from axonbeading.workflows.capillary import coexistence, convexity_threshold, stretch_energy, stretch_stiffness, stretch_tension
+from axonbeading.constitutive import active_metric
+from axonbeading.stretch import coexistence, convexity_threshold, stretch_energy, stretch_stiffness, stretch_tension
 
 CYLINDER = Axon(0.8, 1.0, mu=1.0)  # lambda_a = 1, mu = 1: a homogeneous neo-Hookean cylinder
 WEAK = Axon(0.9, 0.9, mu=2.0)  # weakly active axon
@@ -22,6 +23,13 @@ def test_stretch_energy_derivatives_and_the_long_wave_limit():
                                    stretch_tension(axon, lam), rtol=1e-8)
         np.testing.assert_allclose((stretch_tension(axon, lam + h) - stretch_tension(axon, lam - h)) / (2 * h),
                                    stretch_stiffness(axon, lam), rtol=1e-8)
+        # the closed forms of the derivatives (derived by hand; the module differentiates the one energy expression)
+        B_rr, B_tt, B_zz = active_metric(axon.lambda_theta, axon.lambda_z)
+        r2, mu, g = axon.rho**2, axon.mu, axon.gamma
+        tension = r2 / 2 * (lam - lam**-2) + (1 - r2) / 2 * mu * (B_zz * lam - (B_rr + B_tt) / (2 * lam**2)) + 0.5 * g / np.sqrt(lam)
+        stiffness = r2 / 2 * (1 + 2 / lam**3) + (1 - r2) / 2 * mu * ((B_rr + B_tt) / lam**3 + B_zz) - 0.25 * g * lam**-1.5
+        np.testing.assert_allclose(stretch_tension(axon, lam), tension, rtol=1e-13)
+        np.testing.assert_allclose(stretch_stiffness(axon, lam), stiffness, rtol=1e-13)
     # e''(1) = 0 exactly at the linear engine's long-wave threshold
     assert stretch_stiffness(WEAK, 1.0, long_wave_gamma(WEAK)) == pytest.approx(0.0, abs=1e-13)
 
@@ -67,3 +75,7 @@ def test_capillary_run_localises_into_the_maxwell_phases(tmp_path):
     assert s["fold_gamma"] < s["onset_gamma"]
     assert s["gamma_reached"] == pytest.approx(7.0)
     assert abs(s["radius_neck_error"]) < 1e-3 and abs(s["radius_bulge_error"]) < 5e-3
+    # a resume continues the same run only: another mesh (params.json) or another step (run.json) is refused, named
+    for kwargs, word in ((dict(h=0.25), "h"), (dict(h=0.3, ds=0.04), "ds")):
+        with pytest.raises(ValueError, match=rf"different from the run in .*: {word} \("):
+            run_capillary(CYLINDER, tmp_path, 20.0, 7.0, resume=True, **kwargs)

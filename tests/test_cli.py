@@ -126,9 +126,9 @@ def test_run_folder_options_are_checked_before_any_work(tmp_path, capsys):
 
     (tmp_path / "file").write_text("x")
     for argv, word in [(["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "5", "--out", str(tmp_path / "a")], "h must be in (0, 0.5]"),
-                       (["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--mu-max", "0.5", "--out", str(tmp_path / "b")], "mu-max must be > 1"),
+                       (["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--mu-max", "0.5", "--out", str(tmp_path / "b")], "--mu-max: mu_max must be > 1"),
                        (["postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--out", str(tmp_path / "file")], "is not a folder"),
-                       (["damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-max", "300", "--profile", "uniform",
+                       (["damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-damaged", "300", "--profile", "uniform",
                          "--out", str(tmp_path / "file")], "is not a folder")]:
         assert main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()

@@ -280,3 +280,21 @@ def test_a_fresh_run_forgets_an_old_checkpoint_and_damage_is_reported(tmp_path):
     np.savez(checkpoint_path(tmp_path), x=np.zeros(2), rows="[]", crossings="[]")  # the format before the redesign
     with pytest.raises(ValueError, match="older version"):
         continuation(Pitchfork(eps=1e-3), settings(stop=5.0), tmp_path, resume=True)
+
+
+def test_a_branch_reads_back_by_itself_and_a_resume_keeps_the_settings(tmp_path):
+    """``Branch.load`` of a run folder (``branch.csv``, ``events.json``) is the returned branch, to the bit; ``save`` and
+    ``load`` round-trip it.  A resume with a setting that shapes the branch changed is refused, in one line naming it;
+    the end and the budget of points may change (a resume may go on further)."""
+    from axonbeading.continuation import Branch
+
+    cfg = dict(stop=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05)
+    branch = continuation(Pitchfork(), settings(**cfg), tmp_path / "run")
+    for back in (Branch.load(tmp_path / "run"), Branch.load(branch.save(tmp_path / "copy", ["amplitude"]))):
+        assert back.parameter == "lam" and back.events == branch.events and len(back.points) == len(branch.points)
+        assert all(a == {k: b[k] for k in a} for a, b in zip(back.points, branch.points))
+    with pytest.raises(ValueError, match=r"^--resume with continuation settings different from the run in .*: ds_max "
+                                         r"\(0.1 in the folder, 0.2 now\)$"):
+        continuation(Pitchfork(), settings(**{**cfg, "ds_max": 0.2}), tmp_path / "run", resume=True)
+    longer = continuation(Pitchfork(), settings(**{**cfg, "stop": 40.0, "max_points": 500}), tmp_path / "run", resume=True)
+    assert longer.points[:len(branch.points)] == branch.points and longer.points[-1]["lam"] == pytest.approx(40.0)

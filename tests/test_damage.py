@@ -139,55 +139,68 @@ def test_find_beads_on_synthetic_surfaces():
     b = find_beads(z, r)
     assert b.count >= 3 and np.all(b.positions > 30.0) and np.allclose(b.spacings, 8.0, atol=0.05)
     assert find_beads(z, np.ones_like(z) + 1e-6 * np.sin(z)).count == 0
+    # a uniform train on a tethered axon: the beads at the ends are halves (the ends are symmetry planes)
+    b = find_beads(z, 1.0 + 0.2 * np.cos(2 * np.pi * z / 10.0))
+    assert b.half.tolist() == [True] + [False] * 5 + [True] and b.full == 5
+    b = find_beads(z, 1.0 - 0.2 * np.cos(2 * np.pi * z / 12.0))  # necks at the ends, beads at 6, 18, ..., 54: none a half
+    assert b.count == b.full == 5 and np.allclose(b.necks[[0, -1]], [0.0, 60.0], atol=0.03)
 
 
-def test_a_damage_front_beads_the_damaged_side(tmp_path):
-    """Deepening a tanh front (Z_f = L/2, w = 2) on a tethered axon of 4 critical wavelengths (coarse, h = 0.25): the
-    straight axon loses stability later than under a uniform damage (only half of it is damaged), and past onset the
-    beads stand on the damaged side."""
-    pytest.importorskip("dolfinx_solver")
-    from axonbeading.continuation import NewtonSettings, Settings, continuation
-    from axonbeading.continuation.newton import Correctors
-    from axonbeading.damage import find_beads
-
-    L = 36.0
-    problem = _tethered(Axon(0.8, 0.5, mu=100.0), L, DamageProfile(L, 100.0, 150.0, "front", position=18.0, width=2.0),
-                        parameter="mu_damaged")
-    Correctors(problem, problem.parameter, NewtonSettings()).natural(150.0)
-    branch = continuation(problem, Settings(start=150.0, stop=600.0, ds=0.1, ds_max=0.1, method="arclength",
-                                            switch_amplitude=0.02), tmp_path)
-    onset = branch.bifurcations[0]
-    assert 361.4875317 < onset < 450.0  # the uniform damage's onset is min_n mu(n pi/L) = mu_cr = 361.4875317
-    outer = problem.curve("outer")
-    beads = find_beads(outer[:, 0], outer[:, 1])
-    assert beads.count >= 2 and np.all(beads.positions > 18.0 - 2 * 2.0)
-    assert beads.delta_r.max() == pytest.approx(beads.delta_r[-1]) and beads.positions[-1] == pytest.approx(L, abs=0.5)
-
-
-def test_damage_command_json_and_beads_csv(tmp_path, capsys):
-    """`axonbeading damage ... --json`: the keys scripts rely on, beads.csv beside branch.csv (coarse mesh)."""
-    pytest.importorskip("dolfinx_solver")
+def test_damage_command_json_and_beads_csv(readme_damage):
+    """`axonbeading damage ... --json`: the keys scripts rely on, beads.csv beside branch.csv, the figures and the report."""
     import csv
-    import json
 
-    from axonbeading.cli import main
-
-    code = main(["damage", "--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--mu-healthy", "100", "--mu-damaged", "450",
-                 "--front", "18", "--width", "2", "--length", "36", "--h", "0.3", "--out", str(tmp_path), "--json"])
-    d = json.loads(capsys.readouterr().out)
-    assert code == 0 and {"onset", "onset_position", "linear_onset", "n_beads", "bead_positions", "bead_spacings", "branch_csv",
-                          "beads_csv"} <= set(d)
+    out, d = readme_damage
+    assert {"onset", "onset_position", "linear_onset", "n_beads", "bead_positions", "bead_spacings", "end_beads", "branch_csv",
+            "beads_csv"} <= set(d)
     assert d["linear_onset"] < d["onset"] < 450 and d["n_beads"] == len(d["bead_positions"]) >= 2
     assert d["onset_position"] > 18.0
     for stem in ("kymograph", "spacing", "revolved"):
-        assert (tmp_path / f"{stem}.png").stat().st_size > 5000 and (tmp_path / f"{stem}.pdf").exists()
-    assert (tmp_path / "animation.gif").read_bytes()[:6] == b"GIF89a"
-    report = (tmp_path / "report.md").read_text()
-    assert f"| {d['onset']:.8g} |" in report and f"{d['n_beads']} beads at Z" in report and "![revolved](revolved.png)" in report
-    assert (tmp_path / "report.html").read_text().count("data:image/") >= 4
+        assert (out / f"{stem}.png").stat().st_size > 5000 and (out / f"{stem}.pdf").exists()
+    assert (out / "animation.gif").read_bytes()[:6] == b"GIF89a"
+    report = (out / "report.md").read_text()
+    assert f"| {d['onset']:.8g} |" in report and f"{d['n_beads']} beads (1 of them half a bead at a sliding end" in report
+    assert "![revolved](revolved.png)" in report and (out / "report.html").read_text().count("data:image/") >= 4
     rows = list(csv.DictReader(open(d["beads_csv"])))
-    assert rows and list(rows[0]) == ["point", "mu_damaged", "bead", "z", "r", "delta_r", "spacing"]
+    assert rows and list(rows[0]) == ["point", "mu_damaged", "bead", "z", "r", "delta_r", "spacing", "half"]
     assert max(int(r["point"]) for r in rows) < len(list(csv.DictReader(open(d["branch_csv"]))))
+
+
+def test_a_damage_front_beads_the_damaged_side(readme_damage):
+    """Deepening a tanh front (Z_f = L/2, w = 2) on a tethered axon of 4 critical wavelengths (the README example): the
+    straight axon loses stability later than under a uniform damage (only half of it is damaged), and past onset the
+    beads stand on the damaged side, the largest at the growth cone."""
+    from axonbeading.damage import find_beads
+
+    out, d = readme_damage
+    assert 361.4875317 < d["onset"] < 450.0  # the uniform damage's onset is min_n mu(n pi/L) = mu_cr = 361.4875317
+    with np.load(out / "profiles.npz") as f:
+        outer = f["outer"][-1]
+    beads = find_beads(outer[:, 0], outer[:, 1])
+    assert beads.count >= 2 and np.all(beads.positions > 18.0 - 2 * 2.0)
+    assert beads.delta_r.max() == pytest.approx(beads.delta_r[-1]) and beads.positions[-1] == pytest.approx(36.0, abs=0.5)
+
+
+def test_the_shoulder_of_a_front_is_no_bead(readme_damage):
+    """The README example at mu_d = 600: the front's shoulder (a local maximum of r near Z = 17.4, just above the healthy
+    radius) is not a bead: its prominence within the axon (above the healthy stretch) is below the threshold, which the
+    mirror about Z = 0 used to hide by reaching across the healthy stretch to the mirrored neck.  Two beads: one at
+    Z = 25.8 and half a bead at the growth-cone end (a sliding end is a symmetry plane)."""
+    from scipy.signal import find_peaks, peak_prominences
+
+    from axonbeading.damage import find_beads
+
+    out, d = readme_damage
+    with np.load(out / "profiles.npz") as f:
+        z, r = f["outer"][-1][:, 0], f["outer"][-1][:, 1]
+    b = find_beads(z, r)
+    assert b.count == d["n_beads"] == 2 and b.full == 1 and b.half.tolist() == [False, True]
+    assert b.positions[0] == pytest.approx(25.84, abs=0.05) and d["end_beads"] == pytest.approx([36.0])
+    shoulder = [p for p in find_peaks(r)[0] if 15.0 < z[p] < 20.0]  # the local maximum is there ...
+    assert len(shoulder) == 1 and r[shoulder[0]] > r[z < 10].max()
+    prominence = peak_prominences(r, shoulder)[0][0]  # ... with a prominence within the axon below the threshold
+    mirrored = np.concatenate([r[:0:-1], r])  # the old rule: the profile mirrored about Z = 0
+    assert prominence < 0.1 * np.ptp(r) < peak_prominences(mirrored, [shoulder[0] + r.size - 1])[0][0]
 
 
 @pytest.mark.parametrize("extra, word", [
@@ -195,7 +208,7 @@ def test_damage_command_json_and_beads_csv(tmp_path, capsys):
     (["--profile", "front", "--mu-damaged", "500", "--front", "50", "--width", "2"], "position"),
     (["--profile", "front", "--mu-damaged", "50", "--front", "18", "--width", "2"], "mu_damaged > mu_healthy"),
     (["--profile", "lesion", "--mu-damaged", "500", "--centre", "18", "--width", "nan"], "width"),
-    (["--profile", "uniform", "--mu-damaged", "500"], "--mu-max"),
+    (["--profile", "uniform"], "--mu-damaged"),
     (["--profile", "front", "--mu-damaged", "500", "--front", "18", "--width", "2", "--continue", "advance", "--front-stop", "20"], "advance"),
 ])
 def test_damage_command_bad_input(capsys, tmp_path, extra, word):
@@ -209,33 +222,44 @@ def test_damage_command_bad_input(capsys, tmp_path, extra, word):
 def test_damage_shorter_than_a_wavelength_is_refused(capsys, tmp_path):
     from axonbeading.cli import main
 
-    code = main(["damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-max", "500", "--profile", "uniform",
+    code = main(["damage", "--rho", "0.8", "--lambda-a", "0.5", "--mu-healthy", "100", "--mu-damaged", "500", "--profile", "uniform",
                  "--length", "5", "--out", str(tmp_path)])
     assert code == 2 and "shorter than a critical wavelength" in capsys.readouterr().err
 
 
-def test_damage_resume_keeps_the_branch_and_refuses_other_parameters(tmp_path, capsys):
-    pytest.importorskip("dolfinx_solver")
+def test_damage_resume_keeps_the_branch_and_refuses_other_parameters(readme_damage, tmp_path, capsys):
+    """A resume of a finished run gives its numbers again; another --width (the profile) or another --ds (the
+    continuation settings, run.json) is refused in one line naming it."""
     import json
+    import shutil
 
     from axonbeading.cli import main
 
-    argv = ["damage", "--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--mu-healthy", "100", "--mu-damaged", "420",
-            "--front", "18", "--width", "2", "--length", "36", "--h", "0.3", "--out", str(tmp_path), "--json"]
-    assert main(argv) == 0
-    first = json.loads(capsys.readouterr().out)
+    out, first = readme_damage
+    folder = tmp_path / "run"
+    shutil.copytree(out, folder)
+    from conftest import README_DAMAGE
+
+    argv = [*README_DAMAGE, "--out", str(folder)]
     assert main(argv + ["--resume"]) == 0
     again = json.loads(capsys.readouterr().out)
     assert again["onset"] == first["onset"] and again["bead_positions"] == first["bead_positions"]
-    assert main([*argv[:14], "3", *argv[15:], "--resume"]) == 2  # another --width
-    assert "different from the run" in capsys.readouterr().err
+    for option, value, word in (("--width", "3", "width"), ("--ds", "0.05", "ds")):
+        changed = list(argv)
+        if option in changed:
+            changed[changed.index(option) + 1] = value
+        else:
+            changed += [option, value]
+        assert main(changed + ["--resume"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "different from the run" in err[0] and word in err[0], err
 
 
 def test_bead_history_and_view_points():
     """Events of a synthetic run: beads appear one by one at fixed places, then two merge; the default views spread
     past the onset (log-spaced in mu_d), and ``at`` picks the first point at or past each value."""
-    from axonbeading.plotting.damage import view_points
-    from axonbeading.workflows.damage import bead_history
+    from axonbeading.damage import bead_history
+    from axonbeading.workflows.damage import view_points
 
     z = np.linspace(0.0, 40.0, 2001)
     bump = lambda c: 0.1 * np.exp(-((z - c) / 1.5) ** 2)  # noqa: E731
@@ -251,35 +275,43 @@ def test_bead_history_and_view_points():
     assert view_points(values[::-1], None, 2, at=[500.0]) == [13]  # 1000 x 10^(-i/40) <= 500 from i = 13
 
 
-def _front_branch(tmp, amplitude=0.02, sign=1, stop=500.0, L=36.0):
+def _front_branch(tmp, amplitude=0.02, sign=1):
+    """The README example's branch (``run_damage``'s settings) with another switching amplitude or side."""
     from axonbeading.continuation import NewtonSettings, Settings, continuation
     from axonbeading.continuation.newton import Correctors
     from axonbeading.damage import find_beads
 
-    problem = _tethered(Axon(0.8, 0.5, mu=100.0), L, DamageProfile(L, 100.0, 150.0, "front", position=L / 2, width=2.0),
+    start = 100.0 * (1 + 1e-6)
+    problem = _tethered(Axon(0.8, 0.5, mu=100.0), 36.0, DamageProfile(36.0, 100.0, start, "front", position=18.0, width=2.0),
                         h=0.3, parameter="mu_damaged", mode_sign=sign)
-    Correctors(problem, problem.parameter, NewtonSettings()).natural(150.0)
-    branch = continuation(problem, Settings(start=150.0, stop=stop, ds=0.1, ds_max=0.1, method="arclength", easy_iterations=5,
-                                            switch_amplitude=amplitude), tmp)
+    Correctors(problem, problem.parameter, NewtonSettings()).natural(start)
+    branch = continuation(problem, Settings(start=start, stop=600.0, ds=0.1, ds_max=0.1, method="arclength", easy_iterations=5,
+                                            switch_amplitude=amplitude, max_points=2000), tmp)
     outer = problem.curve("outer")
-    return branch, find_beads(outer[:, 0], outer[:, 1]), problem.energy()
+    return branch, find_beads(outer[:, 0], outer[:, 1])
 
 
-def test_the_beads_do_not_depend_on_the_switch_but_on_its_side(tmp_path):
+def test_the_beads_do_not_depend_on_the_switch_but_on_its_side(readme_damage, tmp_path):
     """The run carries no imperfection; it switches at the located onset along the critical mode.  Its details do not
-    matter: two switching amplitudes give the same beads (positions within 1 % of the spacing).  Its side does: the
-    other half of the branch (a neck where the mode is largest, ``mode_sign = -1``) is another stable state, its beads
-    shifted by about half a spacing, with a different energy."""
-    pytest.importorskip("dolfinx_solver")
-    ref, beads, energy = _front_branch(tmp_path / "a", 0.02)
-    _, small, _ = _front_branch(tmp_path / "b", 0.004)
+    matter: another switching amplitude (0.004 against the command's 0.02) gives the same beads (positions within 1 %
+    of the spacing).  Its side does: the other half of the branch (a neck where the mode is largest, ``mode_sign =
+    -1``) is another stable state, its beads shifted by about half a spacing, with a different energy."""
+    from axonbeading.continuation import Branch
+    from axonbeading.damage import find_beads
+
+    out, _ = readme_damage
+    ref = Branch.load(out)
+    with np.load(out / "profiles.npz") as f:
+        beads = find_beads(f["outer"][-1][:, 0], f["outer"][-1][:, 1])
+    _, small = _front_branch(tmp_path / "b", 0.004)
     spacing = float(np.mean(beads.spacings))
-    assert small.count == beads.count == 3 and np.abs(small.positions - beads.positions).max() < 0.01 * spacing
-    other, neck, neck_energy = _front_branch(tmp_path / "c", 0.02, sign=-1)
+    assert small.count == beads.count == 2 and np.abs(small.positions - beads.positions).max() < 0.01 * spacing
+    other, neck = _front_branch(tmp_path / "c", 0.02, sign=-1)
     assert other.points[-1]["stable"] and ref.points[-1]["stable"] and neck.count == 2
     shifts = [np.min(np.abs(beads.positions - z)) for z in neck.positions]
     assert all(0.3 * spacing < d < 0.7 * spacing for d in shifts) and beads.positions[-1] == pytest.approx(36.0, abs=0.1)
-    assert abs(neck_energy / energy - 1) > 1e-6
+    assert other.points[-1]["mu_damaged"] == ref.points[-1]["mu_damaged"] == pytest.approx(600.0)
+    assert abs(other.points[-1]["energy_ratio"] / ref.points[-1]["energy_ratio"] - 1) > 1e-6  # the same reference energy
 
 
 def test_a_wide_lesion_reaches_the_frozen_coefficient_prediction(tmp_path):
@@ -291,7 +323,8 @@ def test_a_wide_lesion_reaches_the_frozen_coefficient_prediction(tmp_path):
     import csv
     import json
 
-    from axonbeading.workflows.damage import width_study, write_report
+    from axonbeading.workflows.damage import width_study
+    from axonbeading.workflows.damage_report import write_report
 
     rows = width_study(Axon(0.8, 0.5, mu=300.0), DamageProfile(54.0, 300.0, 450.0, "lesion", position=27.0, width=9.0), [9.0, 18.0],
                        tmp_path, h=0.3)
@@ -368,7 +401,7 @@ def test_envelope_prediction_is_the_oscillator_ground_state_about_a_wide_peak():
     from axonbeading import Mode
     from axonbeading.linear import critical_point, marginal_mu
     from axonbeading.linear.general import critical_newton
-    from axonbeading.workflows.damage import envelope_prediction, frozen_prediction
+    from axonbeading.linear.envelope import envelope_prediction, frozen_prediction
 
     axon = Axon(0.8, 0.5)
     cp = critical_point(axon)
@@ -386,13 +419,16 @@ def test_envelope_prediction_is_the_oscillator_ground_state_about_a_wide_peak():
     assert abs(gaps[1]) < 0.006 and gaps[1] / gaps[0] == pytest.approx(0.25, abs=0.03)  # measured -2.0 %, -0.50 %
 
 
-def test_an_advancing_front_adds_beads_one_after_another(tmp_path):
+def test_an_advancing_front_buckles_near_the_envelope_prediction(tmp_path):
     """`advance`: a front (w = 2, mu_d = 500) moves from Z_f = 34 towards the soma; the straight axon buckles at
     Z_f = 28.20 (h = 0.3; 28.23 at h = 0.2), 0.6 Ro behind the envelope prediction (28.78) where the frozen one is
-    5.5 Ro off (33.75); two beads form (one at the growth cone), then a third behind them, and the beads already
-    there move by less than 5 % of a critical wavelength over that step (0.23 Ro; 7e-4 Ro with steps of 0.1)."""
+    5.5 Ro off (33.75); two beads form, one of them half a bead at the growth cone, and no other bead appears down to
+    Z_f = 20: the bump where the front meets the healthy axon (r 1 % above the healthy radius, a prominence within the
+    axon of 0.013 against the threshold 0.033) is the front's shoulder, not a bead."""
     pytest.importorskip("dolfinx_solver")
-    from axonbeading.workflows.damage import bead_history, run_damage
+    from axonbeading.damage import find_beads
+    from axonbeading.damage import bead_history
+    from axonbeading.workflows.damage import run_damage
 
     s = run_damage(Axon(0.8, 0.5, mu=100.0), DamageProfile(36.0, 100.0, 500.0, "front", position=34.0, width=2.0), tmp_path,
                    "advance", stop=20.0, h=0.3, ds=0.3)
@@ -400,17 +436,19 @@ def test_an_advancing_front_adds_beads_one_after_another(tmp_path):
     assert abs(s["onset"] - 28.1986) < 0.01 and abs(s["onset"] - s["envelope_onset"]) < 1.0
     with np.load(tmp_path / "profiles.npz") as d:
         events = bead_history(d["front"], d["outer"], "front")
-    assert [(e["count_before"], e["count"]) for e in events][:2] == [(0, 2), (2, 3)]
-    assert events[0]["new_beads"][-1] == pytest.approx(36.0, abs=0.1) and events[1]["largest_move"] < 0.05 * 9.0857
-    assert 20.0 < events[1]["front"] < 24.0 and s["n_beads"] == 3
+        z, r = d["outer"][-1][:, 0], d["outer"][-1][:, 1]
+    assert [(e["count_before"], e["count"]) for e in events] == [(0, 2)] and events[0]["new_beads"][-1] == pytest.approx(36.0, abs=0.1)
+    assert s["n_beads"] == 2 and s["end_beads"] == pytest.approx([36.0]) and 26.0 < s["bead_positions"][0] < 28.5
+    shoulder = (z > 17.0) & (z < 20.0)
+    assert 0.005 < r[shoulder].max() - r[z < 12.0].max() < 0.02 and find_beads(z, r).count == 2
 
 
 def test_a_callable_shape_runs_through_the_workflow_report_and_figures(tmp_path):
     """A run with a callable H(Z): its samples and fingerprint go into the run folder; the report and the figures read
     them; a resume with another callable is refused."""
     pytest.importorskip("dolfinx_solver")
-    from axonbeading.plotting.damage import animate_damage, plot_spacing
-    from axonbeading.workflows.damage import run_damage, write_report
+    from axonbeading.workflows.damage import damage_figures, run_damage
+    from axonbeading.workflows.damage_report import write_report
 
     axon = Axon(0.8, 0.5, mu=100.0)
     shape = DamageProfile(20.0, 100.0, 200.0, shape=lambda z: np.exp(-((np.asarray(z) - 15.0) / 3.0) ** 2))
@@ -419,8 +457,8 @@ def test_a_callable_shape_runs_through_the_workflow_report_and_figures(tmp_path)
     assert s["linear_onset"] == pytest.approx(s["tethered_threshold"], rel=1e-9)  # the shape's peak is 1, at Z = 15
     write_report(tmp_path, s, [])
     assert "given shape H(Z)" in (tmp_path / "report.md").read_text()
-    plot_spacing(tmp_path)
-    assert animate_damage(tmp_path, tmp_path / "a.gif").stat().st_size > 1000
+    files = damage_figures(tmp_path)
+    assert len(files) == 7 and (tmp_path / "spacing.png").exists() and (tmp_path / "animation.gif").stat().st_size > 1000
     other = DamageProfile(20.0, 100.0, 200.0, shape=lambda z: np.exp(-((np.asarray(z) - 10.0) / 3.0) ** 2))
     with pytest.raises(ValueError, match="shape_fingerprint"):
         run_damage(axon, other, tmp_path, stop=200.0, h=0.4, ds=0.3, resume=True)

@@ -209,8 +209,11 @@ def test_postbuckle_cli_json_and_bad_input(tmp_path):
     assert (tmp_path / "r" / "final_state.xdmf").exists() and (tmp_path / "r" / "profiles.npz").exists()
     bad = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0", "--out", str(tmp_path / "x"))
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "h must be" in bad.stderr
-    bad = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.25", "--mu-max", "50", "--out", str(tmp_path / "r"), "--resume")
-    assert bad.returncode == 2 and "different" in bad.stderr and "Traceback" not in bad.stderr
+    for option, value, word in (("--h", "0.25", "h ("), ("--ds", "0.1", "ds (")):  # the mesh (params.json), the step (run.json)
+        bad = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.3", "--mu-max", "50", option, value, "--out",
+                   str(tmp_path / "r"), "--resume")
+        assert bad.returncode == 2 and "different from the run" in bad.stderr and word in bad.stderr, bad.stderr
+        assert len(bad.stderr.strip().splitlines()) == 1
     # neutral below mu = 1: the error says --mu-min, and --mu-min 0 runs at the true critical wave number
     bad = _cli("postbuckle", "--rho", "0.5", "--lambda-a", "0.12", "--out", str(tmp_path / "s"))
     assert bad.returncode == 2 and "--mu-min" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1

@@ -54,7 +54,7 @@ def test_grid_expansion_and_the_spec_checks():
     assert all(p["h"] == 0.2 and p["mu_max"] == 2000.0 and p["k"] is None for _, p in tasks)
     assert spec.axes == ["rho", "lambda_a"] and spec.columns[-1] == "delta_r_at_700"
     for grid, word in [({"rho": [0.8], "h": [0.1]}, "h: not a parameter of task critical"), ({"rho": []}, "no points"),
-                       ({"rho": [1.5]}, r"valid: rho in \(0, 1\)"), ({"lambda_a": [0.5]}, "needs rho")]:
+                       ({"rho": [1.5]}, r"rho must be in \(0, 1\), got 1.5"), ({"lambda_a": [0.5]}, "needs rho")]:
         with pytest.raises(ParameterError, match=word):
             SweepSpec("critical", grid)
     with pytest.raises(ParameterError, match="h must be in"):
@@ -115,20 +115,16 @@ def test_postbuckle_sweep_2x2_on_two_workers_records_failures_and_matches_a_sing
     assert (out / "onset.png").exists() and (out / "delta_r_at_390.png").exists()
 
 
-def test_damage_sweep_over_the_front_width_equals_the_single_runs(tmp_path):
+def test_damage_sweep_over_the_front_width_equals_the_single_runs(readme_damage, tmp_path):
     """The damage task is run_damage in a worker: the onset and the beads of a width-2 front are those of the run done
-    alone; a second width runs beside it."""
-    from axonbeading.damage import DamageProfile
-    from axonbeading.workflows.damage import run_damage
-
+    alone (the README example, by the command line); a second width runs beside it."""
+    _, alone = readme_damage
     out = tmp_path / "dmg"
     assert main(["sweep", "--task", "damage", "--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--mu-healthy", "100",
-                 "--mu-damaged", "400", "--front", "18", "--width", "2", "4", "--length", "36", "--h", "0.3", "--out", str(out),
+                 "--mu-damaged", "600", "--front", "18", "--width", "2", "4", "--length", "36", "--h", "0.3", "--out", str(out),
                  "--no-progress"]) == 0
     rows = {r["task"]: r for r in _table(out)}
     assert sorted(rows) == ["width2", "width4"] and {r["status"] for r in rows.values()} == {"ok"}
-    alone = run_damage(Axon(0.8, 0.5, mu=100.0), DamageProfile(36.0, 100.0, 400.0, "front", position=18.0, width=2.0),
-                       tmp_path / "alone", h=0.3, ds=0.1)
     w2 = rows["width2"]
     assert float(w2["onset"]) == pytest.approx(alone["onset"], rel=1e-10)
     assert int(w2["n_beads"]) == alone["n_beads"] and float(w2["envelope_onset"]) == pytest.approx(alone["envelope_onset"], rel=1e-12)
@@ -247,8 +243,8 @@ def test_resume_after_the_whole_sweep_is_killed_skips_finished_tasks(tmp_path):
 def test_bad_sweep_input_is_one_line(capsys, tmp_path):
     cases = [(["--task", "bogus", "--rho", "0.8"], "invalid choice"),
              (["--task", "critical", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.1"], "h: not a parameter of task critical"),
-             (["--task", "critical", "--rho", "0.8:0.9:0", "--lambda-a", "0.5"], "the grid 0.8:0.9:0 has no points"),
-             (["--task", "critical", "--rho", "2", "--lambda-a", "0.5"], "valid: rho in (0, 1)"),
+             (["--task", "critical", "--rho", "0.8:0.9:0", "--lambda-a", "0.5"], "rho must be a number or start:stop:count (1 <= count <= 10000), got '0.8:0.9:0'"),
+             (["--task", "critical", "--rho", "2", "--lambda-a", "0.5"], "rho must be in (0, 1), got 2"),
              (["--task", "postbuckle", "--rho", "0.8", "--lambda-a", "0.5", "--workers", "0"], "workers must be an integer >= 1"),
              (["--task", "critical", "--rho", "0.8", "0.9"], "task rho0.8: the active strain needs lambda_a"),
              (["--task", "critical", "--rho", "0.8", "0.8:0.9:2", "--lambda-a", "0.5"], "rho: 0.8 given twice"),

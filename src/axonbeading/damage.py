@@ -17,7 +17,11 @@ runs from ``mu_h`` where the axon is healthy (``H = 0``) to ``mu_d`` where it is
 
 The straight axon stays an exact equilibrium: the axoplasm pressure follows the modulus,
 ``p = mu_i(Z) + mu_h A log(rho) + Gamma`` (``BaseState.axoplasm_pressure``), and its energy is that
-of the homogeneous axon (the axoplasm is undeformed).  The same expression serves numpy and UFL.
+of the homogeneous axon (the axoplasm is undeformed).  The same expression serves numpy and UFL: ``damage`` takes a
+*backend* (``tanh``, ``exp``, ``clip01``), numpy's here, UFL's in ``fem.forms``, where the field enters the energy.
+
+``find_beads`` reads the beads of a deformed outer surface ``r(z)``: the bulges and necks whose prominence within the
+axon exceeds a threshold, a bead or neck at a sliding end (a symmetry plane) counted as a half.
 """
 
 from __future__ import annotations
@@ -27,39 +31,24 @@ from typing import Callable
 
 import numpy as np
 
-from .model import ParameterError, _finite, check_mu
+from .model import check_mu
+from .parameters import PARAMETERS, ParameterError, check_finite
 
-__all__ = ["PROFILES", "DamageProfile", "Beads", "find_beads"]
+__all__ = ["PROFILES", "CONTINUED", "NUMPY", "DamageProfile", "Beads", "find_beads", "bead_rows", "bead_history"]
 
-PROFILES = ("uniform", "front", "ramp", "lesion")
+PROFILES = PARAMETERS["profile"].choices
+#: The profile parameter each continuation of a damaged axon varies: deepen the damaged level, or advance the front.
+CONTINUED = {"deepen": "mu_damaged", "advance": "front"}
 
 
-class _Numpy:
+class NUMPY:
+    """The numpy backend of ``DamageProfile.damage`` (``fem.forms`` has the UFL one)."""
+
     tanh, exp = staticmethod(np.tanh), staticmethod(np.exp)
 
     @staticmethod
     def clip01(x):
         return np.clip(x, 0.0, 1.0)
-
-
-class _UFL:
-    @staticmethod
-    def tanh(x):
-        import ufl
-
-        return ufl.tanh(x)
-
-    @staticmethod
-    def exp(x):
-        import ufl
-
-        return ufl.exp(x)
-
-    @staticmethod
-    def clip01(x):
-        import ufl
-
-        return ufl.min_value(ufl.max_value(x, 0.0), 1.0)
 
 
 @dataclass(frozen=True)
@@ -81,11 +70,11 @@ class DamageProfile:
     shape: Callable | None = field(default=None, compare=False)
 
     def __post_init__(self):
-        L = _finite("length", self.length)
+        L = check_finite("length", self.length)
         if not L > 0:
             raise ParameterError(f"length must be > 0 (units of Ro), got {L:g}")
-        check_mu(self.mu_healthy)
-        check_mu(self.mu_damaged)
+        check_mu(self.mu_healthy, "mu_healthy")
+        check_mu(self.mu_damaged, "mu_damaged")
         if self.shape is not None:
             H = np.asarray(self.shape(np.linspace(0.0, L, 1001)), dtype=float)
             if not (np.all(np.isfinite(H)) and H.min() >= 0.0 and H.max() <= 1.0):
@@ -96,20 +85,33 @@ class DamageProfile:
         if self.kind in ("front", "lesion", "ramp"):
             if self.position is None:
                 raise ParameterError(f"the {self.kind} profile needs a position (--front / --centre)")
-            z = _finite("position", self.position)
+            z = check_finite("position", self.position)
             if not 0.0 <= z <= L:
                 raise ParameterError(f"the {self.kind} position must lie on the axon, in [0, {L:g}], got {z:g}")
         if self.kind in ("front", "lesion"):
-            w = _finite("width", self.width if self.width is not None else float("nan"))
+            w = check_finite("width", self.width if self.width is not None else float("nan"))
             if not w > 0:
                 raise ParameterError(f"width must be > 0, got {w:g}")
         if self.kind == "ramp":
-            z2 = _finite("end", self.end if self.end is not None else float("nan"))
+            z2 = check_finite("end", self.end if self.end is not None else float("nan"))
             if not float(self.position) < z2 <= L:
                 raise ParameterError(f"the ramp end must lie in ({float(self.position):g}, {L:g}], got {z2:g}")
 
-    def damage(self, Z, backend=_Numpy, front=None):
-        """``H(Z)`` in ``[0, 1]`` (numpy arrays, or UFL with ``backend=_UFL``; ``front`` may be a UFL constant)."""
+    @classmethod
+    def from_parameters(cls, params: dict, length: float | None = None) -> "DamageProfile":
+        """The profile of a parameter dict (the command line's options, a sweep task's, a run folder's): ``profile``,
+        ``mu_healthy``, ``mu_damaged``, the position (``front``, or ``centre`` for a lesion, or the run folder's
+        ``position``), ``width``, ``end``; ``length`` (default ``params["length"]``)."""
+        kind = params.get("profile", PARAMETERS["profile"].default)
+        if params.get("mu_damaged") is None:
+            raise ParameterError(f"the {kind} profile needs mu_damaged (--mu-damaged)")
+        position = params.get("position", params.get("centre") if kind == "lesion" else params.get("front"))
+        length = params.get("length") if length is None else length
+        return cls(length, params["mu_healthy"], params["mu_damaged"], kind, position=position, width=params.get("width"),
+                   end=params.get("end"))
+
+    def damage(self, Z, backend=NUMPY, front=None):
+        """``H(Z)`` in ``[0, 1]`` (numpy arrays, or UFL with ``fem.forms``' backend; ``front`` may be a UFL constant)."""
         if self.shape is not None:
             return self.shape(Z)
         if self.kind == "uniform":
@@ -121,7 +123,7 @@ class DamageProfile:
             return backend.clip01((Z - self.position) / (self.end - self.position))
         return backend.exp(-((Z - self.position) ** 2) / (2.0 * self.width**2))
 
-    def axoplasm_modulus(self, Z, backend=_Numpy, mu_damaged=None, front=None):
+    def axoplasm_modulus(self, Z, backend=NUMPY, mu_damaged=None, front=None):
         """``mu_i(Z) = 1 - (1 - mu_h / mu_d) H(Z)`` in units of the healthy axoplasm (``mu_damaged``, ``front`` may be UFL)."""
         mu_d = self.mu_damaged if mu_damaged is None else mu_damaged
         return 1.0 - (1.0 - self.mu_healthy / mu_d) * self.damage(Z, backend, front)
@@ -137,27 +139,13 @@ class DamageProfile:
         """The local stiffness ratio ``mu(Z) = mu_h / mu_i(Z)`` (numpy)."""
         return self.mu_healthy / self.axoplasm_modulus(np.asarray(Z, dtype=float))
 
-    def ufl_modulus(self, x, variables=None, msh=None):
-        """``mu_i`` as a UFL expression of the spatial coordinate ``x = (Z, R)`` (for ``fem.AxonProblem``);
-        ``variables`` maps names of ``parameters()`` to UFL variables that replace their values.  A callable shape
-        is interpolated into the quadratic Lagrange space of the mesh ``msh``: the energy and the base pressure
-        share that field, so the straight axon stays exact."""
-        variables = variables or {}
-        if self.shape is None:
-            return self.axoplasm_modulus(x[0], _UFL, variables.get("mu_damaged"), variables.get("front"))
-        if msh is None:
-            raise ParameterError("a callable damage shape needs the mesh to be interpolated on")
-        from dolfinx import fem
-
-        H = fem.Function(fem.functionspace(msh, ("Lagrange", 2)))
-        H.interpolate(lambda X: np.broadcast_to(np.asarray(self.shape(X[0]), dtype=float), X[0].shape).copy())
-        mu_d = variables.get("mu_damaged", self.mu_damaged)
-        return 1.0 - (1.0 - self.mu_healthy / mu_d) * H
-
 
 @dataclass(frozen=True)
 class Beads:
-    """Beads of an outer surface ``r(z)``: positions and radii of the bulges and of the necks, spacings, amplitudes."""
+    """Beads of an outer surface ``r(z)``: positions and radii of the bulges and of the necks, spacings, amplitudes.
+
+    A bead at an end of the axon (a sliding end, a symmetry plane) is half a bead: ``half`` marks it, and ``count``
+    counts it as one; ``full`` is the number of whole beads."""
 
     positions: np.ndarray  # current z of each bead (a local maximum of r)
     radii: np.ndarray
@@ -166,34 +154,89 @@ class Beads:
     spacings: np.ndarray  # distances between neighbouring beads
     spacing_positions: np.ndarray  # where each spacing is measured (the midpoint of the two beads)
     delta_r: np.ndarray  # each bead's radius minus the mean radius of the necks on either side
+    half: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))  # the bead sits at an end
 
     @property
     def count(self) -> int:
         return int(self.positions.size)
 
+    @property
+    def full(self) -> int:
+        """The beads that are not halves at an end."""
+        return int(self.count - np.count_nonzero(self.half))
 
-def find_beads(z, r, threshold: float = 1e-3, relative: float = 0.1) -> Beads:
-    """The beads of a surface ``(z, r)`` (sorted by ``z``): local maxima of ``r`` whose topographic prominence exceeds
-    ``max(threshold, relative (max r - min r))`` (``threshold`` in units of Ro, default 1e-3: far above the rounding of
-    a straight axon; ``relative``, default 0.1: the ripples that a bead train sends into a healthy stretch do not
-    count), with the necks the local minima of the same prominence (``scipy.signal.find_peaks``)."""
+
+def _extrema(r, threshold: float) -> np.ndarray:
+    """Indices of the local maxima of ``r`` whose prominence exceeds ``threshold``: interior ones measured within the
+    axon (``scipy.signal.find_peaks``), and an end counted when it is a maximum of the profile mirrored about that end
+    (a sliding end is a symmetry plane; the mirror about one end reaches back into the axon only)."""
     from scipy.signal import find_peaks
 
+    n = r.size
+    found = list(find_peaks(r, prominence=threshold)[0])
+    if n > 1:
+        for end, mirrored in ((0, np.concatenate([r[:0:-1], r])), (n - 1, np.concatenate([r, r[-2::-1]]))):
+            if n - 1 in find_peaks(mirrored, prominence=threshold)[0]:  # the end sits at index n - 1 of both
+                found.append(end)
+    return np.array(sorted(set(found)), dtype=np.int64)
+
+
+def find_beads(z, r, threshold: float = 1e-3, relative: float = 0.1) -> Beads:
+    """The beads of a surface ``(z, r)`` (sorted by ``z``): local maxima of ``r`` whose topographic prominence within the
+    axon exceeds ``max(threshold, relative (max r - min r))`` (``threshold`` in units of Ro, default 1e-3: far above
+    the rounding of a straight axon; ``relative``, default 0.1: the ripples that a bead train sends into a healthy
+    stretch, and the shoulder where a front meets it, do not count), with the necks the local minima of the same
+    prominence.  A bead or a neck at an end is judged on the profile mirrored about that end; such a bead is a half
+    (``Beads.half``).
+
+    >>> z = np.linspace(0.0, 30.0, 601)
+    >>> b = find_beads(z, 1.0 + 0.1 * np.cos(2 * np.pi * z / 10.0))
+    >>> b.positions.round(6).tolist(), b.half.tolist(), b.full
+    ([0.0, 10.0, 20.0, 30.0], [True, False, False, True], 2)
+    """
     z, r = np.asarray(z, dtype=float), np.asarray(r, dtype=float)
     if not threshold > 0 or not 0 <= relative < 1:
         raise ParameterError(f"the bead threshold must be > 0 and the relative one in [0, 1), got {threshold:g}, {relative:g}")
     threshold = max(threshold, relative * float(np.ptp(r))) if r.size else threshold
-    # mirrored about both ends (sliding ends are symmetry planes), so that a bead or a neck at an end is found
-    n = r.size
-    rp = np.concatenate([r[:0:-1], r, r[-2::-1]]) if n > 1 else r
-    shift = n - 1 if n > 1 else 0
-    peaks = find_peaks(rp, prominence=threshold)[0] - shift
-    troughs = find_peaks(-rp, prominence=threshold)[0] - shift
-    peaks, troughs = peaks[(peaks >= 0) & (peaks < r.size)], troughs[(troughs >= 0) & (troughs < r.size)]
+    peaks, troughs = _extrema(r, threshold), _extrema(-r, threshold)
     pz, nz = z[peaks], z[troughs]
     dr = np.empty(peaks.size)
     for i, p in enumerate(peaks):
         sides = [r[troughs[troughs < p][-1]]] if np.any(troughs < p) else []
         sides += [r[troughs[troughs > p][0]]] if np.any(troughs > p) else []
         dr[i] = r[p] - (np.mean(sides) if sides else r.min())
-    return Beads(pz, r[peaks], nz, r[troughs], np.diff(pz), 0.5 * (pz[1:] + pz[:-1]), dr)
+    half = (peaks == 0) | (peaks == r.size - 1)
+    return Beads(pz, r[peaks], nz, r[troughs], np.diff(pz), 0.5 * (pz[1:] + pz[:-1]), dr, half)
+
+
+def bead_rows(values, outers, name: str) -> list[dict]:
+    """``beads.csv`` rows: one per point and bead (``point``, the parameter, ``bead``, ``z``, ``r``, ``delta_r``,
+    ``spacing`` to the next bead, ``half``: a half-bead at an end)."""
+    rows = []
+    for i, (v, outer) in enumerate(zip(values, outers)):
+        b = find_beads(outer[:, 0], outer[:, 1])
+        for j in range(b.count):
+            rows.append({"point": i, name: float(v), "bead": j, "z": float(b.positions[j]), "r": float(b.radii[j]),
+                         "delta_r": float(b.delta_r[j]), "spacing": float(b.spacings[j]) if j < b.spacings.size else "",
+                         "half": bool(b.half[j])})
+    return rows
+
+
+def bead_history(values, outers, name: str) -> list[dict]:
+    """The points where the number of beads changes along a run: the parameter, the counts before and after, the
+    positions of the beads that are new (farther than half a spacing from every bead of the point before) and the
+    largest displacement of the beads that persist between the two points (``nan`` if none): do beads appear one
+    after another, move, merge or split?"""
+    events, before = [], None
+    for v, outer in zip(values, outers):
+        b = find_beads(outer[:, 0], outer[:, 1])
+        if before is not None and b.count != before.count:
+            spacings = b.spacings if b.spacings.size else before.spacings
+            half = 0.5 * float(np.mean(spacings)) if spacings.size else np.inf
+            near = [float(np.min(np.abs(before.positions - z))) if before.count else np.inf for z in b.positions]
+            new = [float(z) for z, d in zip(b.positions, near) if not d <= half or not before.count]
+            moved = [d for d in near if d <= half and before.count]
+            events.append({name: float(v), "count_before": before.count, "count": b.count, "new_beads": new,
+                           "largest_move": max(moved) if moved else float("nan")})
+        before = b
+    return events

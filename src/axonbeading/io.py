@@ -10,8 +10,8 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_path", "atomic_write_text", "write_json", "csv_text", "write_csv", "append_text", "save_figure", "save_npz",
-           "AppendableArray"]
+__all__ = ["atomic_path", "atomic_write_text", "write_json", "csv_text", "write_csv", "append_text", "save_figure",
+           "save_animation", "save_npz", "AppendableArray"]
 
 
 @contextlib.contextmanager
@@ -72,6 +72,17 @@ def save_figure(fig, path) -> Path:
     """Atomically save a matplotlib figure (format from the suffix)."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    return Path(path)
+
+
+def save_animation(anim, path, fps: int = 12) -> Path:
+    """Atomically save a matplotlib animation as a GIF (Pillow) and close its figure."""
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import PillowWriter
+
+    with atomic_path(path) as tmp:
+        anim.save(tmp, writer=PillowWriter(fps=fps))
+    plt.close(anim._fig)
     return Path(path)
 
 

@@ -26,38 +26,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ParameterError", "Axon", "Mode", "check_rho", "check_stretch", "check_lambda_a", "check_mu", "check_gamma",
-           "check_k", "check_m"]
+from .parameters import PARAMETERS, ParameterError
 
+__all__ = ["ParameterError", "Axon", "Mode", "active_strain", "check_rho", "check_stretch", "check_lambda_a", "check_mu",
+           "check_gamma", "check_k", "check_m"]
 
-class ParameterError(ValueError):
-    """A model parameter outside its physical range (one-line message naming it and its range)."""
-
-
-def _finite(name: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise ParameterError(f"{name} must be finite, got {value!r}")
-    return x
+_STRAIN = ("lambda_a", "lambda_theta", "lambda_z")
 
 
 def check_rho(rho) -> float:
     """The aspect ratio ``rho = Ri/Ro`` in the open interval (0, 1)."""
-    x = _finite("rho", rho)
-    if not 0.0 < x < 1.0:
-        raise ParameterError(f"rho must be in (0, 1), got {x:g}")
-    return x
+    return PARAMETERS["rho"].check(rho)
 
 
 def check_stretch(value, name: str = "lambda_a") -> float:
-    """An active stretch in (0, 1] (1: no contraction)."""
-    x = _finite(name, value)
-    if not 0.0 < x <= 1.0:
-        raise ParameterError(f"{name} must be in (0, 1], got {x:g}")
-    return x
+    """An active stretch in (0, 1] (1: no contraction); ``name`` is the one the message gives."""
+    return PARAMETERS["lambda_a"].check(value, name)
 
 
 def check_lambda_a(lambda_a) -> float:
@@ -65,44 +49,48 @@ def check_lambda_a(lambda_a) -> float:
     return check_stretch(lambda_a, "lambda_a")
 
 
-def check_mu(mu) -> float:
+def check_mu(mu, name: str = "mu") -> float:
     """The stiffness ratio ``mu = mu_o/mu_i > 0``."""
-    x = _finite("mu", mu)
-    if not x > 0.0:
-        raise ParameterError(f"mu must be > 0, got {x:g}")
-    return x
+    return PARAMETERS["mu"].check(mu, name)
 
 
 def check_gamma(gamma) -> float:
     """The dimensionless surface tension ``Gamma = gamma/(mu_i Ro) >= 0``."""
-    x = _finite("gamma", gamma)
-    if x < 0.0:
-        raise ParameterError(f"gamma must be >= 0, got {x:g}")
-    return x
+    return PARAMETERS["gamma"].check(gamma)
 
 
 def check_k(k) -> np.ndarray:
     """Wave numbers ``k > 0`` (units of 1/Ro), returned as a float array."""
-    try:
-        arr = np.asarray(k, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"k must be numbers, got {k!r}") from None
-    if not np.all(np.isfinite(arr)):
-        raise ParameterError("k must be finite")
-    if not np.all(arr > 0.0):
-        raise ParameterError(f"k must be > 0, got {float(arr.min()):g}")
-    return arr
+    return PARAMETERS["k"].check_array(k)
 
 
 def check_m(m) -> int:
     """The azimuthal number, an integer ``m >= 0``."""
-    try:
-        ok = float(m) == int(m)
-    except (TypeError, ValueError, OverflowError):
-        ok = False
-    if not ok or int(m) < 0:
-        raise ParameterError(f"m must be an integer >= 0, got {m!r}")
-    return int(m)
+    return PARAMETERS["m"].check(m)
+
+
+def active_strain(lambda_a=None, lambda_theta=None, lambda_z=None, names=None) -> tuple:
+    """``(lambda_theta, lambda_z)`` of eq. (1) from ``lambda_a`` (isotropic), or both ``lambda_theta`` and ``lambda_z``
+    (either defaults to ``lambda_a`` when given with it); the one rule of the active strain for every layer.
+    ``names`` maps the three to the words of the message (e.g. the command line's options).
+
+    >>> active_strain(0.5)
+    (0.5, 0.5)
+    >>> active_strain(lambda_theta=0.5)
+    Traceback (most recent call last):
+    ...
+    axonbeading.parameters.ParameterError: the active strain needs lambda_a, or both lambda_theta and lambda_z (each in (0, 1])
+    """
+    words = dict(zip(_STRAIN, _STRAIN)) | (names or {})
+    if lambda_a is not None and lambda_theta is not None and lambda_z is not None:
+        raise ParameterError(f"give {words['lambda_a']} or ({words['lambda_theta']}, {words['lambda_z']}), not all three")
+    lt = lambda_a if lambda_theta is None else lambda_theta
+    lz = lambda_a if lambda_z is None else lambda_z
+    if lt is None or lz is None:
+        raise ParameterError(f"the active strain needs {words['lambda_a']}, or both {words['lambda_theta']} and "
+                             f"{words['lambda_z']} (each {PARAMETERS['lambda_a'].range})")
+    return (check_stretch(lt, words["lambda_theta" if lambda_theta is not None else "lambda_a"]),
+            check_stretch(lz, words["lambda_z" if lambda_z is not None else "lambda_a"]))
 
 
 @dataclass(frozen=True, init=False)
@@ -122,17 +110,21 @@ class Axon:
     gamma: float
 
     def __init__(self, rho, lambda_a=None, *, lambda_theta=None, lambda_z=None, mu=None, gamma=0.0):
-        if lambda_a is not None and lambda_theta is not None and lambda_z is not None:
-            raise ParameterError("give lambda_a or (lambda_theta, lambda_z), not all three")
-        lt = lambda_a if lambda_theta is None else lambda_theta
-        lz = lambda_a if lambda_z is None else lambda_z
-        if lt is None or lz is None:
-            raise ParameterError("the active strain needs lambda_a, or both lambda_theta and lambda_z")
+        lt, lz = active_strain(lambda_a, lambda_theta, lambda_z)
         object.__setattr__(self, "rho", check_rho(rho))
-        object.__setattr__(self, "lambda_theta", check_stretch(lt, "lambda_theta" if lambda_theta is not None else "lambda_a"))
-        object.__setattr__(self, "lambda_z", check_stretch(lz, "lambda_z" if lambda_z is not None else "lambda_a"))
+        object.__setattr__(self, "lambda_theta", lt)
+        object.__setattr__(self, "lambda_z", lz)
         object.__setattr__(self, "mu", None if mu is None else check_mu(mu))
         object.__setattr__(self, "gamma", check_gamma(gamma))
+
+    @classmethod
+    def from_parameters(cls, params: dict, mu=None, names=None) -> "Axon":
+        """The axon of a parameter dict (a run folder's, a sweep task's, the command line's): ``rho``, ``lambda_a`` or
+        ``lambda_theta`` and ``lambda_z``, optionally ``gamma``; ``mu`` (default ``params["mu"]`` if any).  ``names``:
+        the words of the messages (``active_strain``)."""
+        lt, lz = active_strain(*(params.get(n) for n in _STRAIN), names=names)
+        mu = params.get("mu") if mu is None else mu
+        return cls(params["rho"], lambda_theta=lt, lambda_z=lz, mu=mu, gamma=params.get("gamma") or 0.0)
 
     @property
     def isotropic(self) -> bool:

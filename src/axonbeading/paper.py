@@ -9,7 +9,7 @@ from __future__ import annotations
 from .model import Axon
 
 __all__ = ["FIGURE_RHOS", "FIGURE_LAMBDAS", "LAMBDA_FEM", "K_RANGE", "WAVELENGTH_RANGE", "DATAR_WAVELENGTH", "AZIMUTHAL_K",
-           "MODES_M", "PAPER_H", "DEFAULT_H", "H_MAX", "figure_axons", "fem_axon"]
+           "MODES_M", "PAPER_H", "figure_axons", "fem_axon"]
 
 #: Figs. 3, 5-8: aspect ratios and active stretches.
 FIGURE_RHOS = (0.8, 0.9)
@@ -21,13 +21,8 @@ K_RANGE = (0.5, 0.76)
 WAVELENGTH_RANGE = (8.37, 12.56)
 #: PC12 neurites, Datar et al. 2019: bead spacing in units of Ro (mean, spread).
 DATAR_WAVELENGTH = (11.7761, 0.7060)
-#: The paper's finite-element mesh (largest cell diameter, Sec. IV), and this package's default, chosen against it:
-#: Delta r(mu) within 1e-3 Ro of the finest mesh (h = 0.025) along the whole branch mu = 1 -> 2000 at rho = 0.8 and 0.9
-#: (the issue 12 note; benchmarks/bench_continuation.py).
+#: The paper's finite-element mesh (largest cell diameter, Sec. IV); this package's default is ``parameters.DEFAULT_H``.
 PAPER_H = 0.0354
-DEFAULT_H = 0.1
-#: The coarsest mesh accepted: cells no larger than half the radius (>= 18 cells per critical wavelength).
-H_MAX = 0.5
 #: Wave numbers and azimuthal numbers of the non-axisymmetric check.
 AZIMUTHAL_K = (0.02, 3.0)
 MODES_M = (1, 2, 3)

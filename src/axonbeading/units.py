@@ -11,7 +11,8 @@ and then
 * critical cortex modulus ``mu_i mu_cr``;
 * the axon is stable iff ``mu = mu_o/mu_i < mu_cr``.
 
-Quantities are ``pint`` quantities or strings such as ``"400 nm"``, ``"0.4um"``, ``"2 kPa"``.
+Quantities are ``pint`` quantities or strings such as ``"400 nm"``, ``"0.4um"``, ``"2 kPa"``.  This module converts
+(``quantity``, ``moduli``, ``dimensionless_tension``) and calls the linear analysis once (``linear.critical.thresholds``).
 The threshold is the smallest neutral ``mu`` above 0 (a cortex softer than the axoplasm,
 ``mu < 1``, is allowed here).  A membrane tension ``gamma`` (``--tension 50pN/um``) enters as
 ``Gamma = gamma/(mu_i Ro)``: it shifts ``mu_cr``, may destabilise long waves (the capillary
@@ -27,10 +28,11 @@ from tokenize import TokenError  # pint's parser may raise it on malformed strin
 
 import pint
 
-from .linear import critical_point
-from .model import Axon, ParameterError, check_mu
+from .linear.critical import thresholds
+from .model import Axon, check_mu
+from .parameters import ParameterError
 
-__all__ = ["ureg", "quantity", "BeadingPrediction", "predict"]
+__all__ = ["ureg", "quantity", "moduli", "dimensionless_tension", "BeadingPrediction", "predict"]
 
 ureg = pint.UnitRegistry()
 
@@ -87,24 +89,12 @@ class BeadingPrediction:
         return asdict(self)
 
 
-def predict(radius, cortex_thickness, lambda_a=None, mu_axoplasm=None, mu_cortex=None, mu_ratio=None, tension=None,
-            lambda_theta=None, lambda_z=None) -> BeadingPrediction:
-    """Bead spacing, critical moduli and stability of an axon (see the module docstring).
-
-    ``radius`` is the outer radius ``Ro`` and ``cortex_thickness`` the cortex thickness
-    ``Ro - Ri``; moduli are shear moduli (``mu_i`` of the axoplasm, ``mu_o`` of the cortex), or
-    ``mu_ratio = mu_o/mu_i``.  ``tension`` is the membrane tension ``gamma`` (force per length),
-    made dimensionless as ``Gamma = gamma/(mu_i Ro)``: it needs ``mu_i`` (given, or from ``mu_o``
-    and the ratio).  Raises ``ParameterError`` for inconsistent input.
-    """
-    Ro = quantity(radius, "length", "radius")
-    t = quantity(cortex_thickness, "length", "cortex thickness")
-    if t >= Ro:
-        raise ParameterError(f"the cortex ({t:~P}) must be thinner than the radius ({Ro:~P})")
-    rho = float((1 - t / Ro).to("dimensionless").magnitude)
+def moduli(mu_axoplasm=None, mu_cortex=None, mu_ratio=None) -> tuple:
+    """``(mu_i, mu_o, mu)``: the axoplasm and cortex moduli (quantities or None) and their ratio (None if unknown), from
+    any two of the three (or one); ``ParameterError`` if all three are given and disagree."""
     mu_i = None if mu_axoplasm is None else quantity(mu_axoplasm, "pressure", "axoplasm modulus")
     mu_o = None if mu_cortex is None else quantity(mu_cortex, "pressure", "cortex modulus")
-    mu = None if mu_ratio is None else check_mu(mu_ratio)
+    mu = None if mu_ratio is None else check_mu(mu_ratio, "mu ratio")
     if mu_i is not None and mu_o is not None:
         from_moduli = float((mu_o / mu_i).to("dimensionless").magnitude)
         if mu is not None and not math.isclose(mu, from_moduli, rel_tol=1e-6):
@@ -115,36 +105,73 @@ def predict(radius, cortex_thickness, lambda_a=None, mu_axoplasm=None, mu_cortex
             mu_o = mu * mu_i
         elif mu_o is not None:
             mu_i = mu_o / mu
-    gamma, tension_q = 0.0, None
-    if tension is not None:
-        tension_q = quantity(tension, "tension", "tension")
-        if mu_i is None:
-            raise ParameterError("tension needs the axoplasm modulus (--mu-axoplasm, or --mu-cortex with --mu-ratio): "
-                                 "Gamma = gamma/(mu_i Ro)")
-        gamma = float((tension_q / (mu_i * Ro)).to("dimensionless").magnitude)
-    axon = Axon(rho, lambda_a, lambda_theta=lambda_theta, lambda_z=lambda_z, gamma=gamma)
-    cp = critical_point(axon, mu_min=0.0)
+    return mu_i, mu_o, mu
+
+
+def dimensionless_tension(tension, mu_i, Ro) -> tuple:
+    """``(Gamma, gamma)``: ``Gamma = gamma/(mu_i Ro)`` of a membrane tension (0 and None without one)."""
+    if tension is None:
+        return 0.0, None
+    gamma = quantity(tension, "tension", "tension")
+    if mu_i is None:
+        raise ParameterError("tension needs the axoplasm modulus (--mu-axoplasm, or --mu-cortex with --mu-ratio): "
+                             "Gamma = gamma/(mu_i Ro)")
+    return float((gamma / (mu_i * Ro)).to("dimensionless").magnitude), gamma
+
+
+def predict(radius, cortex_thickness, lambda_a=None, mu_axoplasm=None, mu_cortex=None, mu_ratio=None, tension=None,
+            lambda_theta=None, lambda_z=None) -> BeadingPrediction:
+    """Bead spacing, critical moduli and stability of an axon (see the module docstring).
+
+    Parameters
+    ----------
+    radius, cortex_thickness : str or pint.Quantity
+        The outer radius ``Ro`` and the cortex thickness ``Ro - Ri`` (lengths, e.g. ``"400nm"``).
+    lambda_a, lambda_theta, lambda_z : float
+        The active stretch: ``lambda_a``, or both ``lambda_theta`` and ``lambda_z``.
+    mu_axoplasm, mu_cortex : str or pint.Quantity, optional
+        The shear moduli ``mu_i`` and ``mu_o`` (pressures, e.g. ``"10Pa"``); or one of them with ``mu_ratio = mu_o/mu_i``.
+    tension : str or pint.Quantity, optional
+        The membrane tension ``gamma`` (a force per length, e.g. ``"50pN/um"``), made dimensionless as
+        ``Gamma = gamma/(mu_i Ro)``: it needs ``mu_i`` (given, or from ``mu_o`` and the ratio).
+
+    Returns
+    -------
+    BeadingPrediction
+        In um, nm, Pa and pN/um.  ``ParameterError`` for inconsistent input.
+
+    Examples
+    --------
+    >>> r = predict("400nm", "80nm", 0.5)
+    >>> round(r.rho, 6), round(r.mu_cr, 4), round(r.bead_spacing_um, 4)
+    (0.8, 361.4875, 3.6343)
+    """
+    Ro = quantity(radius, "length", "radius")
+    t = quantity(cortex_thickness, "length", "cortex thickness")
+    if t >= Ro:
+        raise ParameterError(f"the cortex ({t:~P}) must be thinner than the radius ({Ro:~P})")
+    rho = float((1 - t / Ro).to("dimensionless").magnitude)
+    mu_i, mu_o, mu = moduli(mu_axoplasm, mu_cortex, mu_ratio)
+    gamma, tension_q = dimensionless_tension(tension, mu_i, Ro)
+    axon = Axon(rho, lambda_a, lambda_theta=lambda_theta, lambda_z=lambda_z, gamma=gamma, mu=mu)
+    found = thresholds(axon, tension=mu is not None and mu_i is not None and tension is not None)
+    cp, tcp = found.critical, found.tension
     Ro_um, mu_cr = float(Ro.to("um").magnitude), cp.mu_cr  # mu_cr None: stable for every mu
     tension_fields = {}
-    if mu is not None and mu_i is not None and (tension is not None):
-        tcp = critical_point(axon.replace(gamma=0.0, mu=mu), solve_for="gamma")
+    if tcp is not None:
         g_cr = tcp.gamma_cr
         tension_fields = dict(
             gamma_cr=g_cr, tension_regime=tcp.regime,
             critical_tension_pN_per_um=None if g_cr is None else float((g_cr * mu_i * Ro).to("pN/um").magnitude),
             tension_spacing_um=None if not tcp.k_cr else 2 * math.pi * Ro_um / tcp.k_cr)
-    unstable_active = mu is not None and mu_cr is not None and mu > mu_cr
-    unstable_capillary = mu is not None and cp.mu_long_wave is not None and mu < cp.mu_long_wave
     return BeadingPrediction(
         radius_um=Ro_um, cortex_thickness_nm=float(t.to("nm").magnitude), rho=axon.rho,
         lambda_a=axon.lambda_theta if axon.isotropic else None,
         k_cr=cp.k_cr, mu_cr=mu_cr, bead_spacing_um=None if mu_cr is None else 2 * math.pi * Ro_um / cp.k_cr, mu=mu,
         critical_axoplasm_modulus_Pa=None if mu_o is None or mu_cr is None else float((mu_o / mu_cr).to("Pa").magnitude),
         critical_cortex_modulus_Pa=None if mu_i is None or mu_cr is None else float((mu_i * mu_cr).to("Pa").magnitude),
-        stable=None if mu is None else not (unstable_active or unstable_capillary),
+        stable=None if mu is None else found.mechanism(mu) is None,
         strain={k: v for k, v in axon.parameters().items() if k.startswith("lambda")},
         tension_pN_per_um=None if tension_q is None else float(tension_q.to("pN/um").magnitude), gamma=gamma,
-        mu_long_wave=cp.mu_long_wave,
-        mechanism=None if mu is None else ("capillary" if unstable_capillary else "active" if unstable_active else None),
-        **tension_fields,
+        mu_long_wave=cp.mu_long_wave, mechanism=None if mu is None else found.mechanism(mu), **tension_fields,
     )

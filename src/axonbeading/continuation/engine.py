@@ -32,13 +32,14 @@ iterations, step, eigenvalues, number of unstable directions, stability) and the
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import MISSING, asdict, dataclass, field, fields
+from pathlib import Path
 
 import numpy as np
 
 from .newton import Correctors, NewtonSettings
 from .protocol import ConvergenceError, Stability
-from .store import BranchStore, Cursor
+from .store import BRANCH, EVENTS, BranchStore, Cursor, read_events, read_rows, write_rows
 
 __all__ = ["Settings", "Event", "Branch", "ContinuationError", "continuation"]
 
@@ -111,11 +112,31 @@ class Event:
 
 @dataclass
 class Branch:
-    """The result of a continuation: the points (dicts) and the events, with the parameter's name."""
+    """The result of a continuation: the points (dicts) and the events, with the parameter's name.  ``save`` and
+    ``load`` write and read it in a folder (``branch.csv``, ``events.json``: the run store's files)."""
 
     parameter: str
     points: list
     events: list
+
+    def save(self, folder, columns=None) -> Path:
+        """``branch.csv`` (the parameter and ``columns`` first) and ``events.json`` in ``folder`` (atomic); returns the folder."""
+        from ..io import write_json
+
+        folder = Path(folder)
+        write_rows(folder / BRANCH, self.points, [self.parameter, *(c for c in (columns or []) if c != self.parameter)])
+        write_json(folder / EVENTS, {"events": [asdict(e) for e in self.events]})
+        return folder
+
+    @classmethod
+    def load(cls, folder) -> "Branch":
+        """The branch of a run folder (its parameter is the first column of ``branch.csv``)."""
+        folder = Path(folder)
+        with open(folder / BRANCH, newline="") as f:
+            parameter = f.readline().strip().split(",")[0]
+        events = [Event(e["kind"], e["value"], e["index"], tuple(e["n_unstable"]), e.get("located", True))
+                  for e in read_events(folder)]
+        return cls(parameter, read_rows(folder / BRANCH), events)
 
     def column(self, name: str) -> np.ndarray:
         return np.array([p.get(name, np.nan) for p in self.points], dtype=float)
@@ -141,6 +162,10 @@ def continuation(problem, settings: Settings, run_dir, resume: bool = False, ran
     return _Engine(problem, settings, BranchStore(run_dir, rank, columns), progress).run(resume)
 
 
+#: Settings that older run folders do not record in run.json take these values on resume.
+_SETTING_DEFAULTS = {f.name: f.default for f in fields(Settings) if f.default is not MISSING}
+
+
 def _eig_string(ev) -> str:
     return " ".join(f"{v:.10g}" for v in ev)
 
@@ -157,6 +182,8 @@ class _Engine:
     # -- the run ---------------------------------------------------------------------------
     def run(self, resume: bool) -> Branch:
         cfg, p = self.cfg, self.p
+        if resume:
+            self.store.check_settings(asdict(cfg), _SETTING_DEFAULTS)
         saved = self.store.load() if resume else None
         self._check_processes(saved, resume)
         if saved is not None:

@@ -2,7 +2,9 @@
 
 * ``branch.csv``: one row per accepted point, appended (O(1) per point) by rank 0, floats
   written by ``repr`` so that a resume reads back exactly what was computed;
-* ``run.json``: the settings of the run;
+* ``events.json``: the events located so far (rewritten with every checkpoint), so that a branch can be read back
+  by itself (``Branch.load``);
+* ``run.json``: the settings of the run; a resume with other settings is refused (``check_settings``);
 * ``checkpoint_rank<r>.npz``: per process, written atomically after every accepted point
   (once an event on it is handled): the last three states, the step, the number of rows it
   covers and the events.  A resume truncates ``branch.csv`` to those rows, so a crash between
@@ -21,9 +23,12 @@ import numpy as np
 
 from ..io import append_text, atomic_write_text, csv_text, save_npz, write_json
 
-__all__ = ["Cursor", "BranchStore", "checkpoint_path", "has_checkpoint", "checkpointed_rows", "read_rows"]
+__all__ = ["Cursor", "BranchStore", "checkpoint_path", "has_checkpoint", "checkpointed_rows", "read_rows", "read_events",
+           "write_rows"]
 
 BRANCH = "branch.csv"
+EVENTS = "events.json"
+SETTINGS = "run.json"
 
 #: Types of the engine's own columns (the parameter and the observables are floats).
 _ENGINE_TYPES = {"newton_iterations": int, "step": float, "min_eigenvalue": float, "eigenvalues": str,
@@ -97,6 +102,25 @@ def _rows(lines) -> list[dict]:
     return [{k: _parse(k, v) for k, v in r.items()} for r in csv.DictReader(lines)]
 
 
+def write_rows(path, rows: list[dict], columns=None) -> None:
+    """A whole ``branch.csv`` (atomic): the ``columns`` first (default: the first row's keys), then any other key."""
+    header = list(columns or [])
+    for row in rows:
+        header += [c for c in row if c not in header]
+    atomic_write_text(path, csv_text([{c: row.get(c, "") for c in header} for row in rows], header))
+
+
+def read_events(run_dir) -> list[dict]:
+    """The events of a run folder: ``events.json``, else (folders before it) the last checkpoint's; [] if neither."""
+    path, ckpt = Path(run_dir) / EVENTS, checkpoint_path(run_dir, 0)
+    if path.exists():
+        return json.loads(path.read_text())["events"]
+    if ckpt.exists():
+        with np.load(ckpt) as d:
+            return json.loads(str(d["events"]))
+    return []
+
+
 class BranchStore:
     """The files of one continuation run (module docstring); every process holds one, rank 0 writes the shared files."""
 
@@ -113,9 +137,24 @@ class BranchStore:
         """A fresh run: write the settings, forget an older run's checkpoint; the branch table starts with the first row."""
         self.checkpoint.unlink(missing_ok=True)
         if self.rank == 0:
-            write_json(self.dir / "run.json", {"settings": settings})
+            write_json(self.dir / SETTINGS, {"settings": settings})
             self.branch.unlink(missing_ok=True)
+            (self.dir / EVENTS).unlink(missing_ok=True)
         self._header = None
+
+    def check_settings(self, settings: dict, defaults: dict | None = None, free=("stop", "max_points")) -> None:
+        """Refuse (``ValueError``, one line naming them) to resume with ``settings`` other than the folder's ``run.json``;
+        ``defaults``: the values of settings that older folders do not record; ``free``: the settings a resume may change
+        (where to end and the budget of points: they do not shape the branch)."""
+        path = self.dir / SETTINGS
+        if not path.exists():
+            return
+        saved = json.loads(json.dumps({**(defaults or {}), **json.loads(path.read_text())["settings"]}))
+        mine = json.loads(json.dumps(settings))  # tuples as lists, as in the file
+        diff = [key for key in mine if key in saved and key not in free and saved[key] != mine[key]]
+        if diff:
+            what = ", ".join(f"{key} ({_short(saved[key])} in the folder, {_short(mine[key])} now)" for key in diff)
+            raise ValueError(f"--resume with continuation settings different from the run in {self.dir}: {what}")
 
     def append(self, row: dict) -> None:
         """Add one accepted point to ``branch.csv``."""
@@ -138,6 +177,8 @@ class BranchStore:
                  x_prev2=c.x if c.x_prev2 is None else c.x_prev2, s_prev2=np.nan if c.s_prev2 is None else c.s_prev2,
                  n_rows=n_rows, n_unstable=-1 if c.n_unstable is None else c.n_unstable, finished=c.finished,
                  events=json.dumps(c.events))
+        if self.rank == 0:
+            write_json(self.dir / EVENTS, {"events": c.events})
 
     def load(self):
         """``(cursor, rows, processes)`` of the last checkpoint (``branch.csv`` truncated to its rows), or None."""
@@ -159,3 +200,8 @@ class BranchStore:
         if self.rank == 0 and len(lines) != n_rows + 1:
             atomic_write_text(self.branch, "".join(lines[: n_rows + 1]))
         return cur, _rows(lines[: n_rows + 1]), processes
+
+
+def _short(value) -> str:
+    text = json.dumps(value)
+    return text if len(text) <= 60 else text[:57] + "..."

@@ -58,9 +58,9 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .constraints import collapse
+from .constraints import collapse, pair_by_radius
 from .eigen import nearest_eigenvalues
-from .forms import kinematics
+from .forms import kinematics, mass_form
 from .solver import LDLSolver
 
 __all__ = ["BlochSpectrum", "BlochProblem", "perturbation_gradient", "replicate_state"]
@@ -156,9 +156,7 @@ class BlochProblem:
                 dJ = lambda w: ufl.inner(C0, perturbation_gradient(ufl.split(w)[0], R, self.m))  # noqa: E731
                 H += penalty * forms.constants["mu"] * dJ(dw) * dJ(v) * R * dx
             self.hessian = fem.form(H)
-            dU, _ = ufl.split(dw)
-            vU, _ = ufl.split(v)
-            self.mass = fem.form(ufl.inner(dU, vU) * R * dx)
+            self.mass = mass_form(dw, v, R, dx)
         self._classify()
         self.prefix, self._solvers = prefix, {}
         self.K = self.M = self.phase = None
@@ -203,11 +201,9 @@ class BlochProblem:
         tol = 1e-8 * max(1.0, L)
         for dofs, x in comps:
             left, right = np.abs(x[:, 0]) < tol, np.abs(x[:, 0] - L) < tol
-            lR, rR = x[left, 1], x[right, 1]
-            ol, orr = np.argsort(lR), np.argsort(rR)
-            if lR.size != rR.size or not np.allclose(lR[ol], rR[orr], atol=1e-10):
+            if left.sum() != right.sum():
                 raise RuntimeError("the dofs on Z = 0 and Z = L do not match")
-            slave[dofs[right][orr]] = dofs[left][ol]
+            slave[dofs[right]] = dofs[left][pair_by_radius(x[left, 1], x[right, 1], 1e-10)]
         free = ~fixed & (tie < 0) & (slave < 0)
         self.free = np.flatnonzero(free)
         index = np.full(n, -1, dtype=np.int64)

@@ -30,7 +30,7 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-__all__ = ["Reduction", "Displacement", "collapse", "axis", "section", "periodic_faces"]
+__all__ = ["Reduction", "Displacement", "collapse", "axis", "section", "periodic_faces", "pair_by_radius"]
 
 
 def collapse(sub):
@@ -73,6 +73,23 @@ def periodic_faces(disp: Displacement, L: float) -> list:
         wd, vd = disp.locate(c, lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], L))
         out.append((wd, disp.V[c].tabulate_dof_coordinates()[vd]))
     return out
+
+
+def pair_by_radius(master_R, slave_R, tol: float = 1e-8) -> np.ndarray:
+    """For each radius of ``slave_R`` (dofs on ``Z = L``) the index in ``master_R`` (dofs of the same component on
+    ``Z = 0``) of the master at the same radius; ``ValueError`` if one has none within ``tol``."""
+    master_R, slave_R = np.asarray(master_R, dtype=float), np.asarray(slave_R, dtype=float)
+    if not master_R.size:
+        raise ValueError("no periodic masters on Z = 0")
+    order = np.argsort(master_R, kind="stable")
+    ordered = master_R[order]
+    right = np.clip(np.searchsorted(ordered, slave_R), 0, ordered.size - 1)
+    left = np.clip(right - 1, 0, ordered.size - 1)
+    j = order[np.where(np.abs(slave_R - ordered[left]) < np.abs(ordered[right] - slave_R), left, right)]
+    bad = np.abs(master_R[j] - slave_R) > tol
+    if bad.any():
+        raise ValueError(f"no periodic master for a dof at R = {slave_R[bad][0]:g}")
+    return j
 
 
 class Reduction:
@@ -120,13 +137,10 @@ class Reduction:
             lookup.setdefault(c, []).append((y, r))
         lookup = {c: (np.array([a for a, _ in v]), np.array([b for _, b in v])) for c, v in lookup.items()}
         cols = red.copy()
-        for d in np.flatnonzero(is_slave[:n_owned]):
-            c, y = slave_key[int(d)]
-            ys, rs = lookup[c]
-            j = int(np.argmin(np.abs(ys - y)))
-            if abs(ys[j] - y) > tol:
-                raise ValueError(f"no periodic master for a dof at R = {y:g}")
-            cols[d] = rs[j]
+        for c, (ys, rs) in lookup.items():
+            slaves = np.array([d for d in np.flatnonzero(is_slave[:n_owned]) if slave_key[int(d)][0] == c], dtype=np.int64)
+            if slaves.size:
+                cols[slaves] = rs[pair_by_radius(ys, np.array([slave_key[int(d)][1] for d in slaves]), tol)]
         N_red = comm.allreduce(n_red, op=MPI.SUM)
         P = PETSc.Mat().createAIJ(((n_owned, im.size_global * bs), (n_red, N_red)), nnz=(1, 1), comm=comm)
         P.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)

@@ -37,16 +37,16 @@ from petsc4py import PETSc
 from ..basestate import BaseState
 from ..constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, strain_energy
 from ..model import Axon
-from ..paper import DEFAULT_H
+from ..parameters import DEFAULT_H
 
-__all__ = ["Discretisation", "AxonForms", "parameter_derivative"]
+__all__ = ["Discretisation", "AxonForms", "UFL", "modulus_field", "mass_form", "parameter_derivative"]
 
 
 @dataclass(frozen=True)
 class Discretisation:
-    """``h`` (largest cell diameter; default ``paper.DEFAULT_H``, the paper's mesh ``paper.PAPER_H``), imperfection amplitude, quadrature
-    degree, augmentation ``c`` (0: the paper's plain P2/P0), ``cortex_cells``: at least this many cells across the
-    cortex (``geometry.build_mesh``).  Default (None): 4 on meshes with ``h <= paper.DEFAULT_H`` (the thin cortex's
+    """``h`` (largest cell diameter; default ``parameters.DEFAULT_H``, the paper's mesh ``paper.PAPER_H``), imperfection amplitude,
+    quadrature degree, augmentation ``c`` (0: the paper's plain P2/P0), ``cortex_cells``: at least this many cells across the
+    cortex (``geometry.build_mesh``).  Default (None): 4 on meshes with ``h <= DEFAULT_H`` (the thin cortex's
     radial resolution dominates their onset error: rho = 0.9, h = 0.1, k = 0.6, the onset -7.9e-5 off the linear one
     with 2, +4.5e-6 with 4, for 13 % more dofs), 2 on the coarser quick-look meshes (the rule before issue 11, where
     4 would make cells up to 14 times longer than thick)."""
@@ -66,6 +66,40 @@ class Discretisation:
             object.__setattr__(self, "cortex_cells", 4 if self.h <= DEFAULT_H * (1 + 1e-9) else 2)
         if int(self.cortex_cells) != self.cortex_cells or self.cortex_cells < 1:
             raise ValueError(f"cortex_cells must be an integer >= 1, got {self.cortex_cells!r}")
+
+
+class UFL:
+    """The UFL backend of ``damage.DamageProfile.damage`` (numpy's is ``damage.NUMPY``)."""
+
+    tanh, exp = staticmethod(ufl.tanh), staticmethod(ufl.exp)
+
+    @staticmethod
+    def clip01(x):
+        return ufl.min_value(ufl.max_value(x, 0.0), 1.0)
+
+
+def modulus_field(profile, x, variables=None, msh=None):
+    """The axoplasm modulus ``mu_i(Z) = 1 - (1 - mu_h / mu_d) H(Z)`` of a damage profile (``damage.DamageProfile``) as a
+    UFL expression of the spatial coordinate ``x = (Z, R)``; ``variables`` maps names of ``profile.parameters()`` to UFL
+    variables that replace their values.  A callable shape is interpolated into the quadratic Lagrange space of the
+    mesh ``msh``: the energy and the base pressure share that field, so the straight axon stays exact."""
+    variables = variables or {}
+    if profile.shape is None:
+        return profile.axoplasm_modulus(x[0], UFL, variables.get("mu_damaged"), variables.get("front"))
+    if msh is None:
+        raise ValueError("a callable damage shape needs the mesh to be interpolated on")
+    H = fem.Function(fem.functionspace(msh, ("Lagrange", 2)))
+    H.interpolate(lambda X: np.broadcast_to(np.asarray(profile.shape(X[0]), dtype=float), X[0].shape).copy())
+    mu_d = variables.get("mu_damaged", profile.mu_damaged)
+    return 1.0 - (1.0 - profile.mu_healthy / mu_d) * H
+
+
+def mass_form(trial, test, R, dx):
+    """The R-weighted L2 mass of the displacement parts of the mixed trial and test functions: the metric of the
+    eigenproblems (``eigen``, ``bloch``)."""
+    du, _ = ufl.split(trial)
+    vu, _ = ufl.split(test)
+    return fem.form(ufl.inner(du, vu) * R * dx)
 
 
 def parameter_derivative(form: ufl.Form, variable) -> ufl.Form:
@@ -102,8 +136,8 @@ class AxonForms:
     and enters the base pressure (``BaseState``: ``+ Gamma`` in both layers), so that the straight
     axon stays an exact discrete solution.  ``axoplasm_modulus``: a field ``mu_i(Z)`` instead of the
     unit (a damaged stretch); the base pressure follows it (``BaseState.axoplasm_pressure``), so the
-    straight axon stays exact.  It is a callable ``(x, variables, mesh) -> UFL``; ``field_parameters``
-    (``{name: value}``) become further constants, passed to it as UFL variables, with their ``dF``.
+    straight axon stays exact.  It is a callable ``(x, variables, mesh) -> UFL`` (``modulus_field`` of a damage profile);
+    ``field_parameters`` (``{name: value}``) become further constants, passed to it as UFL variables, with their ``dF``.
     """
 
     def __init__(self, W, axon: Axon, chi, outer_facets, quadrature_degree: int = 4, augmentation: float = 1.0,
@@ -144,9 +178,7 @@ class AxonForms:
         self.dF = {name: fem.form(parameter_derivative(residual, var)) for name, var in variables.items()}
         self.elastic_energy = fem.form(elastic)
         self.area = fem.form(area)
-        du, _ = ufl.split(dw)
-        vu, _ = ufl.split(v)
-        self.M = fem.form(ufl.inner(du, vu) * R * dx)
+        self.M = mass_form(dw, v, R, dx)
 
     def density(self, F, J, q):
         """The Lagrangian per unit reference volume, ``W(F) + (c mu/2)(J - 1)^2 - (p_base + q)(J - 1)``, for any

@@ -14,6 +14,8 @@ have ``u_R = 0`` on the axis.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 import basix.ufl
@@ -28,7 +30,7 @@ from ..continuation import Parameter, Stability
 from ..model import Axon
 from . import constraints
 from .eigen import nearest_eigenvalues, unstable_directions
-from .forms import AxonForms, Discretisation
+from .forms import AxonForms, Discretisation, modulus_field
 from .geometry import Domain, Imperfection, build_mesh
 from .observables import SurfaceCurves, assemble_energy, cortex_thickness, delta_r
 from .output import write_xdmf
@@ -46,8 +48,8 @@ class AxonProblem:
     """Mixed P2/P0 axisymmetric axon on ``domain``, continued in ``mu`` (log scale, default) or ``gamma`` (linear).
 
     The parameter that is not continued is the axon's (``Axon.gamma``; ``Axon.mu``, required
-    when continuing in ``gamma``).  ``axoplasm_modulus``: a damage profile (``damage.DamageProfile``:
-    ``ufl_modulus(x, variables)`` and ``parameters()``) giving the axoplasm modulus ``mu_i(Z)``; its
+    when continuing in ``gamma``).  ``axoplasm_modulus``: a damage profile (``damage.DamageProfile``, its
+    ``parameters()`` and the UFL field ``forms.modulus_field``) giving the axoplasm modulus ``mu_i(Z)``; its
     parameters can be continued too (``mu_damaged``, log scale; ``front``, linear).  Default: the unit.
     """
 
@@ -91,7 +93,7 @@ class AxonProblem:
         elif disc.imperfection:
             raise ValueError("a tethered axon takes no cosine imperfection (imperfection = 0)")
         # a damaged axoplasm: the field mu_i(Z) and its continuable parameters (damage.DamageProfile)
-        modulus = None if axoplasm_modulus is None else axoplasm_modulus.ufl_modulus
+        modulus = None if axoplasm_modulus is None else functools.partial(modulus_field, axoplasm_modulus)
         self.forms = AxonForms(W, axon, self.chi, outer, disc.quadrature_degree, disc.augmentation, modulus, fields)
         self.w = self.forms.w
         self.mu, self.gamma = self.forms.constants["mu"], self.forms.constants["gamma"]

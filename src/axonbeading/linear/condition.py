@@ -28,11 +28,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..basestate import BaseState
+from ..model import Axon, Mode
 from .axoplasm import axoplasm_solutions
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, cortex_impedance
 
 __all__ = ["RiccatiError", "interface_matrix", "pencil", "finite", "determinant", "determinant_coefficients", "real_roots",
-           "smallest_above"]
+           "smallest_above", "require_affine", "affine_state", "pencil_roots", "neutral_mus"]
 
 
 class RiccatiError(FloatingPointError):
@@ -151,3 +152,36 @@ def smallest_above(roots, lower):
     with np.errstate(all="ignore"):
         out = np.nanmin(np.where(np.isnan(r), np.inf, r), axis=-1)
     return np.where(np.isinf(out), np.nan, out)
+
+
+def require_affine(axon: Axon) -> Axon:
+    """The fast path needs ``D`` polynomial in ``mu`` (``Axon.affine_in("mu")``: no surface tension)."""
+    if not axon.affine_in("mu"):
+        raise ValueError(f"the pencil (fast path) needs a model affine in mu, not {axon.label()}: use the general path "
+                         "(linear.general, neutral_values)")
+    return axon
+
+
+def affine_state(axon: Axon) -> BaseState:
+    """The mu-free base state (``mu = 1``) of the fast path."""
+    return BaseState.of(require_affine(axon), mu=1.0)
+
+
+def pencil_roots(state: BaseState, k, m: int, settings: RiccatiSettings = DEFAULT_RICCATI):
+    """All real neutral ``mu`` at each ``k`` (the roots of ``det(M0 + mu M1)``) and where the integration was finite."""
+    M0, M1 = pencil(state, k, m, settings)
+    return real_roots(determinant_coefficients(M0, M1)), finite(M0, M1)
+
+
+def neutral_mus(axon: Axon, mode: Mode, settings: RiccatiSettings = DEFAULT_RICCATI):
+    """All real neutral stiffness ratios at each ``k`` of ``mode`` (shape ``k.shape + (n,)``, NaN-padded; the fast path).
+
+    ``RiccatiError`` if the integration is not finite at some ``k`` (named in the message).
+    """
+    k = np.asarray(mode.k, dtype=float)
+    roots, ok = pencil_roots(affine_state(axon), k, mode.m, settings)
+    if not np.all(ok):
+        bad = np.atleast_1d(k)[~np.atleast_1d(ok)]
+        raise RiccatiError(f"the Riccati integration of the cortex impedance blew up (m = {mode.m}, {axon.label()}, "
+                           f"k = {bad[0]:g}); use axonbeading.linear.collocation for these parameters")
+    return roots

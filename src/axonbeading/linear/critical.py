@@ -26,15 +26,16 @@ from scipy.optimize import minimize_scalar
 
 from ..basestate import BaseState
 from ..constitutive import active_metric
-from ..model import Axon, Mode, ParameterError, check_m
+from ..model import Axon, Mode, active_strain, check_m
+from ..parameters import PARAMETERS, ParameterError
 from .condition import RiccatiError, determinant, determinant_coefficients, finite, interface_matrix, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
 from .general import (check_solve_for, critical_newton, critical_newton_batch, long_wave_gamma, long_wave_mu, lower_bound,
                       marginal_values, tension_crossings_odd, unstable_at)
-from .marginal import _marginal_slope, marginal_mu
+from .marginal import marginal_mu, pencil_slope
 
 __all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "tethered_threshold", "k_max", "REGIMES",
-           "CriticalMap", "MAP_AXES", "critical_map", "parameter_map"]
+           "CriticalMap", "MAP_AXES", "map_axes", "critical_map", "parameter_map", "Thresholds", "thresholds"]
 
 STATUSES = ("ok", "stable", "below_mu_min", "k_limit", "stiff", "riccati_failed", "unstable_without_tension")
 
@@ -117,6 +118,12 @@ def _bracket(mu):
     return np.where(np.isfinite(col[i, np.arange(col.shape[1])]), i, -1)
 
 
+def _wider_grid(kg, end: str) -> np.ndarray:
+    """The grid beyond one end of ``kg`` where a minimum sits: 16 points reaching 8 times farther (``end``: ``"up"``
+    towards short waves, ``"down"`` towards long waves), overlapping the last interval."""
+    return np.geomspace(kg[-2], 8.0 * kg[-1], 16) if end == "up" else np.geomspace(kg[0] / 8.0, kg[1], 16)
+
+
 def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor: float = 1e-3, k_limit: float = 1000.0,
                     settings: RiccatiSettings = DEFAULT_RICCATI):
     """Critical points of axons sharing the active strain (vectorised over ``rho``).
@@ -136,13 +143,23 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
     if not all(a.affine_in("mu") for a in axons):
         raise ValueError("critical_points is the fast path (gamma = 0); use general_critical_point")
     state = BaseState.batch(axons, mu=1.0)
+    grid = np.array(K_GRID if k_grid is None else k_grid, dtype=float)
+    out, lo, hi = _bracket_minima(state, m, mu_min, grid, k_floor, k_limit, settings)
+    act = np.flatnonzero(np.isfinite(lo))
+    if act.size:
+        _refine_minima(state, m, mu_min, settings, out, act, lo[act], hi[act])
+    return out
+
+
+def _bracket_minima(state, m, mu_min, grid, k_floor, k_limit, settings):
+    """Step 1 of ``critical_points``: the grid minimum of ``mu(k)`` of every axon of the batch ``state`` and its bracket
+    ``(lo, hi)`` (NaN where there is none), the statuses of the others.  Returns ``(CriticalPoints, lo, hi)``."""
     rho = state.rho
     n = len(rho)
-    k_cr, mu_cr = np.full(n, np.nan), np.full(n, np.nan)
-    status = np.full(n, "stable", dtype=object)
-    below_mu = np.full(n, np.nan)
+    out = CriticalPoints(np.full(n, np.nan), np.full(n, np.nan), np.full(n, "stable", dtype=object), np.full(n, np.nan))
+    k_cr, mu_cr, status, below_mu = out
     lo, hi = np.full(n, np.nan), np.full(n, np.nan)
-    pending = [(np.arange(n), np.array(K_GRID if k_grid is None else k_grid, dtype=float))]
+    pending = [(np.arange(n), grid)]
     while pending:
         todo, kg = pending.pop()
         try:
@@ -180,23 +197,23 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
         k_cr[todo[floor]] = kg[i[floor]]
         mu_cr[todo[floor]] = mu[i[floor], np.flatnonzero(floor)]
         status[todo[floor]] = "ok"
-        if up.any():
-            pending.append((todo[up], np.geomspace(kg[-2], 8.0 * kg[-1], 16)))
-        if down.any():
-            pending.append((todo[down], np.geomspace(kg[0] / 8.0, kg[1], 16)))
-    act = np.flatnonzero(np.isfinite(lo))
-    if act.size == 0:
-        return CriticalPoints(k_cr, mu_cr, status, below_mu)
-    # 2. interpolate mu'(k) on Chebyshev points of each bracket
+        pending += [(todo[mask], _wider_grid(kg, end)) for mask, end in ((up, "up"), (down, "down")) if mask.any()]
+    return out, lo, hi
+
+
+def _refine_minima(state, m, mu_min, settings, out: CriticalPoints, act, a, b) -> None:
+    """Steps 2 and 3 of ``critical_points`` on the axons ``act`` of the batch, whose minima lie in ``[a, b]``: the root of
+    the interpolated ``d mu/dk``, then quasi-Newton; ``out`` is updated where a step improves on the grid minimum."""
+    k_cr, mu_cr, status, _ = out
+    rho = state.rho
     x = np.cos(np.pi * (np.arange(6) + 0.5) / 6)[:, None]
-    a, b = lo[act], hi[act]
     kc = 0.5 * (a + b) + 0.5 * (b - a) * x
     try:
-        _, dmu = _marginal_slope(state.with_rho(rho[None, act]), kc, m, mu_min, settings)
+        _, dmu = pencil_slope(state.with_rho(rho[None, act]), kc, m, mu_min, settings)
     except StiffnessError:  # beyond the step budget on the refined bracket: the grid minimum is not refined
         status[act] = "stiff"
         k_cr[act] = mu_cr[act] = np.nan
-        return CriticalPoints(k_cr, mu_cr, status, below_mu)
+        return
     k1, d2 = np.full(act.size, np.nan), np.full(act.size, np.nan)
     for j in range(act.size):
         ok = np.isfinite(dmu[:, j])
@@ -209,14 +226,13 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
         if roots.size:
             k1[j] = roots[np.argmin(np.abs(roots - 0.5 * (a[j] + b[j])))]
             d2[j] = poly.deriv()(k1[j])
-    # 3. quasi-Newton polish
     live = np.isfinite(k1)
     for _ in range(6):
         if not live.any():
             break
         idx = np.flatnonzero(live)
         try:
-            mu_n, dmu_n = _marginal_slope(state.with_rho(rho[act[idx]]), k1[idx], m, mu_min, settings)
+            mu_n, dmu_n = pencil_slope(state.with_rho(rho[act[idx]]), k1[idx], m, mu_min, settings)
         except StiffnessError:  # keep the interpolated estimate
             break
         step = dmu_n / d2[idx]
@@ -227,7 +243,6 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
         mu_cr[gi[better]] = (mu_n[good] - 0.5 * dmu_n[good] * step[good])[better]
         k1[idx[good]] -= step[good]
         live[idx] = good & (np.abs(np.where(good, step, 0.0)) > 1e-13 * np.abs(k1[idx]))
-    return CriticalPoints(k_cr, mu_cr, status, below_mu)
 
 
 def _minimum_newton(axon, m, solve_for, kg, v, i, settings):
@@ -313,36 +328,12 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
         return CriticalPoint(axon, m, k_cr, value, status, mu_long_wave=mu_lw)
 
     if solve_for == "mu" and axon.gamma and seed is not False:
-        if seed is None:
-            k0, mu0, st0, _ = critical_points([axon.replace(gamma=0.0)], m, mu_min, settings=settings)
-            seed = (k0[0], mu0[0]) if st0[0] == "ok" else None
-        if seed is not None:
-            k1, mu1 = _seeded_minima([axon], m, (np.array([seed[0]]), np.array([seed[1]])), mu_min, settings)
-            if np.isfinite(k1[0]):
-                return point(float(k1[0]), float(mu1[0]))
-
-    kg = np.array(K_GRID, dtype=float)
-    while True:
-        try:
-            v = marginal_values(axon, Mode(kg, m), solve_for, mu_min, samples=32, settings=settings,
-                                upper=None if v_lw is None else v_lw * (1.0 + 1e-9))  # only values below the k -> 0 limit matter
-        except StiffnessError:
-            return point(None, None, "stiff")
-        if solve_for == "gamma" and np.any(v == 0.0):
-            return point(None, 0.0, "unstable_without_tension")
-        finite_v = np.isfinite(v)
-        if not finite_v.any():
-            if v_lw is not None:
-                return point(0.0, v_lw)
-            return point(None, None, "stable")
-        i = int(np.argmin(np.where(finite_v, v, np.inf)))
-        if i == len(kg) - 1 and kg[-1] < k_limit:
-            kg = np.geomspace(kg[-2], 8.0 * kg[-1], 16)
-            continue
-        if i == 0 and kg[0] > k_floor and v_lw is None:
-            kg = np.geomspace(kg[0] / 8.0, kg[1], 16)
-            continue
-        break
+        found = _seeded_critical(axon, m, mu_min, settings, seed)
+        if found is not None:
+            return point(*found)
+    kg, v, i, decided = _scan_minimum(axon, m, solve_for, mu_min, k_floor, k_limit, settings, v_lw)
+    if decided is not None:
+        return point(*decided)
     if v_lw is not None and (i == 0 or v[i] >= v_lw):
         return point(0.0, v_lw)
     if solve_for == "mu" and axon.gamma:
@@ -359,6 +350,43 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
     if v_lw is not None and v_cr >= v_lw:
         return point(0.0, v_lw)
     return point(k_cr, v_cr)
+
+
+def _seeded_critical(axon: Axon, m: int, mu_min: float, settings, seed):
+    """``(k_cr, mu_cr)`` by Newton from the tension-free critical point (``seed``, default the pencil's), confirmed as
+    the first destabilising value (``_seeded_minima``); None if not confirmed."""
+    if seed is None:
+        k0, mu0, st0, _ = critical_points([axon.replace(gamma=0.0)], m, mu_min, settings=settings)
+        seed = (k0[0], mu0[0]) if st0[0] == "ok" else None
+    if seed is None:
+        return None
+    k1, mu1 = _seeded_minima([axon], m, (np.array([seed[0]]), np.array([seed[1]])), mu_min, settings)
+    return (float(k1[0]), float(mu1[0])) if np.isfinite(k1[0]) else None
+
+
+def _scan_minimum(axon: Axon, m: int, solve_for: str, mu_min: float, k_floor: float, k_limit: float, settings, v_lw):
+    """The marginal values on ``K_GRID``, extended while the minimum sits at an end (not towards long waves when the
+    long-wave limit ``v_lw`` is known): ``(grid, values, index of the minimum, None)``, or ``(.., .., .., (k_cr, value,
+    status))`` where the scan decides (stiff, unstable without tension, stable, the long-wave limit)."""
+    kg = np.array(K_GRID, dtype=float)
+    while True:
+        try:
+            v = marginal_values(axon, Mode(kg, m), solve_for, mu_min, samples=32, settings=settings,
+                                upper=None if v_lw is None else v_lw * (1.0 + 1e-9))  # only values below the k -> 0 limit matter
+        except StiffnessError:
+            return kg, None, None, (None, None, "stiff")
+        if solve_for == "gamma" and np.any(v == 0.0):
+            return kg, v, None, (None, 0.0, "unstable_without_tension")
+        finite_v = np.isfinite(v)
+        if not finite_v.any():
+            return kg, v, None, ((0.0, v_lw, "ok") if v_lw is not None else (None, None, "stable"))
+        i = int(np.argmin(np.where(finite_v, v, np.inf)))
+        if i == len(kg) - 1 and kg[-1] < k_limit:
+            kg = _wider_grid(kg, "up")
+        elif i == 0 and kg[0] > k_floor and v_lw is None:
+            kg = _wider_grid(kg, "down")
+        else:
+            return kg, v, i, None
 
 
 def tethered_threshold(axon: Axon, length: float, solve_for: str = "mu", mu_min: float = 1.0, k_max: float = 3.0) -> tuple:
@@ -379,12 +407,33 @@ def tethered_threshold(axon: Axon, length: float, solve_for: str = "mu", mu_min:
 
 def critical_point(axon: Axon, m: int = 0, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI,
                    k_limit: float = 1000.0, solve_for: str = "mu") -> CriticalPoint:
-    """Critical wave number and threshold of one axon: the minimum of ``mu(k)`` (or of ``Gamma(k)``).
+    """Critical wave number and threshold of one axon: the minimum of ``mu(k)`` (or of ``Gamma(k)``), Sec. III, Fig. 3.
 
-    ``solve_for="mu"`` (default; the fast path when ``Axon.affine_in("mu")``, else the general
-    path) or ``"gamma"`` (at the axon's ``mu``; the long-wave regime has ``k_cr = 0``).
-    ``BelowMuMinError`` if a mode is neutral at or below ``mu_min``; ``ValueError`` if ``mu(k)``
-    still decreases at the search limit; ``StiffnessError`` / ``RiccatiError`` if the integrator fails.
+    Parameters
+    ----------
+    axon : Axon
+        The axon (its ``mu`` is used only with ``solve_for="gamma"``).
+    m : int
+        The azimuthal number.
+    mu_min : float
+        The threshold is the smallest neutral ``mu`` above this (units of ``mu_i``).
+    solve_for : {"mu", "gamma"}
+        ``"mu"`` (the fast path when ``Axon.affine_in("mu")``, else the general path) or ``"gamma"`` (the tension
+        ``Gamma = gamma/(mu_i Ro)`` at the axon's ``mu``; the long-wave regime has ``k_cr = 0``).
+
+    Returns
+    -------
+    CriticalPoint
+        ``k_cr`` (units 1/Ro), ``mu_cr`` or ``gamma_cr``, ``wavelength`` (Ro), ``regime``, ``status``; ``k_cr = None``
+        where the axon is stable for every value.  ``BelowMuMinError`` if a mode is neutral at or below ``mu_min``;
+        ``ValueError`` if ``mu(k)`` still decreases at the search limit; ``StiffnessError`` / ``RiccatiError`` if the
+        integrator fails.
+
+    Examples
+    --------
+    >>> cp = critical_point(Axon(0.8, 0.5))
+    >>> round(cp.k_cr, 8), round(cp.mu_cr, 5)
+    (0.69154358, 361.48753)
     """
     m = check_m(m)
     if solve_for != "mu" or not axon.affine_in("mu"):
@@ -443,7 +492,8 @@ class CriticalMap:
     ``axes = ((name, values), (name, values))`` names the grid (``rho`` x ``lambda_a``, Fig. 4;
     ``lambda_theta`` x ``lambda_z``; ...), ``fixed`` the other parameters.  ``solve_for`` is ``"mu"``
     (``value_cr = mu_cr``) or ``"gamma"`` (``value_cr = gamma_cr`` at the fixed ``mu``; the regime
-    ``"long-wave"`` where ``k_cr = 0``).
+    ``"long-wave"`` where ``k_cr = 0``, and ``long_wave``, the exact ``k -> 0`` limit ``general.long_wave_gamma`` at
+    each point).
     """
 
     axes: tuple
@@ -453,6 +503,7 @@ class CriticalMap:
     status: np.ndarray
     fixed: dict = field(default_factory=dict)
     solve_for: str = "mu"
+    long_wave: np.ndarray | None = None  # solved for gamma: the long-wave limit long_wave_gamma at each point
 
     def axis(self, name: str) -> np.ndarray:
         for n, values in self.axes:
@@ -508,9 +559,36 @@ class CriticalMap:
 MAP_AXES = ("rho", "lambda_a", "lambda_theta", "lambda_z", "gamma", "mu")
 
 
-def _map_axon(params: dict) -> Axon:
-    p = dict(params)
-    return Axon(p.pop("rho"), p.pop("lambda_a", None), **p)
+def map_axes(given: dict, solve_for: str = "mu") -> tuple:
+    """``(rows, columns, fixed)`` of a map from the parameters ``given`` (name in ``MAP_AXES`` -> list of values): those
+    with several values are the axes (at most two); with fewer, ``rho`` and then the first strain or tension parameter
+    given.  ``rows``, ``columns``: ``(name, values)``; ``fixed``: name -> value.  ``solve_for="gamma"`` needs a fixed ``mu``
+    and no ``gamma``; a map of ``mu_cr`` takes no ``mu``."""
+    given = {name: list(v) for name, v in given.items() if name in MAP_AXES and v is not None}
+    active_strain(*(given[n][0] if n in given else None for n in ("lambda_a", "lambda_theta", "lambda_z")))
+    if given.get("gamma") in ([], [0.0]):
+        given.pop("gamma")
+    if solve_for == "gamma":
+        if "mu" not in given:
+            raise ParameterError("solving for gamma needs the stiffness ratio mu (--mu, mu_o/mu_i > 0)")
+        if "gamma" in given:
+            raise ParameterError("solving for gamma computes Gamma: do not give gamma (--gamma) with it")
+    elif "mu" in given:
+        raise ParameterError("mu (--mu) is the fixed stiffness ratio of solving for gamma; a map of mu_cr takes no mu")
+    varying = [n for n in MAP_AXES if n in given and len(given[n]) > 1]
+    if len(varying) > 2:
+        raise ParameterError(f"a map has two axes; {', '.join(PARAMETERS[n].flag for n in varying)} are all grids")
+    if len(varying) < 2:
+        pair = ["rho"] + [n for n in varying if n != "rho"]
+        for n in (n for n in ("lambda_a", "lambda_theta", "lambda_z", "gamma") if n in given):
+            if len(pair) == 2:
+                break
+            if n not in pair:
+                pair.append(n)
+        varying = pair
+    rows, cols = varying
+    fixed = {n: v[0] for n, v in given.items() if n not in varying}
+    return (rows, given[rows]), (cols, given[cols]), fixed
 
 
 def critical_map(rho, lambda_a, m: int = 0, progress=None, mu_min: float = 1.0, gamma: float = 0.0) -> CriticalMap:
@@ -538,7 +616,7 @@ def parameter_map(rows, columns, fixed: dict | None = None, m: int = 0, solve_fo
     v0 = np.atleast_1d(np.asarray(v0, dtype=float))
     v1 = np.atleast_1d(np.asarray(v1, dtype=float))
     m = check_m(m)
-    grid = [[_map_axon({**fixed, n0: a, n1: b}) for a in v0] for b in v1]  # validates every grid value
+    grid = [[Axon.from_parameters({**fixed, n0: a, n1: b}) for a in v0] for b in v1]  # validates every grid value
     k_cr = np.full((len(v0), len(v1)), np.nan)
     value = np.full_like(k_cr, np.nan)
     status = np.full(k_cr.shape, "", dtype=object)
@@ -557,7 +635,8 @@ def parameter_map(rows, columns, fixed: dict | None = None, m: int = 0, solve_fo
                 k_cr[i, j], value[i, j], status[i, j] = _one_point(axons[i], m, solve_for, mu_min)
         if progress is not None:
             progress(len(v0))
-    return CriticalMap(((n0, v0), (n1, v1)), m, k_cr, value, status, fixed, solve_for)
+    long_wave = np.array([[long_wave_gamma(a) for a in axons] for axons in grid]).T if solve_for == "gamma" else None
+    return CriticalMap(((n0, v0), (n1, v1)), m, k_cr, value, status, fixed, solve_for, long_wave)
 
 
 def _one_point(axon: Axon, m: int, solve_for: str, mu_min: float):
@@ -571,3 +650,33 @@ def _one_point(axon: Axon, m: int, solve_for: str, mu_min: float):
         return np.nan, np.nan, "stiff"
     value = cp.gamma_cr if solve_for == "gamma" else cp.mu_cr
     return (np.nan if cp.k_cr is None else cp.k_cr), (np.nan if value is None else value), cp.status
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """What destabilises a straight axon: the critical point in ``mu`` (``critical``, searched from ``mu = 0``: a cortex
+    softer than the axoplasm is allowed), and at the axon's ``mu`` the capillary threshold in ``Gamma`` (``tension``,
+    without the axon's tension; None unless asked for)."""
+
+    axon: Axon
+    critical: CriticalPoint
+    tension: CriticalPoint | None = None
+
+    def unstable_active(self, mu: float) -> bool:
+        """``mu`` above the finite-wavelength threshold: periodic beads (the active mechanism)."""
+        return self.critical.mu_cr is not None and mu > self.critical.mu_cr
+
+    def unstable_capillary(self, mu: float) -> bool:
+        """``mu`` below the long-wave threshold of the tension: a localised bulge (the capillary mechanism)."""
+        return self.critical.mu_long_wave is not None and mu < self.critical.mu_long_wave
+
+    def mechanism(self, mu: float) -> str | None:
+        """``"capillary"``, ``"active"`` or None (stable) at ``mu``."""
+        return "capillary" if self.unstable_capillary(mu) else "active" if self.unstable_active(mu) else None
+
+
+def thresholds(axon: Axon, tension: bool = False) -> Thresholds:
+    """The thresholds of ``axon`` (``Thresholds``); ``tension``: also the capillary threshold at ``axon.mu``."""
+    cp = critical_point(axon.replace(mu=None), mu_min=0.0)
+    tcp = critical_point(axon.replace(gamma=0.0), solve_for="gamma") if tension else None
+    return Thresholds(axon, cp, tcp)

@@ -35,8 +35,9 @@ import numpy as np
 
 from ..basestate import BaseState
 from ..constitutive import active_metric
-from ..model import Axon, Mode, ParameterError
-from .condition import determinant, interface_matrix
+from ..model import Axon, Mode
+from ..parameters import PARAMETERS, ParameterError
+from .condition import determinant, interface_matrix, neutral_mus
 from .impedance import DEFAULT_RICCATI, RiccatiSettings
 
 __all__ = ["SOLVABLE", "states_along", "determinant_along", "neutral_table", "long_wave_gamma", "long_wave_mu",
@@ -50,9 +51,8 @@ _H = 1e-30  # complex-step size
 #: poles) and the search for a destabilising mu starts above it.
 MAX_TENSION_RATIO = 30.0
 
-#: Parameters the general path can solve for: default search interval and scale of the grid.
-SOLVABLE = {"mu": (1e-3, 1e8, "log"), "gamma": (1e-6, 1e6, "log"), "lambda_a": (0.02, 1.0, "linear"),
-            "lambda_theta": (0.02, 1.0, "linear"), "lambda_z": (0.02, 1.0, "linear")}
+#: Parameters the general path can solve for: default search interval and scale of the grid (``parameters``).
+SOLVABLE = {name: spec.solve for name, spec in PARAMETERS.items() if spec.solve is not None}
 
 
 def check_solve_for(axon: Axon, solve_for: str) -> None:
@@ -61,6 +61,8 @@ def check_solve_for(axon: Axon, solve_for: str) -> None:
         raise ParameterError(f"solve_for must be one of {', '.join(SOLVABLE)}, got {solve_for!r}")
     if solve_for != "mu" and axon.mu is None:
         raise ParameterError(f"solving for {solve_for} needs the stiffness ratio mu (set Axon.mu, --mu)")
+    if solve_for == "gamma" and axon.gamma:
+        raise ParameterError("solving for gamma computes Gamma: the axon's tension must be 0 (do not give --gamma with it)")
     if solve_for == "lambda_a" and not axon.isotropic:
         raise ParameterError("solving for lambda_a needs an isotropic axon (or solve for lambda_theta / lambda_z)")
 
@@ -120,10 +122,9 @@ def neutral_table(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, s
         return (empty, finite_scan) if with_finite else empty
     a, b, fa, fb = xg[i, j], xg[i + 1, j], d[i, j], d[i + 1, j]
     ends = np.maximum(np.abs(fa), np.abs(fb))
-    refine = _newton_brackets if solve_for in ("mu", "gamma") else _illinois_brackets
-    x, fx = refine(lambda xs, jj, h=0.0: determinant_along(axon, solve_for, _to_v(xs + 1j * h if h else xs, scale), k[jj],
-                                                           mode.m, settings), a, b, fa, fb, j, rtol * (1.0 if scale == "log" else
-                                                                                                     np.abs(a)), max_iter)
+    x, fx = _refine_brackets(lambda xs, jj, h=0.0: determinant_along(axon, solve_for, _to_v(xs + 1j * h if h else xs, scale), k[jj],
+                                                                     mode.m, settings), a, b, fa, fb, j,
+                             rtol * (1.0 if scale == "log" else np.abs(a)), max_iter, newton=solve_for in ("mu", "gamma"))
     root = np.isfinite(fx) & (np.abs(fx) <= 1e-6 * ends)  # a pole leaves |D| large
     out = np.full((k.size, max(1, int(np.bincount(j[root], minlength=k.size).max(initial=0)))), np.nan)
     fill = np.zeros(k.size, dtype=int)
@@ -133,60 +134,45 @@ def neutral_table(axon: Axon, mode: Mode, solve_for: str = "mu", bracket=None, s
     return (out, finite_scan) if with_finite else out
 
 
-def _newton_brackets(D, a, b, fa, fb, j, tol, max_iter):
-    """Safeguarded Newton on every bracket ``[a, b]`` at once: ``D_x`` by a complex step, bisection when Newton leaves the
-    bracket.  Returns the roots and ``D`` at the last iterate."""
-    x = (a * fb - b * fa) / (fb - fa)
-    fx = np.full(x.shape, np.nan)
-    live = np.ones(x.size, dtype=bool)
+def _refine_brackets(D, a, b, fa, fb, j, tol, max_iter, newton: bool):
+    """Every bracket ``[a, b]`` (values ``fa``, ``fb`` of opposite signs) refined at once; returns the roots and ``D`` at
+    the last iterate.  ``newton``: safeguarded Newton (``D_x`` by a complex step, ``D(x, j, h)``; bisection when it
+    leaves the bracket), stopped once the step is below ``tol`` or 1e-10 (an error ~ step^2); otherwise the Illinois
+    variant of regula falsi (the end kept twice has its value halved), stopped once the bracket is narrower than
+    ``tol``.  A point where ``D`` is not finite stops its bracket."""
+    live = np.ones(a.size, dtype=bool)
+    fx, side = np.full(a.size, np.nan), np.zeros(a.size)
+    x = (a * fb - b * fa) / (fb - fa) if newton else a.copy()
     for _ in range(max_iter):
         idx = np.flatnonzero(live)
         if idx.size == 0:
             break
-        z = D(x[idx], j[idx], _H)
-        f, df = z.real, z.imag / _H
+        if not newton:
+            x[idx] = (a[idx] * fb[idx] - b[idx] * fa[idx]) / (fb[idx] - fa[idx])
+        z = D(x[idx], j[idx], _H) if newton else D(x[idx], j[idx])
+        f = z.real if newton else z
         fx[idx] = f
         bad = ~np.isfinite(f)
         left = np.sign(f) == np.sign(fa[idx])
-        a[idx[left]], fa[idx[left]] = x[idx[left]], f[left]
-        b[idx[~left]], fb[idx[~left]] = x[idx[~left]], f[~left]
-        with np.errstate(all="ignore"):
-            nx = x[idx] - f / df
-        outside = ~np.isfinite(nx) | (nx < np.minimum(a[idx], b[idx])) | (nx > np.maximum(a[idx], b[idx]))
-        nx = np.where(outside, 0.5 * (a[idx] + b[idx]), np.where(f == 0, x[idx], nx))
-        step = np.abs(nx - x[idx])
-        x[idx] = nx
-        live[idx[bad]] = False
-        # a Newton step of size s leaves an error ~ s^2: stop at 1e-10 (or tol), below it the steps are rounding noise
-        live[idx] &= (step > np.maximum(np.broadcast_to(tol, x.shape)[idx], 1e-10 * np.maximum(1.0, np.abs(x[idx])))) & (f != 0)
-    return x, fx
-
-
-def _illinois_brackets(D, a, b, fa, fb, j, tol, max_iter):
-    """Illinois (regula falsi halving the stale end's value) on every bracket at once; ``D`` at the last iterate."""
-    side = np.zeros(a.size)
-    x, fxs = a.copy(), np.full(a.size, np.nan)
-    live = np.ones(a.size, dtype=bool)
-    for _ in range(max_iter):
-        idx = np.flatnonzero(live)
-        if idx.size == 0:
-            break
-        x[idx] = (a[idx] * fb[idx] - b[idx] * fa[idx]) / (fb[idx] - fa[idx])
-        fx = D(x[idx], j[idx])
-        fxs[idx] = fx
-        bad = ~np.isfinite(fx)
-        left = np.sign(fx) == np.sign(fa[idx])
-        # the new point replaces the end of its own sign; the other end is halved if it was kept twice
         ia, ib = idx[left & ~bad], idx[~left & ~bad]
-        a[ia], fa[ia] = x[ia], fx[left & ~bad]
-        fb[ia] *= np.where(side[ia] == -1, 0.5, 1.0)
-        side[ia] = -1
-        b[ib], fb[ib] = x[ib], fx[~left & ~bad]
-        fa[ib] *= np.where(side[ib] == 1, 0.5, 1.0)
-        side[ib] = 1
+        a[ia], fa[ia] = x[ia], f[left & ~bad]
+        b[ib], fb[ib] = x[ib], f[~left & ~bad]
         live[idx[bad]] = False
-        live[idx] &= (np.abs(b[idx] - a[idx]) > np.broadcast_to(tol, x.shape)[idx]) & (fx != 0)
-    return x, fxs
+        if newton:
+            with np.errstate(all="ignore"):
+                nx = x[idx] - f / (z.imag / _H)
+            outside = ~np.isfinite(nx) | (nx < np.minimum(a[idx], b[idx])) | (nx > np.maximum(a[idx], b[idx]))
+            nx = np.where(outside, 0.5 * (a[idx] + b[idx]), np.where(f == 0, x[idx], nx))
+            step = np.abs(nx - x[idx])
+            x[idx] = nx
+            live[idx] &= (step > np.maximum(np.broadcast_to(tol, x.shape)[idx], 1e-10 * np.maximum(1.0, np.abs(x[idx])))) & (f != 0)
+        else:  # the other end is halved where it was kept twice
+            fb[ia] *= np.where(side[ia] == -1, 0.5, 1.0)
+            side[ia] = -1
+            fa[ib] *= np.where(side[ib] == 1, 0.5, 1.0)
+            side[ib] = 1
+            live[idx] &= (np.abs(b[idx] - a[idx]) > np.broadcast_to(tol, x.shape)[idx]) & (f != 0)
+    return x, fx
 
 
 def sum_metric(axon: Axon) -> float:
@@ -234,8 +220,6 @@ def unstable_without_tension(axon: Axon, mode: Mode, settings: RiccatiSettings =
     neutral ``mu`` of the (fast) ``Gamma = 0`` pencil changes the stability: an odd number of them
     in ``(0, mu)`` means unstable.
     """
-    from .marginal import neutral_mus
-
     mu = np.broadcast_to(axon.mu if mu is None else np.asarray(mu, dtype=float), mode.ks.shape)
     roots = np.atleast_2d(neutral_mus(axon.replace(gamma=0.0, mu=None), Mode(mode.ks, mode.m), settings))
     return (np.sum((roots > 0) & (roots < mu[:, None]), axis=-1) % 2) == 1

@@ -23,11 +23,12 @@ from ..basestate import BaseState
 from ..model import Axon, Mode, ParameterError
 from . import general
 from .axoplasm import axoplasm_solutions
-from .condition import RiccatiError, determinant_coefficients, finite, pencil, real_roots, smallest_above
+from .condition import (affine_state, determinant_coefficients, neutral_mus, pencil, pencil_roots, real_roots,
+                        smallest_above)
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError, default_steps
 
-__all__ = ["DEFAULT_K", "SOLVABLE", "neutral_mus", "neutral_values", "marginal_mu", "marginal_slope", "printed_marginal_mu",
-           "MarginalCurve", "marginal_curve"]
+__all__ = ["DEFAULT_K", "SOLVABLE", "neutral_mus", "neutral_values", "marginal_mu", "marginal_slope", "pencil_slope",
+           "printed_marginal_mu", "MarginalCurve", "marginal_curve"]
 
 _H = 1e-30  # complex-step size
 
@@ -36,39 +37,6 @@ DEFAULT_K = np.linspace(0.01, 2.0, 200)
 
 #: Parameters the general path can solve for, with their default search interval and grid scale.
 SOLVABLE = general.SOLVABLE
-
-
-def require_affine(axon: Axon) -> Axon:
-    """The fast path needs ``D`` polynomial in ``mu`` (``Axon.affine_in("mu")``: no surface tension)."""
-    if not axon.affine_in("mu"):
-        raise ValueError(f"the pencil (fast path) needs a model affine in mu, not {axon.label()}: use the general path "
-                         "(linear.general, neutral_values)")
-    return axon
-
-
-def _state(axon: Axon) -> BaseState:
-    """The mu-free base state (``mu = 1``) of the fast path."""
-    return BaseState.of(require_affine(axon), mu=1.0)
-
-
-def _fast_roots(state, k, m, settings):
-    """All real neutral ``mu`` at each ``k`` and where the integration was finite."""
-    M0, M1 = pencil(state, k, m, settings)
-    return real_roots(determinant_coefficients(M0, M1)), finite(M0, M1)
-
-
-def neutral_mus(axon: Axon, mode: Mode, settings: RiccatiSettings = DEFAULT_RICCATI):
-    """All real neutral stiffness ratios at each ``k`` of ``mode`` (shape ``k.shape + (n,)``, NaN-padded).
-
-    ``RiccatiError`` if the integration is not finite at some ``k`` (named in the message).
-    """
-    k = np.asarray(mode.k, dtype=float)
-    roots, ok = _fast_roots(_state(axon), k, mode.m, settings)
-    if not np.all(ok):
-        bad = np.atleast_1d(k)[~np.atleast_1d(ok)]
-        raise RiccatiError(f"the Riccati integration of the cortex impedance blew up (m = {mode.m}, {axon.label()}, "
-                           f"k = {bad[0]:g}); use axonbeading.linear.collocation for these parameters")
-    return roots
 
 
 def _too_stiff(state, k, m, settings) -> np.ndarray:
@@ -88,12 +56,17 @@ def marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0, settings: RiccatiSe
     Vectorised over ``k`` (a float ``mode.k`` gives a float).  Where the Riccati integration
     fails (a non-finite impedance, or more steps than ``settings.max_steps``) the value at that
     ``k`` comes from the Chebyshev collocation method instead.
+
+    Examples
+    --------
+    >>> [round(float(v), 4) for v in marginal_mu(Axon(0.8, 0.5), Mode([0.5, 0.7]))]
+    [464.337, 361.6931]
     """
     k = np.atleast_1d(np.asarray(mode.k, dtype=float))
     if not axon.affine_in("mu"):
         out = _general_marginal(axon, Mode(k, mode.m), mu_min, settings)
         return float(out[0]) if np.ndim(mode.k) == 0 else out
-    state = _state(axon)
+    state = affine_state(axon)
     out = np.full(k.shape, np.nan)
     try:
         default_steps(state, k, mode.m, settings)
@@ -102,7 +75,7 @@ def marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0, settings: RiccatiSe
         stiff = _too_stiff(state, k, mode.m, settings)
     fallback = stiff.copy()
     if (~stiff).any():
-        roots, ok = _fast_roots(state, k[~stiff], mode.m, settings)
+        roots, ok = pencil_roots(state, k[~stiff], mode.m, settings)
         idx = np.flatnonzero(~stiff)
         out[idx] = smallest_above(roots, mu_min)
         fallback[idx[~ok]] = True
@@ -133,11 +106,12 @@ def _general_marginal(axon: Axon, mode: Mode, mu_min: float, settings: RiccatiSe
 
 def marginal_slope(axon: Axon, mode: Mode, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI):
     """``(mu(k), d mu/dk)`` by complex-step differentiation of the whole pipeline (NaN where no mode)."""
-    return _marginal_slope(_state(axon), np.asarray(mode.k, dtype=float), mode.m, mu_min, settings)
+    return pencil_slope(affine_state(axon), np.asarray(mode.k, dtype=float), mode.m, mu_min, settings)
 
 
-def _marginal_slope(state, k, m, mu_min, settings):
-    """Fast-path ``(mu, d mu/dk)``: ``d mu/dk = -(dD/dk)/(dD/dmu)``, ``dD/dk`` by a complex step in ``k``."""
+def pencil_slope(state: BaseState, k, m: int, mu_min: float = 1.0, settings: RiccatiSettings = DEFAULT_RICCATI):
+    """Fast-path ``(mu, d mu/dk)`` of a (batched) mu-free base state: ``d mu/dk = -(dD/dk)/(dD/dmu)``, ``dD/dk`` by a
+    complex step in ``k``."""
     M0, M1 = pencil(state, np.asarray(k, dtype=float) + 1j * _H, m, settings)
     c = determinant_coefficients(M0, M1)
     mu = smallest_above(real_roots(c.real), mu_min)
@@ -151,7 +125,7 @@ def _marginal_slope(state, k, m, mu_min, settings):
 def printed_marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0):
     """``mu(k)`` from eq. (A12) *as printed*, ``det(Sigma - Z Omega) = 0`` (m = 0): the misprint
     that drops ``rho``, kept only to show its effect (``reproduce`` reports it)."""
-    state = _state(axon)
+    state = affine_state(axon)
     k = np.asarray(mode.k, dtype=float)
     M0, M1 = pencil(state, k, 0)  # rho (S0 + S1), rho q S1 - Zhat Omega
     S1 = axoplasm_solutions(axon.rho, k, 0)[2]

@@ -1,10 +1,7 @@
 """Figures of a capillary run (``axonbeading capillary``): the branch in Gamma and the localised final state
-against the phase-separation picture (Maxwell construction).  Reads the run folder; no DOLFINx."""
+against the phase-separation picture (Maxwell construction).  Draws a ``runfolder.Run``; no DOLFINx."""
 
 from __future__ import annotations
-
-import json
-from pathlib import Path
 
 import matplotlib
 
@@ -17,19 +14,13 @@ from .postbuckling import AXOPLASM, CORTEX  # noqa: E402
 __all__ = ["plot_capillary"]
 
 
-def plot_capillary(run_dir):
+def plot_capillary(run):
     """Left: ``Delta r`` against ``Gamma`` (stable solid, unstable crosses; linear onset and convexity threshold);
-    right: the current outer surface and interface of the last state, with the Maxwell radii."""
-    from ..continuation import read_rows
-
-    run_dir = Path(run_dir)
-    summary = json.loads((run_dir / "summary.json").read_text())
-    rows = read_rows(run_dir / "branch.csv")
-    g = np.array([r["gamma"] for r in rows], dtype=float)
-    dr = np.array([r["delta_r"] for r in rows], dtype=float)
-    stable = np.array([r.get("stable") is True for r in rows])
-    with np.load(run_dir / "profiles.npz") as d:
-        outer, interface = d["outer"][-1], d["interface"][-1]
+    right: the current outer surface and interface of the last state, with the Maxwell radii.  ``run``: a
+    ``runfolder.Run`` continued in ``gamma``."""
+    summary, b = run.summary, run.branch
+    g, dr, stable = b["gamma"], b["delta_r"], b["stable"]
+    outer, interface = run.outer[-1], run.interface[-1]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 3.8), gridspec_kw={"width_ratios": [1, 2]})
     ax1.plot(g, dr, "-", color="k", lw=1)
     ax1.plot(g[~stable], dr[~stable], "x", color="tab:red", ms=3, label="unstable")

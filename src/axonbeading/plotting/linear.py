@@ -12,6 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..parameters import PARAMETERS  # noqa: E402
+
 __all__ = ["plot_marginal_curves", "plot_critical_map", "plot_regime_map", "plot_mode_shape", "plot_azimuthal"]
 
 
@@ -48,10 +50,6 @@ def _strain_label(axon):
     return label + (rf", $\Gamma={axon.gamma:g}$" if axon.gamma else "")
 
 
-AXIS_LABELS = {"rho": r"$\rho = R_i/R_o$", "lambda_a": r"$\lambda_a$", "lambda_theta": r"$\lambda_\theta$",
-               "lambda_z": r"$\lambda_z$", "gamma": r"$\Gamma = \gamma/(\mu_i R_o)$", "mu": r"$\mu = \mu_o/\mu_i$"}
-
-
 def plot_critical_map(cmap_result):
     """Fig. 4: ``mu_cr`` (or ``Gamma_cr``), ``k_cr`` and the wavelength over the map's two axes (columns on x)."""
     if cmap_result.solve_for == "gamma":
@@ -72,8 +70,8 @@ def plot_critical_map(cmap_result):
             fig.colorbar(cs, ax=ax)
         else:
             ax.scatter(X.ravel(), Y.ravel(), c=Fv.ravel(), cmap="viridis")
-        ax.set_xlabel(AXIS_LABELS[nx])
-        ax.set_ylabel(AXIS_LABELS[ny])
+        ax.set_xlabel(PARAMETERS[nx].tex)
+        ax.set_ylabel(PARAMETERS[ny].tex)
         ax.set_title(label)
     fig.tight_layout()
     return fig
@@ -81,10 +79,8 @@ def plot_critical_map(cmap_result):
 
 def plot_regime_map(cmap_result):
     """Which mechanism sets the threshold: over the map's column axis (e.g. ``lambda_a``) at each row (e.g. ``rho``),
-    the capillary threshold ``Gamma_cr`` (below: stable) coloured by regime, its long-wave value, and ``k_cr``."""
-    from ..linear.general import long_wave_gamma
-    from ..model import Axon
-
+    the capillary threshold ``Gamma_cr`` (below: stable) coloured by regime, its long-wave value (``long_wave``), and
+    ``k_cr``."""
     (ny, y), (nx, x) = cmap_result.axes
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     cmap = plt.get_cmap("viridis")
@@ -93,8 +89,7 @@ def plot_regime_map(cmap_result):
         color = cmap(i / max(1, len(y) - 1))
         lab = f"{ny} = {yv:g}" if len(y) > 1 else None
         ax1.plot(x, g, "-", color=color, label=lab)
-        lw = [long_wave_gamma(Axon(**_map_params(cmap_result, {ny: yv, nx: xv}))) for xv in x]
-        ax1.plot(x, lw, ":", color=color)
+        ax1.plot(x, cmap_result.long_wave[i], ":", color=color)
         long = k == 0
         ax1.plot(x[long], g[long], "s", color=color, ms=4, mfc="white")
         ax1.plot(x[k > 0], g[k > 0], "o", color=color, ms=4)
@@ -106,12 +101,12 @@ def plot_regime_map(cmap_result):
         zero = cmap_result.status[i] == "unstable_without_tension"
         ax1.plot(x[zero], np.full(zero.sum(), bottom), "v", color=cmap(i / max(1, len(y) - 1)), ms=5, clip_on=False)
     ax1.set_ylim(bottom, None)
-    ax1.set_xlabel(AXIS_LABELS[nx])
+    ax1.set_xlabel(PARAMETERS[nx].tex)
     ax1.set_ylabel(r"$\Gamma_{cr}$")
     fixed = ", ".join(f"{k} = {v:g}" for k, v in cmap_result.fixed.items())
     ax1.set_title(f"capillary threshold ({fixed}): stable below; o periodic beads, square long-wave\n"
                   "(k_cr = 0), v unstable without tension; dotted: long-wave limit", fontsize=8)
-    ax2.set_xlabel(AXIS_LABELS[nx])
+    ax2.set_xlabel(PARAMETERS[nx].tex)
     ax2.set_ylabel(r"$k_{cr}$ (finite-wavelength points)")
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3, which="both")
@@ -119,15 +114,6 @@ def plot_regime_map(cmap_result):
             ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
-
-
-def _map_params(cmap_result, point: dict) -> dict:
-    params = {**cmap_result.fixed, **point}
-    out = {"rho": params.pop("rho")}
-    for name in ("lambda_a", "lambda_theta", "lambda_z", "mu", "gamma"):
-        if name in params:
-            out[name] = params[name]
-    return out
 
 
 def plot_mode_shape(ms):

@@ -1,14 +1,11 @@
 """Figures of the post-buckling runs (paper Figs. 5-8 and the supplemental animation).
 
-Reads run folders written by ``axonbeading postbuckle`` (``branch.csv``,
-``profiles.npz``, ``summary.json``); needs matplotlib only, not DOLFINx.
+Draws ``runfolder.Run`` objects (a ``postbuckle`` run folder read back: its summary, branch and surfaces); needs
+matplotlib only, not DOLFINx.  Animations are returned (``matplotlib.animation.FuncAnimation``) for
+``io.save_animation``.
 """
 
 from __future__ import annotations
-
-import json
-from dataclasses import dataclass
-from pathlib import Path
 
 import matplotlib
 
@@ -16,42 +13,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["Run", "read_branch", "load_run", "plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "draw_revolved", "animate", "write_figures"]
+__all__ = ["plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "draw_revolved", "animation", "figures"]
 
 AXOPLASM, CORTEX = "#4caf50", "#2f6fb0"
-
-
-@dataclass(frozen=True)
-class Run:
-    path: Path
-    summary: dict
-    branch: dict  # column -> array
-    mu: np.ndarray  # profile parameters
-    outer: np.ndarray  # (points, vertices, 2) current (z, r)
-    interface: np.ndarray
-
-    @property
-    def label(self):
-        return rf"$\rho={self.summary['rho']:g}$"
-
-
-def read_branch(path) -> dict:
-    """``branch.csv`` as column arrays (``mu``, ``delta_r``, ..., ``stable`` boolean; empty cells NaN)."""
-    from ..continuation import read_rows
-
-    rows = read_rows(path)
-    branch = {key: np.array([r.get(key, np.nan) for r in rows], dtype=float)
-              for key in ("mu", "delta_r", "energy_ratio", "min_eigenvalue", "cortex_bulge", "cortex_neck")}
-    branch["stable"] = np.array([r.get("stable") is True for r in rows])
-    return branch
-
-
-def load_run(path) -> Run:
-    path = Path(path)
-    summary = json.loads((path / "summary.json").read_text())
-    with np.load(path / "profiles.npz") as d:
-        mu, outer, interface = d["mu"], d["outer"], d["interface"]
-    return Run(path, summary, read_branch(path / "branch.csv"), mu, outer, interface)
 
 
 def _styles():
@@ -110,7 +74,7 @@ def plot_deformed(runs, index=-1, periods=2):
     fig, axes = plt.subplots(len(runs), 1, figsize=(8, 2.2 * len(runs)), squeeze=False)
     for ax, run, tag in zip(axes[:, 0], runs, "abcdefgh"):
         _section(ax, run.outer[index], run.interface[index], periods)
-        ax.set_title(f"({tag}) {run.label}, " + rf"$\mu={run.mu[index]:.4g}$", fontsize=9)
+        ax.set_title(f"({tag}) {run.label}, " + rf"$\mu={run.values[index]:.4g}$", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -130,7 +94,7 @@ def plot_revolved(run, index=-1, periods=4):
     draw_revolved(ax, zz, r)
     ax.set_xlabel(r"$z/R_o$")
     ax.set_yticks([])
-    ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[index]:.4g}$, {periods} periods", fontsize=9)
+    ax.set_title(f"{run.label}, " + rf"$\mu={run.values[index]:.4g}$, {periods} periods", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -152,11 +116,15 @@ def draw_revolved(ax, z, r, rmax=None, ny=400, r_range=None):
     ax.set_aspect("equal")
 
 
-def animate(run, path, periods=2, frames=60, fps=12):
-    """Animated GIF of the post-buckling evolution (the supplemental videos)."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
+def frames_of(count: int, frames: int) -> np.ndarray:
+    """Indices of at most ``frames`` points spread over ``count`` points (an animation's frames)."""
+    return np.unique(np.linspace(0, count - 1, min(frames, count)).astype(int))
 
-    idx = np.unique(np.linspace(0, len(run.mu) - 1, min(frames, len(run.mu))).astype(int))
+
+def animation(run, periods=2, frames=60):
+    """The post-buckling evolution (the supplemental videos): a ``FuncAnimation`` over the run's points."""
+    from matplotlib.animation import FuncAnimation
+
     fig, ax = plt.subplots(figsize=(8, 2.6))
     rmax = float(np.max(run.outer[:, :, 1])) * 1.05
     L = run.outer[0, -1, 0] - run.outer[0, 0, 0]
@@ -166,27 +134,12 @@ def animate(run, path, periods=2, frames=60, fps=12):
         _section(ax, run.outer[i], run.interface[i], periods)
         ax.set_ylim(-rmax, rmax)
         ax.set_xlim(run.outer[i, 0, 0], run.outer[i, 0, 0] + periods * L)
-        ax.set_title(f"{run.label}, " + rf"$\mu={run.mu[i]:.4g}$", fontsize=9)
+        ax.set_title(f"{run.label}, " + rf"$\mu={run.values[i]:.4g}$", fontsize=9)
 
-    from ..io import atomic_path
-
-    anim = FuncAnimation(fig, draw, frames=idx)
-    with atomic_path(path) as tmp:
-        anim.save(tmp, writer=PillowWriter(fps=fps))
-    plt.close(fig)
-    return Path(path)
+    return FuncAnimation(fig, draw, frames=frames_of(len(run.values), frames))
 
 
-def write_figures(runs, out) -> list[Path]:
-    """Figs. 5-8 (PNG and PDF) and one GIF animation per run into ``out``; returns the paths."""
-    from ..io import save_figure
-
-    out = Path(out)
-    files = []
-    for name, fig in (("fig5_amplitude", plot_amplitude(runs)), ("fig6_energy", plot_energy(runs)),
-                      ("fig7_deformed", plot_deformed(runs)), ("fig8_revolved", plot_revolved(runs[-1]))):
-        files += [save_figure(fig, out / f"{name}.{ext}") for ext in ("png", "pdf")]
-        plt.close(fig)
-    for run in runs:
-        files.append(animate(run, out / f"animation_rho{run.summary['rho']:g}.gif"))
-    return files
+def figures(runs) -> dict:
+    """Figs. 5-8: ``{file stem: figure}`` of the runs (Fig. 8 of the last)."""
+    return {"fig5_amplitude": plot_amplitude(runs), "fig6_energy": plot_energy(runs), "fig7_deformed": plot_deformed(runs),
+            "fig8_revolved": plot_revolved(runs[-1])}

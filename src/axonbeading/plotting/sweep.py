@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..parameters import PARAMETERS
+
 __all__ = ["FIGURES", "phase_map", "write_phase_diagrams"]
 
 #: Per task kind: (file stem, column, label) of each map.
@@ -24,8 +26,6 @@ FIGURES = {
     "damage": [("onset", "onset", "FEM onset"), ("n_beads", "n_beads", "beads at the end"),
                ("spacing_ratio", "spacing_ratio", r"mean spacing / $(2\pi/k_{cr})$ at the end")],
 }
-LABELS = {"rho": r"$\rho$", "lambda_a": r"$\lambda_a$", "lambda_theta": r"$\lambda_\theta$", "lambda_z": r"$\lambda_z$",
-          "gamma": r"$\Gamma$", "mu_healthy": r"$\mu_h$", "mu_damaged": r"$\mu_d$", "width": "width", "h": "h", "k": "k"}
 
 
 def _positions(values):
@@ -78,8 +78,8 @@ def phase_map(ax, rows, axes, grid, column, label, fmt="{:.4g}", missing="-"):
         ax.set_xticks(px, X)
     if y_words:
         ax.set_yticks(py, Y)
-    ax.set_xlabel(LABELS.get(x, x))
-    ax.set_ylabel(LABELS.get(y, y))
+    ax.set_xlabel(PARAMETERS[x].tex)
+    ax.set_ylabel(PARAMETERS[y].tex)
     return mesh
 
 
@@ -91,7 +91,7 @@ def _curve(ax, rows, axis, column, label):
     if bad:
         ax.plot(*zip(*bad), "rx", label="failed")
         ax.legend()
-    ax.set_xlabel(LABELS.get(axis, axis))
+    ax.set_xlabel(PARAMETERS[axis].tex)
     ax.set_ylabel(label)
 
 

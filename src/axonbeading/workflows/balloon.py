@@ -53,15 +53,16 @@ def analyse_branch(axon: Axon, k: float, folder, mu_max: float = 2000.0, disc: D
 
     from ..fem.geometry import Domain
     from ..fem.problem import AxonProblem
-    from .postbuckle import check_resume, read_states, run_postbuckle
+    from ..runfolder import RunFolder
+    from .postbuckle import run_postbuckle
 
     comm = MPI.COMM_SELF if comm is None else comm
     if comm.size > 1:
         raise ValueError("the balloon runs on one process per wave number (distribute the k with sweep --task bloch)")
     folder = Path(folder)
     settings = {"thetas": [float(t) for t in thetas], "ms": [int(m) for m in ms], "band_at": [float(v) for v in band_at]}
-    if resume and (folder / "bloch_params.json").exists():
-        check_resume(folder / "bloch_params.json", settings)
+    if resume:
+        RunFolder(folder).check_resume(settings, file="bloch_params.json")
     land = tuple(v for v in band_at if v <= mu_max)
     summary = run_postbuckle(axon, folder, k=k, disc=disc, mu_max=mu_max, resume=resume and folder.exists(), land_on=land,
                              comm=comm)
@@ -72,7 +73,7 @@ def analyse_branch(axon: Axon, k: float, folder, mu_max: float = 2000.0, disc: D
     if not resume or not table.exists():
         table.unlink(missing_ok=True)
         append_text(table, csv_text([], _columns(ms)))
-    values, stored = read_states(folder)
+    values, stored = RunFolder(folder).states()
     if onset is None:
         return {"k": k, "onset_mu": None, "rows": done, "error": summary["error"]}
     beaded = [i for i in range(len(values)) if values[i] > onset * (1 + 1e-3)]

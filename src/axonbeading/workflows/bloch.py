@@ -12,7 +12,6 @@ negative directions, the phase mode's eigenvalue), ``bloch.png`` (``lambda_min(t
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from pathlib import Path
 
@@ -27,8 +26,9 @@ from ..fem.problem import AxonProblem
 from ..io import save_figure, write_csv, write_json
 from ..linear import critical_point, marginal_mu
 from ..model import Axon, Mode
+from ..runfolder import RunFolder
 
-__all__ = ["THETAS", "cell_state", "state_at", "straight_state", "bloch_spectra", "spectra_summary", "linear_bloch_neutral",
+__all__ = ["THETAS", "cell_state", "state_from_run", "state_at", "straight_state", "bloch_spectra", "spectra_summary", "linear_bloch_neutral",
            "bloch_neutral_mu", "run_bloch"]
 
 #: The default Bloch phases: 9 values over [0, pi].
@@ -57,7 +57,7 @@ def cell_state(axon: Axon, mu: float, out, k: float | None = None, disc: Discret
     states replace ``axon``, ``k`` and ``disc``) or continued from mu = 1 into ``out/branch`` (``run_postbuckle``'s
     settings, without its onset check)."""
     if run is not None:
-        return _state_from_run(Path(run), mu, comm)
+        return state_from_run(run, mu, comm)
     k = _default_k(axon, k)
     problem = AxonProblem(axon, Domain.cell(Mode(k)), disc, comm=comm)
     settings = Settings(start=1.0, stop=float(mu), ds=0.2, ds_max=0.2, method="arclength", easy_iterations=5,
@@ -66,22 +66,22 @@ def cell_state(axon: Axon, mu: float, out, k: float | None = None, disc: Discret
     return problem
 
 
-def _state_from_run(run: Path, mu: float, comm) -> AxonProblem:
-    from .postbuckle import read_states
-
+def state_from_run(run, mu: float, comm=None) -> AxonProblem:
+    """The cell problem of a ``postbuckle`` run folder ``run`` (its axon, wave number and mesh rebuilt from its
+    parameters) at its stored state nearest ``mu``, Newton-corrected at ``mu`` (``state_at``)."""
+    folder = RunFolder(run)
     try:
-        params = json.loads((run / "params.json").read_text())["parameters"]
-    except (OSError, ValueError, KeyError) as exc:
+        params = folder.parameters()
+    except ValueError as exc:
         raise ValueError(f"--run {run}: not a postbuckle run folder (no readable params.json)") from exc
-    values, states = read_states(run)
+    values, states = folder.states()
     if not len(values):
         raise ValueError(f"--run {run}: no stored states")
     if not values.min() * (1 - 1e-9) <= mu <= values.max() * (1 + 1e-9):
         raise ValueError(f"--mu must be within the run's branch, [{values.min():.6g}, {values.max():.6g}], got {mu:g}")
-    axon = _axon_of(params)
     disc = Discretisation(h=params["h"], imperfection=params["imperfection"], augmentation=params.get("augmentation", 1.0),
                           cortex_cells=params.get("cortex_cells", 2))
-    problem = AxonProblem(axon, Domain.cell(Mode(params["k"])), disc, comm=comm)
+    problem = AxonProblem(Axon.from_parameters(params, mu=None), Domain.cell(Mode(params["k"])), disc, comm=comm)
     if states.shape[1] != problem.get_state().size:
         raise ValueError(f"--run {run}: its states do not fit the mesh rebuilt from its parameters")
     return state_at(problem, values, states, mu)
@@ -95,12 +95,6 @@ def state_at(problem: AxonProblem, values, states, mu: float) -> AxonProblem:
     Correctors(problem, problem.parameter, NewtonSettings()).natural(float(mu))
     problem.mu.value = float(mu)
     return problem
-
-
-def _axon_of(params: dict) -> Axon:
-    """The axon of a run folder's parameters (``Axon.parameters``)."""
-    keys = ("lambda_theta", "lambda_z", "gamma")
-    return Axon(params["rho"], params.get("lambda_a"), **{key: params[key] for key in keys if key in params})
 
 
 def bloch_spectra(problem: AxonProblem, thetas=THETAS, ms=(0,), n: int = 4) -> dict:

@@ -1,161 +1,50 @@
-"""The capillary (Rayleigh-Plateau) regime on a long tethered axon, and the phase-separation picture.
+"""The capillary (Rayleigh-Plateau) regime on a long tethered axon, against the phase-separation picture (``stretch``).
 
-Homogeneous stretches.  A solid bilayer cylinder stretched uniformly by ``lambda`` along its axis
-has, by incompressibility, ``r = R / sqrt(lambda)`` in both layers: ``F = diag(lambda^-1/2,
-lambda^-1/2, lambda)``.  Its energy per radian and unit reference length (``constitutive``) is::
-
-    e(lambda) = rho^2/2 W_i(F) + (1 - rho^2)/2 W_o(F) + Gamma lambda^(1/2),
-    e"(lambda) = rho^2/2 (1 + 2 lambda^-3) + (1 - rho^2)/2 mu ((B_RR + B_TT) lambda^-3 + B_ZZ) - Gamma lambda^(-3/2) / 4.
-
-* ``e''(1) = 0`` is the long-wave limit of the linear analysis (``linear.general.long_wave_gamma``).
-* ``e`` loses convexity somewhere once ``Gamma > convexity_threshold`` = ``min_lambda 4 lambda^(3/2)
-  e_el''(lambda)`` (``sqrt(32)`` for the homogeneous cylinder, Xuan & Biggins, PRE 95, 053106, 2017).
-* Where ``e`` is not convex a long axon at fixed length (mean stretch 1) separates into two
-  phases of stretches ``lambda_thick < 1 < lambda_thin`` given by the common tangent (Maxwell
-  construction), ``e'(a) = e'(b) = T``, ``e(b) - e(a) = T (b - a)``, in reference-length fractions
-  from ``f a + (1 - f) b = 1``: a bulge of radius ``a^-1/2`` and a neck of radius ``b^-1/2``,
-  rather than periodic beads.
-
-``run_capillary`` follows this on the finite elements: a tethered axon (sliding ends, length
-fixed) of length ``L``, continued in ``Gamma`` by pseudo-arclength from below the linear onset
-``min_n Gamma(n pi/L)``, switching onto the bifurcated branch (subcritical: it turns back at a
-fold, the hysteresis of the first-order transition), and compares the radii of the final state
-with the Maxwell construction.  Run folder: ``params.json``, ``branch.csv`` (gamma, delta_r,
-...), checkpoints (``--resume``), ``profiles.npz``, ``final_state.xdmf``, ``summary.json``.
+``run_capillary`` follows a tethered axon (sliding ends, length fixed) of length ``L`` on the finite elements,
+continued in ``Gamma`` by pseudo-arclength from below the linear onset ``min_n Gamma(n pi/L)``, switching onto the
+bifurcated branch (subcritical: it turns back at a fold, the hysteresis of the first-order transition), and compares
+the radii of the final state with the Maxwell construction (``stretch.coexistence``).  Run folder: ``params.json``,
+``branch.csv`` (gamma, delta_r, ...), checkpoints (``--resume``), ``profiles.npz``, ``final_state.xdmf``,
+``summary.json``, ``capillary.png``.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import numpy as np
-from scipy.optimize import brentq, minimize_scalar
-
-from ..constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, strain_energy
 from ..model import Axon
+from ..stretch import coexistence, convexity_threshold
 
-__all__ = ["stretch_energy", "stretch_tension", "stretch_stiffness", "convexity_threshold", "Coexistence", "coexistence",
-           "run_capillary"]
-
-
-def _F(lam):
-    lam = np.asarray(lam, dtype=float)
-    zero = np.zeros_like(lam)
-    s = lam**-0.5
-    return np.array([[s, zero, zero], [zero, s, zero], [zero, zero, lam]])
-
-
-def stretch_energy(axon: Axon, lam, gamma: float | None = None):
-    """``e(lambda)``: energy per radian and unit reference length of the homogeneously stretched axon."""
-    gamma = axon.gamma if gamma is None else gamma
-    F = _F(lam)
-    metric = active_metric(axon.lambda_theta, axon.lambda_z)
-    inner = strain_energy(F, AXOPLASM_METRIC, AXOPLASM_MODULUS)
-    outer = strain_energy(F, metric, axon.mu)
-    return axon.rho**2 / 2 * inner + (1 - axon.rho**2) / 2 * outer + gamma * np.sqrt(lam)
-
-
-def stretch_tension(axon: Axon, lam, gamma: float | None = None):
-    """``e'(lambda)``, the axial force per radian of the stretched axon (closed form of the derivative)."""
-    gamma = axon.gamma if gamma is None else gamma
-    B_rr, B_tt, B_zz = active_metric(axon.lambda_theta, axon.lambda_z)
-    lam = np.asarray(lam, dtype=float)
-    inner = 0.5 * (-2.0 / lam**2 + 2.0 * lam)
-    outer = 0.5 * axon.mu * (-(B_rr + B_tt) / lam**2 + 2.0 * B_zz * lam)
-    return axon.rho**2 / 2 * inner + (1 - axon.rho**2) / 2 * outer + 0.5 * gamma / np.sqrt(lam)
-
-
-def _elastic_stiffness(axon: Axon, lam):
-    B_rr, B_tt, B_zz = active_metric(axon.lambda_theta, axon.lambda_z)
-    return axon.rho**2 / 2 * (1.0 + 2.0 / lam**3) + (1 - axon.rho**2) / 2 * axon.mu * ((B_rr + B_tt) / lam**3 + B_zz)
-
-
-def stretch_stiffness(axon: Axon, lam, gamma: float | None = None):
-    """``e''(lambda)``."""
-    gamma = axon.gamma if gamma is None else gamma
-    lam = np.asarray(lam, dtype=float)
-    return _elastic_stiffness(axon, lam) - 0.25 * gamma * lam**-1.5
-
-
-def convexity_threshold(axon: Axon) -> tuple:
-    """``(Gamma_c, lambda_c)``: the smallest tension at which ``e`` loses convexity, and where (``sqrt(32)``, ``2^(1/3)`` homogeneous)."""
-    f = lambda x: 4.0 * math.exp(1.5 * x) * float(_elastic_stiffness(axon, math.exp(x)))  # noqa: E731
-    res = minimize_scalar(f, bounds=(-3.0, 3.0), method="bounded", options={"xatol": 1e-12})
-    return float(res.fun), float(math.exp(res.x))
-
-
-@dataclass(frozen=True)
-class Coexistence:
-    """The two phases of the Maxwell construction at ``gamma`` (stretches, radii, axial force, thick fraction at mean stretch 1)."""
-
-    gamma: float
-    lambda_thick: float
-    lambda_thin: float
-    tension: float
-    radius_bulge: float
-    radius_neck: float
-    thick_fraction: float | None  # None: a mean stretch 1 lies outside the binodal (the straight axon is stable)
-
-    def to_dict(self):
-        return asdict(self)
-
-
-def coexistence(axon: Axon, gamma: float | None = None) -> Coexistence | None:
-    """The common tangent of ``e(lambda)`` at ``gamma`` (default the axon's), or ``None`` if ``e`` is convex.
-
-    Spinodal points ``s1 < s2`` (``e'' = 0``, Brent on each side of the minimum of ``lambda^(3/2) e''``),
-    then the axial force ``T`` in ``(e'(s2), e'(s1))`` at which the outer roots ``a(T) < s1``,
-    ``b(T) > s2`` of ``e' = T`` bound equal areas, ``e(b) - e(a) = T (b - a)`` (Brent on ``T``).
-    """
-    gamma = axon.gamma if gamma is None else gamma
-    g_c, lam_c = convexity_threshold(axon)
-    if gamma <= g_c:
-        return None
-    x = lambda lam: math.log(lam)  # noqa: E731
-    ess = lambda t: float(stretch_stiffness(axon, math.exp(t), gamma))  # noqa: E731
-    s1 = math.exp(brentq(ess, x(lam_c) - 12.0, x(lam_c), xtol=1e-15))
-    s2 = math.exp(brentq(ess, x(lam_c), x(lam_c) + 12.0, xtol=1e-15))
-    tension = lambda lam: float(stretch_tension(axon, lam, gamma))  # noqa: E731
-
-    def outer_roots(T):
-        a = math.exp(brentq(lambda t: tension(math.exp(t)) - T, x(s1) - 20.0, x(s1), xtol=1e-15))
-        b = math.exp(brentq(lambda t: tension(math.exp(t)) - T, x(s2), x(s2) + 20.0, xtol=1e-15))
-        return a, b
-
-    def area(T):
-        a, b = outer_roots(T)
-        return float(stretch_energy(axon, b, gamma) - stretch_energy(axon, a, gamma)) - T * (b - a)
-
-    lo, hi = tension(s2), tension(s1)
-    eps = 1e-12 * (hi - lo)
-    T = brentq(area, lo + eps, hi - eps, xtol=1e-15 * max(1.0, abs(hi)), rtol=1e-15)
-    a, b = outer_roots(T)
-    f = (b - 1.0) / (b - a)
-    return Coexistence(gamma, a, b, T, a**-0.5, b**-0.5, f if 0.0 < f < 1.0 else None)
-
-
-def _check(length, gamma_stop, ds):
-    if not (math.isfinite(length) and length > 0):
-        raise ValueError(f"length must be a finite number > 0 (units of Ro), got {length!r}")
-    if not (math.isfinite(gamma_stop) and gamma_stop > 0):
-        raise ValueError(f"gamma-max must be a finite number > 0, got {gamma_stop!r}")
-    if not 1e-4 <= ds <= 10.0:
-        raise ValueError(f"ds must be in [1e-4, 10], got {ds:g}")
+__all__ = ["run_capillary"]
 
 
 def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start: float | None = None, h: float = 0.2,
-                  ds: float = 0.05, resume: bool = False, progress=None, comm=None) -> dict:
-    """Continue a tethered axon of ``length`` (units of Ro) in ``Gamma`` up to ``gamma_stop`` (the axon's ``mu`` fixed).
+                  ds: float = 0.05, resume: bool = False, progress=None, comm=None, figures: bool = False) -> dict:
+    """Continue a tethered axon of ``length`` in ``Gamma`` up to ``gamma_stop`` (the axon's ``mu`` fixed).
 
-    Starts at ``gamma_start`` (default 0.9 x the linear onset), pseudo-arclength with branch
-    switching at the first bifurcation.  Returns the summary (also ``summary.json``): the FEM
-    onset and the linear one, the fold (hysteresis), the radii of the last state against the
-    Maxwell construction at its ``Gamma``.
+    Parameters
+    ----------
+    axon : Axon
+        With its stiffness ratio ``mu`` (its ``gamma`` is the continued parameter: ignored).
+    out : path
+        The run folder (``runfolder``).
+    length : float
+        The axon's length in Ro (sliding ends).
+    gamma_stop, gamma_start : float
+        The end and the start of the continuation in ``Gamma = gamma/(mu_i Ro)``; the start defaults to 0.9 x the
+        linear onset ``min_n Gamma(n pi / L)``.
+    h, ds : float
+        The mesh size (Ro) and the largest arclength step.
+    figures : bool
+        Also ``capillary.png`` and ``.pdf`` in the folder (their paths under ``figures``).
+
+    Returns
+    -------
+    dict
+        The summary (also ``summary.json``): ``onset_gamma`` (the located bifurcation) and ``linear_onset_gamma``,
+        ``fold_gamma`` (the hysteresis), ``radius_bulge`` / ``radius_neck`` of the last state and their errors against
+        the Maxwell construction at its ``Gamma`` (``maxwell``), ``convexity_threshold``, ``error``.
     """
-    from importlib.metadata import version
-
     from mpi4py import MPI
 
     from ..continuation import Settings
@@ -163,15 +52,14 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
     from ..fem.forms import Discretisation
     from ..fem.geometry import Domain
     from ..fem.problem import AxonProblem
-    from ..io import write_json
     from ..linear.critical import tethered_threshold
-    from .postbuckle import check_resume, continue_with_profiles, resumed_cortex_cells
+    from ..runfolder import RunFolder, check_run_options
 
     if axon.mu is None:
         raise ValueError("the capillary run continues in gamma at a fixed stiffness ratio: give mu (--mu)")
-    _check(length, gamma_stop, ds)
+    check_run_options(ds, length=length, gamma_max=gamma_stop)
     comm = MPI.COMM_WORLD if comm is None else comm
-    out = Path(out)
+    out, folder = Path(out), RunFolder(out, comm)
     lin, n = tethered_threshold(axon.replace(gamma=0.0), length, "gamma")
     if gamma_start is None:
         if lin is None:
@@ -179,21 +67,17 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
         gamma_start = 0.9 * lin
     if not gamma_stop > gamma_start:
         raise ValueError(f"gamma-max ({gamma_stop:g}) must exceed the start of the continuation ({gamma_start:g})")
-    cells = resumed_cortex_cells(out / "params.json", resume, Discretisation(h=h).cortex_cells)
-    disc = Discretisation(h=h, imperfection=0.0, cortex_cells=cells)
-    problem = AxonProblem(axon.replace(gamma=gamma_start), Domain.tethered(length), disc, comm=comm, parameter="gamma")
+    disc = Discretisation(h=h, imperfection=0.0, cortex_cells=folder.mesh_rule(resume, Discretisation(h=h).cortex_cells))
     params = {**axon.parameters(include_mu=True), "length": length, "h": h, "cortex_cells": disc.cortex_cells,
               "gamma_start": gamma_start, "gamma_max": gamma_stop}
-    params_file = out / "params.json"
-    if resume and params_file.exists():
-        check_resume(params_file, params, defaults={"cortex_cells": 2})
-    if comm.rank == 0:
-        versions = {name: version(name) for name in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
-        write_json(params_file, {"parameters": params, "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})
+    if resume:
+        folder.check_resume(params, {"cortex_cells": 2})
+    problem = AxonProblem(axon.replace(gamma=gamma_start), Domain.tethered(length), disc, comm=comm, parameter="gamma")
+    folder.write_parameters(params, problem.dofs)
     Correctors(problem, problem.parameter, NewtonSettings()).natural(gamma_start)
     settings = Settings(start=gamma_start, stop=gamma_stop, ds=ds, ds_max=2 * ds, method="arclength", switch_amplitude=0.05,
                         max_points=1000)
-    branch, error = continue_with_profiles(problem, settings, out, resume, comm, progress)
+    branch, error = folder.follow(problem, settings, resume, progress)
     rows = branch.points
     folds = [e.value for e in branch.events if e.kind == "fold" and e.located]
     final = problem.curve("outer") if rows else None
@@ -216,6 +100,21 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
         summary["radius_neck_error"] = radii[1] / phases.radius_neck - 1
     if rows:
         problem.write_xdmf(out / "final_state.xdmf", g_last)
-    if comm.rank == 0:
-        write_json(out / "summary.json", summary)
+    folder.write_summary(summary)
+    if figures and rows and comm.rank == 0:
+        summary["figures"] = [str(f) for f in capillary_figure(out, out / "capillary")]
     return summary
+
+
+def capillary_figure(run_dir, stem) -> list:
+    """The figure of a capillary run folder (``plotting.capillary``) as ``<stem>.png`` and ``.pdf``."""
+    import matplotlib.pyplot as plt
+
+    from ..io import save_figure
+    from ..plotting.capillary import plot_capillary
+    from ..runfolder import RunFolder
+
+    fig = plot_capillary(RunFolder(run_dir).load())
+    files = [save_figure(fig, Path(f"{stem}.{ext}")) for ext in ("png", "pdf")]
+    plt.close(fig)
+    return files

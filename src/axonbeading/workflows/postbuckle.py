@@ -11,25 +11,21 @@ process; the Bloch analysis reads it), ``state_mu<MU>.xdmf`` and
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
-from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
 
-from ..continuation import ContinuationError, Settings, checkpointed_rows, continuation
+from ..continuation import Settings, checkpointed_rows
 from ..fem.forms import Discretisation
 from ..fem.geometry import Domain
 from ..fem.problem import AxonProblem
-from ..io import AppendableArray, save_npz, write_json
 from ..linear import critical_point, marginal_mu
 from ..model import Axon, Mode
-
+from ..runfolder import RunFolder, check_run_options
 from .onset import fem_onset
 
-__all__ = ["run_postbuckle", "onset_from_branch", "Profiles", "States", "read_states", "continue_with_profiles", "check_resume",
-           "resumed_cortex_cells", "delta_r_at"]
+__all__ = ["run_postbuckle", "onset_from_branch", "delta_r_at", "postbuckle_figures"]
 
 
 def delta_r_at(mu, delta_r, at: float) -> float:
@@ -51,7 +47,7 @@ def delta_r_at(mu, delta_r, at: float) -> float:
     return float(PchipInterpolator(s, d)(math.log(at)))
 
 
-def _finite(value) -> bool:
+def _is_number(value) -> bool:
     try:
         return math.isfinite(float(value))
     except (TypeError, ValueError):
@@ -64,7 +60,7 @@ def onset_from_branch(rows, bifurcations) -> float | None:
     refined by a parabola in ``log mu``; None if the smallest eigenvalue has no pronounced dip."""
     if bifurcations:
         return float(bifurcations[0])
-    rows = [r for r in rows if _finite(r["min_eigenvalue"])]  # the points with eigenvalues (eigenvalue_every)
+    rows = [r for r in rows if _is_number(r["min_eigenvalue"])]  # the points with eigenvalues (eigenvalue_every)
     ev = np.array([r["min_eigenvalue"] for r in rows], dtype=float)
     if len(ev) < 3:
         return None
@@ -76,157 +72,53 @@ def onset_from_branch(rows, bifurcations) -> float | None:
     return float(math.exp(-c[1] / (2 * c[0]))) if c[0] > 0 else float(rows[i]["mu"])
 
 
-class Profiles:
-    """Deformed outer surface and interface at every accepted point.
-
-    Appended to ``profiles.npy`` (one record ``[value, outer, interface]`` per point, O(1) each) and
-    exported to ``profiles.npz`` (``name`` (the continued parameter, ``mu`` by default), ``outer``,
-    ``interface``) by ``export``.  Appended before
-    the point's checkpoint, so after a crash the store may hold one point more than the
-    checkpoint: a resume keeps the first ``keep`` (the checkpointed points)."""
-
-    def __init__(self, out: Path, n_outer: int, n_interface: int, rank: int, keep: int = 0, name: str = "mu"):
-        self.out, self.rank, self.n, self.name = Path(out), rank, (n_outer, n_interface), name
-        self.store = None
-        if rank == 0:
-            path = self.out / "profiles.npy"
-            if not keep:
-                path.unlink(missing_ok=True)
-            self.store = AppendableArray(path, (1 + 2 * (n_outer + n_interface),))
-            self.store.truncate(keep)
-
-    def add(self, mu, outer, interface) -> None:
-        if self.store is not None:
-            self.store.append(np.concatenate([[mu], outer.ravel(), interface.ravel()]))
-
-    def export(self) -> None:
-        """Write ``profiles.npz`` from the store."""
-        if self.store is None:
-            return
-        rec = self.store.read()
-        n_o, n_i = self.n
-        save_npz(self.out / "profiles.npz", **{self.name: rec[:, 0]}, outer=rec[:, 1:1 + 2 * n_o].reshape(-1, n_o, 2),
-                 interface=rec[:, 1 + 2 * n_o:].reshape(-1, n_i, 2))
-
-
-class States:
-    """The full state at every accepted point, ``states.npy`` (one record ``[value, w...]`` per point, append-only;
-    periodic cells on one process only: under MPI the state is distributed, and a tethered axon has no Bloch
-    analysis).  The Bloch analysis of a run's states reads it (``read_states``); a resume keeps the first ``keep``
-    records, as ``Profiles``."""
-
-    FILE = "states.npy"
-
-    def __init__(self, out: Path, size: int, comm, keep: int = 0, store: bool = True):
-        self.store = None
-        if comm.size == 1 and store:
-            path = Path(out) / self.FILE
-            if not keep:
-                path.unlink(missing_ok=True)
-            self.store = AppendableArray(path, (1 + size,))
-            self.store.truncate(keep)
-
-    def add(self, value, state) -> None:
-        if self.store is not None:
-            self.store.append(np.concatenate([[value], state]))
-
-
-def read_states(out) -> tuple:
-    """``(values, states)`` of a run folder's ``states.npy`` (``ValueError`` if the run stored none)."""
-    path = Path(out) / States.FILE
-    if not path.exists():
-        raise ValueError(f"{out} has no stored states ({States.FILE}): runs before issue 11 and MPI runs have none; "
-                         "run postbuckle again (one process) or leave out --run")
-    rec = np.load(path, mmap_mode="r")
-    return np.array(rec[:, 0]), rec[:, 1:]
-
-
-def continue_with_profiles(problem, settings: Settings, out: Path, resume: bool, comm, progress=None, extra=None):
-    """Run the engine on ``problem`` into ``out``, recording the surfaces at every point (``Profiles``, keyed by the
-    continued parameter) and the states (``States``); ``extra(row)`` runs at each point before ``progress(row)``.
-    Returns ``(branch, error)``: a ``ContinuationError`` is kept as its message with the points accepted so far."""
-    name = problem.parameter.name
-    done = checkpointed_rows(out, comm.rank) if resume else []
-    outer, inner = problem.curve("outer"), problem.curve("interface")
-    profiles = Profiles(out, len(outer), len(inner), comm.rank, keep=len(done), name=name)
-    states = States(out, problem.get_state().size, comm, keep=len(done), store=problem.domain.periodic)  # Bloch: cells only
-
-    def on_point(row):
-        profiles.add(row[name], problem.curve("outer"), problem.curve("interface"))
-        states.add(row[name], problem.get_state())
-        if extra is not None:
-            extra(row)
-        if progress is not None:
-            progress(row)
-
-    error = None
-    try:
-        branch = continuation(problem, settings, out, resume=resume, rank=comm.rank, columns=problem.columns, progress=on_point)
-    except ContinuationError as exc:
-        error, branch = str(exc), exc.branch
-    profiles.export()
-    return branch, error
-
-
-def resumed_cortex_cells(params_file: Path, resume: bool, default: int) -> int:
-    """The mesh rule of a run being resumed (cells across the cortex; 2 for runs before issue 11, which had no
-    ``cortex_cells``), else ``default``: a resume continues on the run's own mesh."""
-    if resume and Path(params_file).exists():
-        return int(json.loads(Path(params_file).read_text())["parameters"].get("cortex_cells", 2))
-    return default
-
-
-def check_resume(params_file: Path, mine: dict, defaults: dict | None = None) -> dict:
-    """The saved parameters of a run folder; ``ValueError`` (one line) if a resume would change any of ``mine``.
-    ``defaults``: values of keys that older run folders do not have."""
-    saved = {**(defaults or {}), **json.loads(params_file.read_text())["parameters"]}
-
-    def same(a, b):
-        if isinstance(a, (int, float)) and isinstance(b, (int, float)):
-            return math.isclose(a, b)
-        return a == b
-
-    diff = [key for key, v in mine.items() if key not in saved or not same(saved[key], v)]
-    if diff:
-        raise ValueError(f"--resume with parameters different from the run in {params_file.parent}: {', '.join(diff)}")
-    return saved
-
-
-def _check_resume(params_file: Path, mine: dict, k):
-    saved = check_resume(params_file, {**mine, **({} if k is None else {"k": k})}, defaults={"augmentation": 1.0, "cortex_cells": 2})
-    return saved["k"]
-
-
 def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation = Discretisation(), mu_max: float = 2000.0,
                    mu_min: float = 1.0, resume: bool = False, ds: float = 0.2, method: str = "arclength", progress=None, comm=None,
                    save_at=(), eigenvalues: bool = True, eigenvalue_every: int = 1, land_on=()) -> dict:
     """Continue one cell (wave number ``k``, default the critical ``k_cr``) from mu = 1 to ``mu_max``; returns the
     summary dict (also in ``summary.json``).
 
-    ``mu_min``: the linear threshold is the smallest neutral mu above it (``linear``).  ``save_at``:
-    values of mu at which the fields are written to ``state_mu<value>.xdmf`` (at the first accepted
-    point at or beyond each value); the final state is always in ``final_state.xdmf``.  ``eigenvalues=False``: no
-    stability along the branch (the ``stable`` and eigenvalue columns stay empty; for the plain P2/P0 formulation,
-    ``disc.augmentation = 0``, whose spurious negative modes past the onset would be taken for events);
-    ``eigenvalue_every``: the smallest eigenvalues at every this-many-th point only (the inertia at every point; events
-    are located with the eigenvalues), ``Settings.eigenvalue_every``.  ``land_on``: values of mu the branch has a
-    point at (``Settings.land_on``), so that ``delta_r_at`` reads them exactly rather than between points.
+    Parameters
+    ----------
+    axon : Axon
+        The axon (its ``mu`` is the continued parameter: ignored).
+    out : path
+        The run folder (``runfolder``).
+    k : float, optional
+        The wave number of the cell (units 1/Ro; the cell is ``2 pi / k`` long); default ``k_cr`` above ``mu_min``.
+    disc : Discretisation
+        Mesh size ``h`` (Ro), imperfection, augmentation, cells across the cortex.
+    mu_max : float
+        The end of the continuation (> 1).
+    save_at : sequence of float
+        Values of mu at which the fields are written to ``state_mu<value>.xdmf`` (at the first accepted point at or
+        beyond each value); the final state is always in ``final_state.xdmf``.
+    eigenvalues, eigenvalue_every : bool, int
+        ``eigenvalues=False``: no stability along the branch (the ``stable`` and eigenvalue columns stay empty; for
+        the plain P2/P0 formulation, ``disc.augmentation = 0``, whose spurious negative modes past the onset would be
+        taken for events); ``eigenvalue_every``: the smallest eigenvalues at every this-many-th point only (the
+        inertia at every point; ``Settings.eigenvalue_every``).
+    land_on : sequence of float
+        Values of mu the branch has a point at (``Settings.land_on``), so that ``delta_r_at`` reads them exactly.
+
+    Returns
+    -------
+    dict
+        ``onset_mu`` (the perfect axon's FEM onset at ``k``), ``linear_mu`` (the linear ``mu(k)``),
+        ``relative_difference``, ``points``, ``dofs``, ``mu_reached``, ``delta_r_final``, ``error`` (None, or why the
+        continuation stopped), ...
     """
     from mpi4py import MPI
 
-    if not mu_max > 1.0:
-        raise ValueError(f"mu-max must be > 1 (the continuation starts at mu = 1), got {mu_max:g}")
-    if not 1e-4 <= ds <= 10.0:
-        raise ValueError(f"ds must be in [1e-4, 10] (the smallest step is 1e-4), got {ds:g}")
+    check_run_options(ds, mu_max=mu_max)
     comm = MPI.COMM_WORLD if comm is None else comm
     out = Path(out)
-    params_file = out / "params.json"
+    folder = RunFolder(out, comm)
+    disc = dataclasses.replace(disc, cortex_cells=folder.mesh_rule(resume, disc.cortex_cells))
     mine = {**axon.parameters(), "h": disc.h, "imperfection": disc.imperfection, "augmentation": disc.augmentation,
             "cortex_cells": disc.cortex_cells, "mu_max": mu_max}
-    disc = dataclasses.replace(disc, cortex_cells=resumed_cortex_cells(params_file, resume, disc.cortex_cells))
-    mine["cortex_cells"] = disc.cortex_cells
-    if resume and params_file.exists():
-        k = _check_resume(params_file, mine, k)
+    if resume:
+        k = folder.check_resume({**mine, **({} if k is None else {"k": k})}, {"augmentation": 1.0, "cortex_cells": 2}).get("k", k)
     if k is None:
         cp = critical_point(axon, mu_min=mu_min)
         if cp.k_cr is None:
@@ -234,10 +126,7 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         k = cp.k_cr
     mode = Mode(k)
     problem = AxonProblem(axon, Domain.cell(mode), disc, comm=comm)
-    if comm.rank == 0:
-        versions = {name: version(name) for name in ("axonbeading", "dolfinx-solver-real", "numpy", "scipy")}
-        write_json(params_file, {"parameters": {**mine, "k": k, "mu_min": mu_min, "length": problem.domain.length},
-                                 "dofs": problem.dofs, "mpi_processes": comm.size, "versions": versions})
+    folder.write_parameters({**mine, "k": k, "mu_min": mu_min, "length": problem.domain.length}, problem.dofs)
     settings = Settings(start=1.0, stop=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5, eigenvalues=eigenvalues,
                         eigenvalue_every=eigenvalue_every, land_on=tuple(float(v) for v in land_on),
                         switch_amplitude=2e-2 if disc.imperfection == 0 and eigenvalues else 0.0)
@@ -249,7 +138,7 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         while pending and row["mu"] >= pending[0] * (1 - 1e-9):
             problem.write_xdmf(out / f"state_mu{pending.pop(0):g}.xdmf", row["mu"])
 
-    branch, error = continue_with_profiles(problem, settings, out, resume, comm, progress, save_fields)
+    branch, error = folder.follow(problem, settings, resume, progress, save_fields)
     rows = branch.points
     linear = marginal_mu(axon, mode, mu_min)
     onset = onset_from_branch(rows, branch.bifurcations)
@@ -260,7 +149,8 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         onset = fem_onset(axon, mode, disc, out / "onset_check", linear=linear, comm=comm, resume=resume)
     summary = {
         **axon.parameters(), "k": k, "h": disc.h, "imperfection": disc.imperfection, "augmentation": disc.augmentation,
-        "cortex_cells": disc.cortex_cells, "onset_mu": onset, "onset_mu_imperfect_branch": onset_dip, "linear_mu": linear if np.isfinite(linear) else None,
+        "cortex_cells": disc.cortex_cells, "onset_mu": onset, "onset_mu_imperfect_branch": onset_dip,
+        "linear_mu": linear if np.isfinite(linear) else None,
         "relative_difference": (onset / linear - 1) if onset and np.isfinite(linear) else None,
         "points": len(rows), "dofs": problem.dofs, "mu_reached": rows[-1]["mu"] if rows else None,
         "delta_r_final": rows[-1]["delta_r"] if rows else None,
@@ -268,7 +158,29 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     }
     if rows:
         problem.write_xdmf(out / "final_state.xdmf", rows[-1]["mu"])
-    if comm.rank == 0:
-        write_json(out / "summary.json", summary)
+    folder.write_summary(summary)
     return summary
 
+
+def postbuckle_figures(runs, out, frames: int = 60) -> tuple:
+    """Figs. 5-8 (PNG and PDF) and one GIF animation per run (``frames`` frames) into ``out`` from ``postbuckle`` run
+    folders ``runs`` (``ValueError`` naming a folder that cannot be read); returns the paths and the runs read
+    (``runfolder.Run``)."""
+    import matplotlib.pyplot as plt
+
+    from ..io import save_animation, save_figure
+    from ..plotting.postbuckling import animation, figures
+
+    loaded = []
+    for path in runs:
+        try:
+            loaded.append(RunFolder(path).load())
+        except (OSError, KeyError, ValueError, StopIteration) as exc:
+            raise ValueError(f"{path} is not a readable postbuckle run folder ({exc.__class__.__name__}: {exc})") from None
+    out = Path(out)
+    files = []
+    for stem, fig in figures(loaded).items():
+        files += [save_figure(fig, out / f"{stem}.{ext}") for ext in ("png", "pdf")]
+        plt.close(fig)
+    files += [save_animation(animation(run, frames=frames), out / f"animation_rho{run.summary['rho']:g}.gif") for run in loaded]
+    return files, loaded

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .. import paper
 from ..io import atomic_write_text
+from ..parameters import DEFAULT_H
 
 __all__ = ["Check", "checks", "write_report", "markdown_table", "html_document"]
 
@@ -170,7 +171,7 @@ def _markdown(plan, results, timings, versions) -> str:
         md += ["## Post-buckling by finite elements (Figs. 5 - 8)", "",
                f"DOLFINx, P2 displacement / P0 pressure, structured mesh h = {plan.h:g} ("
                + ("the paper's mesh" if plan.h == paper.PAPER_H else
-                  ("this package's default mesh" if plan.h == paper.DEFAULT_H else "not the default mesh")
+                  ("this package's default mesh" if plan.h == DEFAULT_H else "not the default mesh")
                   + f"; the paper's is h = {paper.PAPER_H:g}")
                + "; its discretisation error: the section below), imperfection 2.5e-5, one "
                "wavelength 2 pi/k_cr, periodic in Z, pseudo-arclength continuation in log mu; stability of every state from "

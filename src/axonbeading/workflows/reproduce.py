@@ -25,6 +25,8 @@ from ..continuation import has_checkpoint
 from ..io import save_figure, write_csv, write_json
 from ..linear import critical_map, critical_point, marginal_mu, printed_marginal_mu
 from ..model import Axon, Mode
+from ..parameters import DEFAULT_H
+from ..runfolder import RunFolder
 from .figures import azimuthal_k, azimuthal_roots, azimuthal_stem, marginal_panels, mode_figures
 
 __all__ = ["Plan", "QUICK", "FULL", "reproduce", "software_versions"]
@@ -53,10 +55,11 @@ class Plan:
     error_augmentations: tuple = (1.0,)  # ... its formulations (1: this package's augmented term; 0: the paper's plain P2/P0) ...
     error_mus: tuple = (700.0, 2000.0)  # ... and where it reads Delta r
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
+    frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
 
 
-QUICK = Plan("quick", h=paper.DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
+QUICK = Plan("quick", h=DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
              azimuthal_points=40, expected_minutes=4.5)
 FULL = Plan("full", h=paper.PAPER_H, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
@@ -178,7 +181,6 @@ def step_azimuthal(plan: Plan, out: Path, progress) -> dict:
 def step_postbuckle(plan: Plan, out: Path, progress, rho: float) -> dict:
     """One FEM continuation mu = 1 -> mu_max at k_cr (resumes an interrupted run)."""
     from ..fem.forms import Discretisation
-    from ..plotting.postbuckling import read_branch
     from .postbuckle import run_postbuckle
 
     run_dir = out / "runs" / f"rho{rho:g}"
@@ -186,12 +188,13 @@ def step_postbuckle(plan: Plan, out: Path, progress, rho: float) -> dict:
                              resume=has_checkpoint(run_dir), save_at=plan.save_at, progress=progress, land_on=plan.error_mus)
     if summary["error"]:
         raise RuntimeError(summary["error"])
-    branch = read_branch(run_dir / "branch.csv")
+    folder = RunFolder(run_dir)
+    branch = folder.columns()
     below = branch["mu"] < 0.9 * summary["linear_mu"]
     final = {key: float(branch[key][-1]) for key in ("mu", "delta_r", "energy_ratio", "cortex_bulge", "cortex_neck")}
     return {"summary": summary, "final": final, "stable_all": bool(np.all(branch["stable"])),
             "energy_error_below_onset": float(np.max(np.abs(branch["energy_ratio"][below] - 1))) if below.any() else None,
-            "dofs": json.loads((run_dir / "params.json").read_text())["dofs"],
+            "dofs": folder.dofs(),
             "run_dir": str(run_dir.relative_to(out))}
 
 
@@ -214,7 +217,6 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
     then follows (Delta r ~ 2e-4 at mu = 2000 on every mesh tried).  Where such a run stops (Newton fails on the
     plain branch) the point reached is recorded and the values beyond it are missing."""
     from ..fem.forms import Discretisation
-    from ..plotting.postbuckling import read_branch
     from .postbuckle import delta_r_at, run_postbuckle
 
     rows = []
@@ -222,7 +224,7 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
         for h in plan.error_hs:
             if c == 1.0 and h == plan.h and plan.error_rho in paper.FIGURE_RHOS and max(plan.error_mus) <= plan.mu_max:
                 run_dir = out / "runs" / f"rho{plan.error_rho:g}"  # done by step_postbuckle, same parameters
-                summary = json.loads((run_dir / "summary.json").read_text())
+                summary = RunFolder(run_dir).summary()
             else:
                 run_dir = out / "runs" / "discretisation" / f"h{h:g}_c{c:g}"
                 summary = run_postbuckle(paper.fem_axon(plan.error_rho), run_dir, disc=Discretisation(h=h, augmentation=c),
@@ -230,7 +232,7 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
                                          ds=0.2 if c > 0 else plan.plain_ds, land_on=plan.error_mus)
                 if summary["error"] and c > 0:
                     raise RuntimeError(summary["error"])
-            branch = read_branch(run_dir / "branch.csv")
+            branch = RunFolder(run_dir).columns()
             rows.append({"h": h, "augmentation": c, "dofs": summary["dofs"], "onset_mu": summary["onset_mu"],
                          "linear_mu": summary["linear_mu"], "mu_reached": summary["mu_reached"],
                          "delta_r_reached": summary["delta_r_final"],
@@ -243,10 +245,9 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
 
 def step_figures(plan: Plan, out: Path, progress) -> dict:
     """Figs. 5-8 and the animations from the two post-buckling runs."""
-    from ..plotting.postbuckling import load_run, write_figures
+    from .postbuckle import postbuckle_figures
 
-    runs = [load_run(out / "runs" / f"rho{rho:g}") for rho in paper.FIGURE_RHOS]
-    files = write_figures(runs, out / "figures")
+    files, _ = postbuckle_figures([out / "runs" / f"rho{rho:g}" for rho in paper.FIGURE_RHOS], out / "figures", plan.frames)
     progress()
     return {"files": [str(Path(f).relative_to(out)) for f in files]}
 
@@ -257,10 +258,9 @@ def step_tension(plan: Plan, out: Path, progress) -> dict:
     from ..linear import collocation
     from ..linear.critical import parameter_map
     from ..linear.general import marginal_values
-    from ..plotting.capillary import plot_capillary
     from ..plotting.linear import plot_critical_map
     from ..units import predict
-    from .capillary import run_capillary
+    from .capillary import capillary_figure, run_capillary
 
     cyl = Axon(0.8, 1.0, mu=1.0)
     cp = critical_point(cyl, solve_for="gamma")
@@ -305,7 +305,7 @@ def step_tension(plan: Plan, out: Path, progress) -> dict:
                             resume=has_checkpoint(run_dir))
     if summary["error"]:
         raise RuntimeError(summary["error"])
-    files += _figure(plot_capillary(run_dir), out, "capillary")
+    files += [str(f.relative_to(out)) for f in capillary_figure(run_dir, out / "figures" / "capillary")]
     progress()
     return {"mora": mora, "regime_map": regime, "anisotropy": anisotropy, "physical": physical, "mu_cr_free": free.mu_cr, "rho_units": free.rho,
             "units_axon": list(UNITS_AXON),

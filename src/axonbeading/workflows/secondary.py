@@ -31,8 +31,10 @@ from ..continuation.newton import Correctors
 from ..fem.bloch import BlochProblem, replicate_state
 from ..fem.geometry import Domain
 from ..fem.problem import AxonProblem
-from ..io import write_json
+from ..io import save_animation, write_json
 from ..model import Mode
+from ..runfolder import RunFolder
+from .bloch import state_at, state_from_run
 
 __all__ = ["locate_secondary", "follow_secondary"]
 
@@ -41,16 +43,11 @@ class _Branch:
     """States of a run folder and Newton to any mu between them on the cell problem."""
 
     def __init__(self, run):
-        from .bloch import _state_from_run
-        from .postbuckle import read_states
-
         self.run = Path(run)
-        self.values, self.states = read_states(self.run)
-        self.problem = _state_from_run(self.run, float(self.values[-1]), None)
+        self.values, self.states = RunFolder(self.run).states()
+        self.problem = state_from_run(self.run, float(self.values[-1]))
 
     def at(self, mu: float) -> AxonProblem:
-        from .bloch import state_at
-
         return state_at(self.problem, self.values, self.states, mu)
 
 
@@ -88,8 +85,6 @@ def follow_secondary(run, n_cells: int, mu_star: float, out, mu_range=(300.0, 20
     switches onto the secondary branch, which leaves the window at one end; from there the secondary branch is
     followed to the end of ``mu_range`` on that side (``secondary/``: branch, profiles, ``secondary.gif``).  Returns
     the summary (also ``out/summary.json``)."""
-    from .postbuckle import continue_with_profiles
-
     out = Path(out)
     branch = _Branch(run)
     k = branch.problem.domain.k
@@ -106,22 +101,22 @@ def follow_secondary(run, n_cells: int, mu_star: float, out, mu_range=(300.0, 20
     Correctors(sup, sup.parameter, NewtonSettings()).natural(start)
     settings = Settings(start=start, stop=through, ds=ds, ds_max=ds, method="arclength", easy_iterations=5,
                         switch_amplitude=switch_amplitude)
-    first, error = continue_with_profiles(sup, settings, out / "switch", False, sup.comm, progress)
+    first, error = RunFolder(out / "switch", sup.comm).follow(sup, settings, False, progress)
     summary = {**cell.axon.parameters(), "k": k, "cells": n_cells, "theta": theta, "h": cell.disc.h, "mu_star_bloch": mu_star,
                "switch_window": [start, through], "bifurcations": first.bifurcations, "error": error, "run": str(run)}
     if first.bifurcations and first.points and error is None:
         last = first.points[-1]["mu"]
         end = mu_range[1] if last > mu_star else mu_range[0]
         settings = Settings(start=last, stop=end, ds=ds, ds_max=ds, method="arclength", easy_iterations=5)
-        second, error = continue_with_profiles(sup, settings, out / "secondary", False, sup.comm, progress)
+        second, error = RunFolder(out / "secondary", sup.comm).follow(sup, settings, False, progress)
         rows = second.points
         summary.update({"secondary_direction": "up" if end > last else "down", "points": len(rows),
                         "mu_reached": rows[-1]["mu"] if rows else None, "delta_r_final": rows[-1]["delta_r"] if rows else None,
                         "stable": [bool(r["stable"]) for r in rows], "mu": [r["mu"] for r in rows], "error": error})
         write_json(out / "secondary" / "summary.json", summary)
         if rows:
-            from ..plotting.postbuckling import animate, load_run
+            from ..plotting.postbuckling import animation
 
-            animate(load_run(out / "secondary"), out / "secondary.gif", periods=1)
+            save_animation(animation(RunFolder(out / "secondary").load(), periods=1), out / "secondary.gif")
     write_json(out / "summary.json", summary)
     return summary

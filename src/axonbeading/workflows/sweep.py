@@ -39,8 +39,8 @@ from typing import Callable
 import numpy as np
 
 from ..io import write_csv, write_json
-from ..paper import DEFAULT_H, H_MAX
-from ..model import ParameterError, check_gamma, check_lambda_a, check_m, check_mu, check_rho, check_stretch
+from ..model import Axon
+from ..parameters import PARAMETERS, ParameterError
 
 __all__ = ["TASKS", "TaskKind", "SweepSpec", "expand", "check_tasks", "run_task", "run_sweep", "read_table", "task_id", "THREAD_VARIABLES"]
 
@@ -48,69 +48,13 @@ __all__ = ["TASKS", "TaskKind", "SweepSpec", "expand", "check_tasks", "run_task"
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
-def _range(check, text):
-    """A model check (``model.check_*``) whose message also names the valid range."""
-    def conv(value):
-        try:
-            return check(value)
-        except (ParameterError, TypeError, ValueError) as exc:
-            raise ParameterError(f"{exc} (valid: {text})") from None
-    return conv
+#: Parameters that are words, not numbers.
+STRINGS = {name for name, spec in PARAMETERS.items() if spec.choices}
 
 
-def _number(name, low, high=math.inf, low_open=True):
-    """A checker of a number in ``(low, high]`` (``[low, high]`` with ``low_open=False``), the message naming both."""
-    text = f"in {'(' if low_open else '['}{low:g}, {high:g}]" if math.isfinite(high) else f"{'>' if low_open else '>='} {low:g}"
-
-    def check(value):
-        try:
-            x = float(value)
-        except (TypeError, ValueError):
-            x = math.nan
-        if not (math.isfinite(x) and (x > low if low_open else x >= low) and x <= high):
-            raise ParameterError(f"{name} must be {text}, got {value!r}")
-        return x
-    return check
-
-
-def _choice(name, options):
-    def check(value):
-        if value not in options:
-            raise ParameterError(f"{name} must be one of {', '.join(options)}, got {value!r}")
-        return value
-    return check
-
-
-def _count_check(name):
-    """A checker of a whole number >= 1."""
-
-    def check(value):
-        try:
-            x = float(value)
-        except (TypeError, ValueError):
-            x = math.nan
-        if isinstance(value, bool) or not (math.isfinite(x) and x.is_integer() and x >= 1):
-            raise ParameterError(f"{name} must be an integer >= 1, got {value!r}")
-        return int(x)
-    return check
-
-
-#: Every parameter a task can take: its check (raising ``ParameterError`` with the valid range).
-CHECKS = {
-    "rho": _range(check_rho, "rho in (0, 1)"), "lambda_a": _range(check_lambda_a, "lambda_a in (0, 1]"),
-    "lambda_theta": _range(lambda v: check_stretch(v, "lambda_theta"), "lambda_theta in (0, 1]"),
-    "lambda_z": _range(lambda v: check_stretch(v, "lambda_z"), "lambda_z in (0, 1]"),
-    "gamma": _range(check_gamma, "gamma >= 0"), "m": _range(check_m, "m an integer >= 0"),
-    "mu_min": _number("mu_min", 0, low_open=False), "k": _number("k", 0), "h": _number("h", 0, H_MAX),
-    "mu_max": _number("mu_max", 1), "imperfection": _number("imperfection", 0, low_open=False), "ds": _number("ds", 0),
-    "profile": _choice("profile", ("uniform", "front", "ramp", "lesion")),
-    "mu_healthy": _range(check_mu, "mu_healthy > 0"), "mu_damaged": _range(check_mu, "mu_damaged > 0"),
-    "front": _number("front", 0, low_open=False), "centre": _number("centre", 0, low_open=False),
-    "end": _number("end", 0, low_open=False), "width": _number("width", 0), "length": _number("length", 0),
-    "continue": _choice("continue", ("deepen", "advance")), "front_stop": _number("front_stop", 0, low_open=False),
-    "states": _count_check("states"),
-}
-STRINGS = {"profile", "continue"}  # parameters that are words, not numbers
+def check(name: str, value):
+    """A task parameter checked against its description (``parameters``): ``ParameterError`` naming it and its range."""
+    return PARAMETERS[name].check(value)
 
 
 @dataclass(frozen=True)
@@ -132,29 +76,24 @@ FEM_TASKS = ("postbuckle", "damage", "bloch")  # one per process: PETSc is not t
 _STRAIN = {"rho": REQUIRED, "lambda_a": None, "lambda_theta": None, "lambda_z": None}
 
 
-def _axon(params, mu=None):
-    from ..model import Axon
-
-    la, lt, lz = params.get("lambda_a"), params.get("lambda_theta"), params.get("lambda_z")
-    if la is None and (lt is None or lz is None):
-        raise ParameterError("the active strain needs lambda_a, or both lambda_theta and lambda_z (each in (0, 1])")
-    if la is not None and lt is not None and lz is not None:
-        raise ParameterError("give lambda_a or (lambda_theta, lambda_z), not all three")
-    return Axon(params["rho"], la, lambda_theta=lt, lambda_z=lz, gamma=params.get("gamma", 0.0), mu=mu)
+def _axon(params, mu=None) -> Axon:
+    return Axon.from_parameters(params, mu=mu)
 
 
 def _check_axon(params) -> None:
     _axon(params)
 
 
-def _check_damage(params) -> None:
+def _profile(params, length=None):
     from ..damage import DamageProfile
 
+    return DamageProfile.from_parameters(params, length)
+
+
+def _check_damage(params) -> None:
     _axon(params, params["mu_healthy"])
     if params["length"] is not None:  # else the default length needs the critical point: checked when the task runs
-        kind = params["profile"]
-        DamageProfile(params["length"], params["mu_healthy"], params["mu_damaged"], kind,
-                      position=params["centre"] if kind == "lesion" else params["front"], width=params["width"], end=params["end"])
+        _profile(params)
 
 
 def _run_critical(params, folder: Path, resume: bool, spec) -> dict:
@@ -200,15 +139,13 @@ def _run_postbuckle(params, folder: Path, resume: bool, spec) -> dict:
                                        "points", "dofs")}
     numbers["bead_spacing"] = 2 * math.pi / s["k"]
     if s["points"]:
-        from ..plotting.postbuckling import read_branch
+        from ..runfolder import RunFolder
 
-        branch = read_branch(folder / "branch.csv")
+        branch = RunFolder(folder).columns()
         numbers["stable_all"] = bool(np.all(branch["stable"]))
         for mu in spec.delta_r_at:
             numbers[f"delta_r_at_{mu:g}"] = delta_r_at(branch["mu"], branch["delta_r"], mu)
-    if s["error"]:
-        raise TaskStopped(f"continuation stopped at mu = {s['mu_reached']}: {s['error']}", numbers)
-    return numbers
+    return _reported(numbers, s["error"], f"continuation stopped at mu = {s['mu_reached']}")
 
 
 def _run_bloch(params, folder: Path, resume: bool, spec) -> dict:
@@ -232,36 +169,36 @@ def _run_bloch(params, folder: Path, resume: bool, spec) -> dict:
     for mu in BAND_AT:
         at = [r for r in rows if abs(float(r["mu"]) / mu - 1) < 1e-9]
         numbers[f"stable_at_{mu:g}"] = (str(at[0]["stable"]) == "True") if at else None
-    if res["error"]:
-        raise TaskStopped(f"the branch stopped: {res['error']}", numbers)
-    return numbers
+    return _reported(numbers, res["error"], "the branch stopped")
 
 
 def _run_damage(params, folder: Path, resume: bool, spec) -> dict:
     comm = _fem_on_this_rank()
 
-    from ..damage import DamageProfile
-    from .damage import default_length, run_damage
+    from .damage import default_length, mean_spacing, run_damage
 
-    axon = _axon(params, params["mu_healthy"])
     length = params["length"] if params["length"] is not None else default_length(_axon(params))
-    kind = params["profile"]
-    position = params["centre"] if kind == "lesion" else params["front"]
-    profile = DamageProfile(length, params["mu_healthy"], params["mu_damaged"], kind, position=position, width=params["width"],
-                            end=params["end"])
     mode = params["continue"]
     stop = params["mu_damaged"] if mode == "deepen" else params["front_stop"]
-    s = run_damage(axon, profile, folder, mode, stop, params["h"], params["ds"], resume, comm=comm)
-    spacings = s.get("bead_spacings") or []
-    k_cr = _critical_k(_axon(params))
+    s = run_damage(_axon(params, params["mu_healthy"]), _profile(params, length), folder, mode, stop, params["h"], params["ds"],
+                   resume, comm=comm)
+    spacing = mean_spacing(s)
     numbers = {"onset": s["onset"], "onset_position": s.get("onset_position"), "linear_onset": s["linear_onset"],
-               "envelope_onset": s["envelope_onset"], "n_beads": s.get("n_beads"), "length": length,
-               "mean_spacing": float(np.mean(spacings)) if spacings else None,
-               "spacing_ratio": float(np.mean(spacings)) * k_cr / (2 * math.pi) if spacings and k_cr else None,
-               "points": s["points"]}
-    if s["error"]:
-        raise TaskStopped(f"continuation stopped: {s['error']}", numbers)
+               "envelope_onset": s["envelope_onset"], "n_beads": s.get("n_beads"), "length": length, "mean_spacing": spacing,
+               "spacing_ratio": spacing * s["k_cr"] / (2 * math.pi) if spacing and s["k_cr"] else None, "points": s["points"]}
+    return _reported(numbers, s["error"], "continuation stopped")
+
+
+def _reported(numbers: dict, error, what: str) -> dict:
+    """A task's numbers, or ``TaskStopped`` carrying them if its run stopped (``error``: why)."""
+    if error:
+        raise TaskStopped(f"{what}: {error}", numbers)
     return numbers
+
+
+def _defaults(*names, **values) -> dict:
+    """Task parameters with the defaults of their descriptions (``parameters``), and ``values`` given here."""
+    return {**{name: PARAMETERS[name].default for name in names}, **values}
 
 
 def _critical_k(axon):
@@ -271,22 +208,20 @@ def _critical_k(axon):
 
 
 TASKS = {
-    "critical": TaskKind("critical", {**_STRAIN, "gamma": 0.0, "m": 0, "mu_min": 1.0},
+    "critical": TaskKind("critical", {**_STRAIN, **_defaults("gamma", "m", "mu_min")},
                          ("k_cr", "mu_cr", "wavelength", "critical_status"), _run_critical,
                          "critical point of the straight axon (linear stability)", _check_axon),
-    "postbuckle": TaskKind("postbuckle", {**_STRAIN, "gamma": 0.0, "k": None, "h": DEFAULT_H, "mu_max": 2000.0, "mu_min": 1.0,
-                                          "imperfection": 2.5e-5, "ds": 0.2},
+    "postbuckle": TaskKind("postbuckle", {**_STRAIN, **_defaults("gamma", "k", "h", "mu_max", "mu_min", "imperfection", ds=0.2)},
                            ("k", "bead_spacing", "onset_mu", "linear_mu", "relative_difference", "mu_reached", "delta_r_final",
                             "stable_all", "points", "dofs"), _run_postbuckle,
                            "finite-element post-buckling of one periodic cell, continued in mu", _check_axon),
-    "bloch": TaskKind("bloch", {**_STRAIN, "gamma": 0.0, "k": None, "h": DEFAULT_H, "mu_max": 2000.0, "states": 8},
+    "bloch": TaskKind("bloch", {**_STRAIN, **_defaults("gamma", "k", "h", "mu_max", "states")},
                       ("k", "bead_spacing", "onset_mu", "states", "first_unstable_mu", "stable_mu_min", "stable_mu_max",
                        "stable_at_1000", "stable_at_2000"), _run_bloch,
                       "one wave number of the stability balloon: the beaded branch and the Bloch stability of its states",
                       _check_axon),
-    "damage": TaskKind("damage", {**_STRAIN, "profile": "front", "mu_healthy": REQUIRED, "mu_damaged": REQUIRED, "front": None,
-                                  "centre": None, "width": None, "end": None, "length": None, "continue": "deepen",
-                                  "front_stop": 0.0, "h": DEFAULT_H, "ds": 0.1},
+    "damage": TaskKind("damage", {**_STRAIN, **_defaults("profile", "front", "centre", "width", "end", "length", "continue",
+                                                         "front_stop", "h", mu_healthy=REQUIRED, mu_damaged=REQUIRED, ds=0.1)},
                        ("onset", "onset_position", "linear_onset", "envelope_onset", "n_beads", "mean_spacing", "spacing_ratio",
                         "length", "points"), _run_damage, "a damaged stretch of a tethered axon (deepen or advance)",
                        _check_damage),
@@ -315,7 +250,7 @@ class SweepSpec:
             values = [values] if isinstance(values, (str, int, float)) else list(values)
             if not values:
                 raise ParameterError(f"{name}: the grid has no points (give start:stop:count with count >= 1, or values)")
-            grid[name] = [CHECKS[name](v) for v in values]
+            grid[name] = [check(name, v) for v in values]
             twice = sorted({_fmt(v) for v in grid[name] if sum(_fmt(w) == _fmt(v) for w in grid[name]) > 1})
             if twice:  # two tasks would share one run folder
                 raise ParameterError(f"{name}: {', '.join(twice)} given twice (to 8 digits; each task has its own folder)")
@@ -325,7 +260,7 @@ class SweepSpec:
         object.__setattr__(self, "grid", grid)
         if self.delta_r_at and self.task != "postbuckle":
             raise ParameterError("delta_r_at: only the postbuckle task reports Delta r at given mu")
-        object.__setattr__(self, "delta_r_at", tuple(sorted({CHECKS["mu_max"](v) for v in self.delta_r_at})))
+        object.__setattr__(self, "delta_r_at", tuple(sorted({check("delta_r_at", v) for v in self.delta_r_at})))
 
     @property
     def axes(self) -> list:

@@ -18,8 +18,9 @@ $(VENV)/.installed: pyproject.toml
 demo: setup
 	$(VENV)/bin/axonbeading reproduce --quick --out results
 
+# two workers on the two cores (tests sharing an expensive result stay on one: xdist groups), one BLAS thread each
 test: setup
-	$(VENV)/bin/python -m pytest -q
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 $(VENV)/bin/python -m pytest -q -n 2 --dist loadgroup
 
 bench: setup
 	$(VENV)/bin/python benchmarks/bench_linear.py

@@ -17,6 +17,9 @@ from axonbeading.linear import critical_point, marginal_mu  # noqa: E402
 from axonbeading.model import Axon, Mode  # noqa: E402
 from axonbeading.workflows.bloch import bloch_neutral_mu, cell_state, linear_bloch_neutral, straight_state  # noqa: E402
 
+pytestmark = pytest.mark.xdist_group("bloch")  # one worker: the module shares its expensive fixtures
+
+
 AXON = Axon(0.9, 0.5)
 COARSE = Discretisation(h=0.5, imperfection=0.0)
 

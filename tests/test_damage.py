@@ -146,6 +146,7 @@ def test_find_beads_on_synthetic_surfaces():
     assert b.count == b.full == 5 and np.allclose(b.necks[[0, -1]], [0.0, 60.0], atol=0.03)
 
 
+@pytest.mark.xdist_group("damage")  # on the worker that ran the README example
 def test_damage_command_json_and_beads_csv(readme_damage):
     """`axonbeading damage ... --json`: the keys scripts rely on, beads.csv beside branch.csv, the figures and the report."""
     import csv
@@ -166,6 +167,7 @@ def test_damage_command_json_and_beads_csv(readme_damage):
     assert max(int(r["point"]) for r in rows) < len(list(csv.DictReader(open(d["branch_csv"]))))
 
 
+@pytest.mark.xdist_group("damage")  # on the worker that ran the README example
 def test_a_damage_front_beads_the_damaged_side(readme_damage):
     """Deepening a tanh front (Z_f = L/2, w = 2) on a tethered axon of 4 critical wavelengths (the README example): the
     straight axon loses stability later than under a uniform damage (only half of it is damaged), and past onset the
@@ -181,6 +183,7 @@ def test_a_damage_front_beads_the_damaged_side(readme_damage):
     assert beads.delta_r.max() == pytest.approx(beads.delta_r[-1]) and beads.positions[-1] == pytest.approx(36.0, abs=0.5)
 
 
+@pytest.mark.xdist_group("damage")  # on the worker that ran the README example
 def test_the_shoulder_of_a_front_is_no_bead(readme_damage):
     """The README example at mu_d = 600: the front's shoulder (a local maximum of r near Z = 17.4, just above the healthy
     radius) is not a bead: its prominence within the axon (above the healthy stretch) is below the threshold, which the
@@ -227,6 +230,7 @@ def test_damage_shorter_than_a_wavelength_is_refused(capsys, tmp_path):
     assert code == 2 and "shorter than a critical wavelength" in capsys.readouterr().err
 
 
+@pytest.mark.xdist_group("damage")  # on the worker that ran the README example
 def test_damage_resume_keeps_the_branch_and_refuses_other_parameters(readme_damage, tmp_path, capsys):
     """A resume of a finished run gives its numbers again; another --width (the profile) or another --ds (the
     continuation settings, run.json) is refused in one line naming it."""
@@ -291,6 +295,7 @@ def _front_branch(tmp, amplitude=0.02, sign=1):
     return branch, find_beads(outer[:, 0], outer[:, 1])
 
 
+@pytest.mark.xdist_group("damage")  # on the worker that ran the README example
 def test_the_beads_do_not_depend_on_the_switch_but_on_its_side(readme_damage, tmp_path):
     """The run carries no imperfection; it switches at the located onset along the critical mode.  Its details do not
     matter: another switching amplitude (0.004 against the command's 0.02) gives the same beads (positions within 1 %

@@ -17,6 +17,9 @@ from axonbeading.fem.problem import AxonProblem  # noqa: E402
 from axonbeading.linear import critical_point, marginal_mu  # noqa: E402
 from axonbeading.workflows.onset import fem_onset  # noqa: E402
 
+pytestmark = pytest.mark.xdist_group("fem")  # one worker: the module shares its expensive fixtures
+
+
 AXON = Axon(0.8, 0.5)
 
 

@@ -13,6 +13,9 @@ from axonbeading.cli import main  # noqa: E402
 from axonbeading.workflows.report import checks, write_report  # noqa: E402
 from axonbeading.workflows.reproduce import QUICK, reproduce  # noqa: E402
 
+pytestmark = pytest.mark.xdist_group("reproduce")  # one worker: the module shares its expensive fixtures
+
+
 TINY = replace(QUICK, name="tiny", h=0.15, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3), map_lambda_a=(0.4, 0.6, 3), curve_points=40,
                azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.15, 0.3), error_mus=(1000.0,), frames=6)
 

@@ -115,6 +115,7 @@ def test_postbuckle_sweep_2x2_on_two_workers_records_failures_and_matches_a_sing
     assert (out / "onset.png").exists() and (out / "delta_r_at_390.png").exists()
 
 
+@pytest.mark.xdist_group("damage")  # beside the damage tests: the README example is run once
 def test_damage_sweep_over_the_front_width_equals_the_single_runs(readme_damage, tmp_path):
     """The damage task is run_damage in a worker: the onset and the beads of a width-2 front are those of the run done
     alone (the README example, by the command line); a second width runs beside it."""

@@ -71,16 +71,113 @@ def test_the_protocol_is_what_the_problems_implement():
     assert isinstance(Pitchfork(), ContinuationProblem)
 
 
+@pytest.mark.parametrize("rule", ["bracket", "refine"])
 @pytest.mark.parametrize("method", ["natural", "arclength"])
-def test_bifurcation_located_at_the_exact_point(method, tmp_path):
-    branch = continuation(Pitchfork(), settings(method=method, locate_tol=1e-12), tmp_path)
+def test_bifurcation_located_at_the_exact_point(method, rule, tmp_path):
+    branch = continuation(Pitchfork(), settings(method=method, locate_tol=1e-12, event_location=rule), tmp_path)
     assert [e.kind for e in branch.events] == ["bifurcation"] and branch.events[0].n_unstable == (0, 1)
     assert branch.bifurcations[0] == pytest.approx(LAM_C, rel=1e-10)
     last = branch.points[-1]
     assert last["lam"] == pytest.approx(20.0) and last["stable"] is False and last["negative_eigenvalues"] == 1  # the trivial branch
-    # the stability changes only once the step is refined to ds_min: the points around the event are ds_min apart in log(lam)
     i = branch.events[0].index
-    assert math.log(branch.points[i]["lam"] / branch.points[i - 1]["lam"]) == pytest.approx(1e-4, rel=1e-6)
+    if rule == "refine":  # the stability changes only once the step is refined to ds_min: those two points are ds_min apart
+        assert math.log(branch.points[i]["lam"] / branch.points[i - 1]["lam"]) == pytest.approx(1e-4, rel=1e-6)
+    else:  # located over the whole step; the point past it is ds_min past the located value (here the arclength is log lam)
+        assert math.log(branch.points[i - 1]["lam"] / LAM_C) < -0.01
+        assert math.log(branch.points[i]["lam"] / branch.bifurcations[0]) == pytest.approx(1e-4, rel=1e-6)
+
+
+def _bratu():
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location("bratu_fold", Path(__file__).parents[1] / "docs" / "examples" / "bratu_fold.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("method", ["natural", "arclength"])
+def test_an_event_located_at_once_is_the_one_located_after_refining(method, tmp_path):
+    """The "bracket" rule (locate a change of stability over the step that shows it) and the "refine" rule (shrink that
+    step to ds_min first, the rule before issue 20) locate the same events, with fewer points: the pitchfork normal form
+    (with the switch onto its bifurcated branch) and the fold of the Bratu problem."""
+    class Counted(Pitchfork):
+        calls = {}
+
+        def stability(self):  # one per step tried (accepted or not) and per evaluation of a location
+            Counted.calls[self.rule] = Counted.calls.get(self.rule, 0) + 1
+            return super().stability()
+
+    runs = {}
+    for rule in ("bracket", "refine"):
+        kw = dict(stop=30.0, ds=0.1, ds_max=0.1, method=method, locate_tol=1e-10, event_location=rule)
+        if method == "arclength":
+            kw["switch_amplitude"] = 0.05
+        problem = Counted()
+        problem.rule = rule
+        runs[rule] = continuation(problem, settings(**kw), tmp_path / f"pitchfork_{rule}")
+    a, b = runs["bracket"], runs["refine"]
+    assert [(e.kind, e.n_unstable, e.located) for e in a.events] == [(e.kind, e.n_unstable, e.located) for e in b.events]
+    assert a.bifurcations == pytest.approx(b.bifurcations, rel=1e-10) and a.bifurcations[0] == pytest.approx(LAM_C, rel=1e-10)
+    assert len(a.points) < len(b.points) and Counted.calls["bracket"] < Counted.calls["refine"]
+    if method == "arclength":  # both on the bifurcated branch x1 = sqrt(lam/lam_c - 1) at the end
+        for r in (a.points[-1], b.points[-1]):
+            assert r["amplitude"] == pytest.approx(math.sqrt(r["lam"] / LAM_C - 1), rel=1e-10)
+        return
+    bratu = _bratu()
+    folds = {}
+    for rule in ("bracket", "refine"):
+        branch = continuation(bratu.Bratu(), Settings(start=1.0, stop=4.0, ds=0.05, ds_max=0.25, method="arclength", locate_tol=1e-10,
+                                                      event_location=rule), tmp_path / f"bratu_{rule}")
+        assert [(e.kind, e.n_unstable, e.located) for e in branch.events] == [("fold", (0, 1), True)]
+        folds[rule] = branch
+    # the same fold to rounding: at a fold the located parameter carries the residual's error divided by the small
+    # <v, dF/dlambda> (here about 1e-9 relative at the residual's rounding, 4e-11, with one polishing Newton iteration)
+    assert folds["bracket"].events[0].value == pytest.approx(folds["refine"].events[0].value, rel=1e-8)
+    assert folds["bracket"].events[0].value == pytest.approx(bratu.exact_fold(), rel=1e-6)
+    assert len(folds["bracket"].points) + 10 < len(folds["refine"].points)
+
+
+def test_a_step_that_jumps_onto_another_branch_is_refined(tmp_path):
+    """Long steps past the imperfect pitchfork's turn: a corrector lands on the unstable branch (one unstable direction,
+    the crossing eigenvalue of the other sign), but the chord between the two points crosses no zero of that eigenvalue
+    (it jumps): the "bracket" rule then refines the step as the "refine" rule does, and the stable branch is kept."""
+    for rule in ("bracket", "refine"):
+        branch = continuation(Pitchfork(eps=1e-3), settings(stop=30.0, ds=0.2, ds_max=0.2, method="arclength", event_location=rule),
+                              tmp_path / rule)
+        assert branch.events == [] and all(r["stable"] for r in branch.points)
+
+
+def test_the_contraction_step_control(tmp_path):
+    """``step_control="contraction"``: the corrector gives up as soon as it leaves its basin (``abort``), and the next
+    step follows the contraction of its first iterations: ``(target / c)^(1/3)`` times this one, within [1/4, grow]."""
+    from axonbeading.continuation.engine import _Engine
+    from axonbeading.continuation.newton import Correctors
+
+    eng = _Engine.__new__(_Engine)
+    eng.cfg = settings(contraction_target=0.2, grow=1.5)
+    assert eng._step_factor(None, 1.5) == 1.5 and eng._step_factor(1e-9, 1.5) == 1.5 and eng._step_factor(0.0, 1.5) == 1.5
+    assert eng._step_factor(0.2, 1.5) == pytest.approx(0.9) and eng._step_factor(100.0, 1.5) == 0.25
+    assert eng._step_factor(0.1, 1.5) > eng._step_factor(0.2, 1.5) > eng._step_factor(0.4, 1.5)
+    # a predictor far off the branch: without abort the damped Newton gets there, with abort it gives up at once
+    p = Pitchfork(eps=1e-3)
+    newton = Correctors(p, p.parameter, EXACT)
+    lam = math.log(20.0)
+    x1 = 0.78  # next to the extremum of x1^3 + (1 - 20/7) x1 (x1 = 0.787): the first Newton step is far too long
+    p.set_state([x1, 5.0])
+    its, _ = newton.bordered(np.array([x1, 0.1]), lam, np.array([0.0, 0.0]), 1.0, 0.0, lam)
+    assert its > 1 and newton.report["iterations"] == its
+    p.set_state([x1, 5.0])
+    with pytest.raises(ConvergenceError, match="outside its basin"):
+        newton.bordered(np.array([x1, 0.1]), lam, np.array([0.0, 0.0]), 1.0, 0.0, lam, abort=True)
+    # runs: both step controls give the exact bifurcated branch and the same event
+    for control in ("contraction", "iterations"):
+        branch = continuation(Pitchfork(), settings(stop=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05,
+                                                    locate_tol=1e-12, step_control=control), tmp_path / control)
+        assert branch.bifurcations[0] == pytest.approx(LAM_C, rel=1e-10)
+        for r in branch.points[branch.events[0].index + 1:]:
+            assert r["amplitude"] == pytest.approx(math.sqrt(r["lam"] / LAM_C - 1), rel=1e-10)
 
 
 def test_decreasing_parameter_finds_the_same_bifurcation(tmp_path):
@@ -94,7 +191,7 @@ def test_decreasing_parameter_finds_the_same_bifurcation(tmp_path):
 def test_branch_switching_follows_the_exact_bifurcated_branch(tmp_path):
     branch = continuation(Pitchfork(), settings(stop=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05,
                                                 locate_tol=1e-12), tmp_path)
-    after = [r for r in branch.points if r["lam"] > LAM_C * 1.001]
+    after = [r for r in branch.points[branch.events[0].index + 1:] if r["lam"] > LAM_C * 1.001]  # past the switch
     assert len(after) > 10 and all(r["stable"] for r in after)
     for r in after:  # the quadratic predictor and the corrector stay on x1 = sqrt(lam/lam_c - 1)
         assert r["amplitude"] == pytest.approx(math.sqrt(r["lam"] / LAM_C - 1), rel=1e-10)

@@ -9,18 +9,30 @@ a problem implementing ``protocol.ContinuationProblem`` from ``settings.start`` 
 * **arclength** steps (pseudo-arclength): the quadratic through the last three points (the
   secant after a start or a branch switch), parametrised by chord length in the norm
   ``sqrt(sum w x^2 + s^2)``, and the bordered corrector (``newton``); such a run passes folds;
-* **step control**: shrink on non-convergence, or when the number of unstable directions
-  changes over a step longer than ``ds_min`` (refine before accepting); grow after easy steps;
+* **step control** (``step_control="contraction"``): the bordered corrector gives up as soon as an
+  iteration on a fresh factorisation contracts its merit by less than ``NewtonSettings.max_contraction`` or
+  needs its line search (the predictor lies outside Newton's basin: a shorter step is cheaper than a damped
+  Newton), and the next step is sized from the worse of the corrector's first two Newton contractions ``c``:
+  ``0.9 (contraction_target / c)^(1/3)`` times this one, within ``[1/4, grow]`` (no growth after more than
+  ``easy_iterations``); a failed step shrinks by that factor too (at most ``shrink``).  ``"iterations"`` is the
+  rule before issue 20: shrink on non-convergence, grow after easy steps.  A step that overshoots ``stop`` or a
+  ``land_on`` value lands on it by a natural step from the state interpolated there;
 * **events**: a change in the number of unstable directions between two accepted points
   (the inertia if the problem knows it, else the sign of the computed eigenvalues).  The
   event is located by the Illinois method on the crossing eigenvalue, along the natural
   parameter (natural runs) or along the chord between the two points with the bordered
   corrector (arclength runs); it is a *fold* if the parameter turns there (the parameter
-  component of the tangent changes sign), else a *bifurcation*;
+  component of the tangent changes sign), else a *bifurcation*.  With ``event_location="bracket"`` a step
+  over which one direction changes and the crossing eigenvalue changes sign is located at once, over that
+  step, and the point past the event is then the branch point ``ds_min`` past the located one; a step over
+  which the count changes otherwise (by two, without a sign change, or when the location finds a jump of the
+  eigenvalue rather than a zero: the corrector jumped between branches) is shrunk to ``ds_min`` first, which
+  is the only rule of ``event_location="refine"`` (before issue 20: about 20 refinement points per event);
 * **branch switching** at a primary bifurcation (a stable branch gains one unstable direction;
   ``switch_amplitude > 0``): a bordered step from the located state along the critical
   eigenvector ``Stability.mode``, at fixed projection on it, so that Newton cannot fall back
-  onto the old branch;
+  onto the old branch (with ``step_control="contraction"`` the first step from there, a secant across the
+  corner, is no longer than the switch's own);
 * **the store** (``store``): ``branch.csv`` appended point by point, ``checkpoint_rank*.npz``
   after every point (once an event on it is handled); ``resume=True`` continues from the
   checkpoint and gives the branch of an uninterrupted run.
@@ -75,6 +87,14 @@ class Settings:
     switch_amplitude: float = 0.0  # > 0: at a bifurcation, step onto the new branch along the critical mode
     land_on: tuple = ()  # parameter values the branch must have a point at (a step that would cross one ends on it)
     newton: NewtonSettings = field(default_factory=NewtonSettings)
+    # arclength steps: "contraction" sizes the next step from the corrector's first Newton contractions (and gives up on a
+    # step as soon as the corrector leaves its basin); "iterations": grow after easy steps, keep otherwise (before issue 20)
+    step_control: str = "contraction"
+    contraction_target: float = 0.2  # the worse merit contraction (after / before) of the corrector's first two iterations, aimed at
+    # a change of the number of unstable directions over a step: "bracket" locates it at once when it is one direction and
+    # the crossing eigenvalue changes sign (else refines); "refine": the step is shrunk to ds_min first (before issue 20)
+    event_location: str = "bracket"
+    bracket_cos: float = 0.9  # "bracket" also needs the step's chord within this cosine of the secant before it
 
     def __post_init__(self):
         problems = []
@@ -86,6 +106,13 @@ class Settings:
             problems.append(f"need grow >= 1 and 0 < shrink < 1, got {self.grow:g}, {self.shrink:g}")
         if self.method not in ("natural", "arclength"):
             problems.append(f"method must be 'natural' or 'arclength', got {self.method!r}")
+        if self.step_control not in ("contraction", "iterations"):
+            problems.append(f"step_control must be 'contraction' or 'iterations', got {self.step_control!r}")
+        if self.event_location not in ("bracket", "refine"):
+            problems.append(f"event_location must be 'bracket' or 'refine', got {self.event_location!r}")
+        if not (0 < self.contraction_target < 1 and -1 <= self.bracket_cos <= 1):
+            problems.append(f"need 0 < contraction_target < 1 and -1 <= bracket_cos <= 1, got {self.contraction_target!r}, "
+                            f"{self.bracket_cos!r}")
         if self.eigenvalue_every < 1:
             problems.append(f"eigenvalue_every must be an integer >= 1, got {self.eigenvalue_every!r}")
         if self.max_points < 1 or self.locate_tol <= 0 or self.zero_tol < 0 or self.switch_amplitude < 0:
@@ -226,11 +253,16 @@ class _Engine:
         try:
             if arclength:
                 its, s_new = self._arclength_step(cur, ds)
+                contraction = self.newton.report.get("contraction")
                 bound = self._outside(s_new)
                 if bound is None:
                     bound = self._landing(cur.s, s_new)
                 if bound is not None:  # overshot a bound or a land_on value: land on it by a natural step
-                    its = self.newton.natural(self.par.from_s(bound))
+                    if cfg.step_control == "contraction":  # from the state interpolated there (not from the overshoot)
+                        p.set_state(self._interpolate(cur, p.get_state(), s_new, bound))
+                        its += self.newton.natural(self.par.from_s(bound))
+                    else:
+                        its = self.newton.natural(self.par.from_s(bound))
                     s_new = bound
             else:
                 if cur.x_prev is not None and cur.s != cur.s_prev:
@@ -238,36 +270,130 @@ class _Engine:
                 else:
                     p.set_state(cur.x)
                 its = self.newton.natural(self.par.from_s(s_new))
-            ok = True
+            ok, refine, located = True, False, None
         except ConvergenceError:
-            ok = False
+            ok, refine, located = False, False, None
         if ok and cfg.eigenvalues:
             stab = self._stability(s_new, full=len(self.rows) % cfg.eigenvalue_every == 0)
             n_new = self._count(stab)
             if n_new != cur.n_unstable and not len(stab.eigenvalues):
                 stab = self._stability(s_new)  # a change of stability: the eigenvalues, for the event's location
             if None not in (n_new, cur.n_unstable) and n_new != cur.n_unstable and ds > cfg.ds_min * 1.0001:
-                ok = False  # the stability changes over a long step: refine before accepting
+                located = None
+                if self._bracketed(cur, stab, n_new, s_new):  # locate it now; the point past it is ds_min past it
+                    located, s_new, stab = self._locate_ahead(cur, s_new, stab, n_new)
+                if located is None:
+                    ok, refine = False, True  # the stability changes over a long step: refine before accepting
         if not ok:
             if ds <= cfg.ds_min * 1.0001:
                 p.set_state(cur.x)
                 raise ContinuationError(f"no convergence at {self.par.name} = {self.par.from_s(s_new):.6g} with the smallest step "
                                         f"(ds = {cfg.ds_min:g}); {len(self.rows)} points kept in {self.store.dir}", self._branch(cur))
-            cur.ds = max(cfg.ds_min, ds * cfg.shrink)
+            factor = cfg.shrink
+            if arclength and not refine and cfg.step_control == "contraction":
+                factor = min(cfg.shrink, self._step_factor(self.newton.report.get("contraction"), cfg.shrink))
+            cur.ds = max(cfg.ds_min, ds * factor)
             p.set_state(cur.x)
             return
         x0, s0, n0 = cur.x, cur.s, cur.n_unstable
         cur.x_prev2, cur.s_prev2 = cur.x_prev, cur.s_prev
         cur.x_prev, cur.s_prev, cur.x, cur.s = cur.x, cur.s, p.get_state(), s_new
-        cur.ds = min(cfg.ds_max, uncut * cfg.grow) if its <= cfg.easy_iterations else uncut
+        if arclength and cfg.step_control == "contraction":
+            factor = self._step_factor(contraction, cfg.grow)
+            cur.ds = min(cfg.ds_max, uncut * (min(factor, 1.0) if its > cfg.easy_iterations else factor))
+        else:
+            cur.ds = min(cfg.ds_max, uncut * cfg.grow) if its <= cfg.easy_iterations else uncut
         self._accept(cur, its, ds=ds, stab=stab)
         if self.dir * (s_new - self.s_start) <= 0:
             cur.finished = True  # back at the start (after a fold)
         if cfg.eigenvalues and n0 is not None and cur.n_unstable is not None and n0 != cur.n_unstable:
             # the checkpoint is written only once the event is handled: an interrupted location
             # (or switch) is redone on resume instead of being skipped
-            self._event(cur, x0, s0, n0)
+            self._event(cur, x0, s0, n0, located)
         self._save(cur)
+
+    def _step_factor(self, contraction, default: float) -> float:
+        """The factor of the next step from the corrector's contraction ``c`` (the worse merit ratio, after / before, of its
+        first two Newton iterations; ``Correctors.report``): the predictor's error, and with it ``c``, grows like the step
+        cubed (the quadratic predictor), so the step that gives ``contraction_target`` is about ``(target / c)^(1/3)``
+        times this one (with a margin 0.9; in [1/4, grow]; 1/4 after a failed line search).  ``default`` when the
+        predictor had converged (no contraction)."""
+        if contraction is None:
+            return default
+        if contraction <= 0:
+            return self.cfg.grow
+        if not math.isfinite(contraction):
+            return 0.25
+        return min(self.cfg.grow, max(0.25, 0.9 * (self.cfg.contraction_target / contraction) ** (1.0 / 3.0)))
+
+    def _interpolate(self, cur, x_new, s_new: float, s: float):
+        """The state at ``s`` between the last point and the new one: the quadratic in ``s`` through the point before
+        them too when ``s`` is monotonic over the three, else the straight line (the corrector's start at a landing)."""
+        pts = [(cur.x, cur.s), (x_new, s_new)]
+        if cur.x_prev is not None and (cur.s - cur.s_prev) * (s_new - cur.s) > 0:
+            pts.insert(0, (cur.x_prev, cur.s_prev))
+        out = 0.0
+        for i, (xi, si) in enumerate(pts):
+            out = out + math.prod((s - sj) / (si - sj) for j, (_, sj) in enumerate(pts) if j != i) * xi
+        return out
+
+    def _bracketed(self, cur, stab: Stability, n_new: int, s_new: float) -> bool:
+        """Whether a change of the number of unstable directions over this step can be located at once (``event_location
+        = "bracket"``): one direction changes, the crossing eigenvalue has opposite signs at the two ends, and the step
+        does not turn away from the branch (its chord within ``bracket_cos`` of the secant before it)."""
+        cfg = self.cfg
+        if cfg.event_location != "bracket" or abs(n_new - cur.n_unstable) != 1:
+            return False
+        lower = min(n_new, cur.n_unstable)
+        f0, f1 = self._crossing_at_row(self.rows[-1], lower), self._crossing(stab.eigenvalues, lower)
+        if not np.isfinite(f0) and cfg.eigenvalue_every > 1:  # the point before had the inertia only
+            f0 = self._crossing_at(cur.x, cur.s, lower)
+        self._f0 = f0
+        if not (np.isfinite(f0) and np.isfinite(f1) and f0 * f1 < 0):
+            return False
+        if cur.x_prev is None:
+            return True
+        w, x_new = self.p.weights(), self.p.get_state()
+        a, b = (cur.x - cur.x_prev, cur.s - cur.s_prev), (x_new - cur.x, s_new - cur.s)
+        dot = lambda u, v: self.newton.dot(w * u[0], v[0]) + u[1] * v[1]  # noqa: E731
+        return dot(a, b) >= cfg.bracket_cos * math.sqrt(dot(a, a) * dot(b, b))
+
+    def _locate_ahead(self, cur, s1: float, stab1: Stability, n1: int):
+        """The "bracket" rule: locate the event between the last point and the new one (the current state, at ``s1``), then
+        replace the new point by the branch point ``ds_min`` past the located one (as the "refine" rule leaves it), so that
+        the branch does not run on past the event before a switch.  Returns ``(location, s, stability)`` of the point to
+        accept (the current state); ``location`` as ``_event`` takes it.  ``location`` is None when the crossing
+        eigenvalue has no zero on the chord (the location did not converge, or it closed on a jump of the eigenvalue,
+        larger than 1 % of its values at the ends: the step jumped between branches): the step is then refined."""
+        cfg, p = self.cfg, self.p
+        x1, x0, s0 = p.get_state(), cur.x, cur.s
+        lower = min(cur.n_unstable, n1)
+        f0, f1 = self._f0, self._crossing(stab1.eigenvalues, lower)
+        location = None
+        try:
+            locate = self._locate_on_chord if cfg.method == "arclength" else self._locate_natural
+            value, stab_c, converged, where = locate(x0, s0, f0, x1, s1, f1, lower)
+            f_c = self._crossing(stab_c.eigenvalues, lower) if stab_c is not None else math.nan
+            if converged and abs(f_c) <= 0.01 * max(abs(f0), abs(f1)):
+                location = {"value": value, "stab": stab_c, "located": True, "x": p.get_state()}
+                if cfg.method == "arclength":
+                    w = p.weights()
+                    chord = self._dist(w, x0, s0, x1, s1)
+                    t = where + cfg.ds_min / chord
+                    p.set_state(x0 + t * (x1 - x0))
+                    _, s_past = self.newton.bordered(x0, s0, (x1 - x0) / chord, (s1 - s0) / chord, t * chord, s0 + t * (s1 - s0))
+                else:
+                    s_past = where + self.dir * cfg.ds_min
+                    p.set_state(x0 + (x1 - x0) * ((s_past - s0) / (s1 - s0)))
+                    self.newton.natural(self.par.from_s(s_past))
+                stab_past = self._stability(s_past)
+                if self._count(stab_past) == n1:
+                    return location, s_past, stab_past
+        except ConvergenceError:
+            pass
+        p.set_state(x1)  # the point past the event could not be placed next to it: keep the new point
+        self.newton.stale = True
+        return location, s1, stab1
 
     # -- points ----------------------------------------------------------------------------
     def _count(self, stab: Stability):
@@ -331,7 +457,7 @@ class _Engine:
         if x_pred is None:
             x_pred, s_pred = cur.x + delta * tx, cur.s + delta * ts
         self.p.set_state(x_pred)
-        return self.newton.bordered(cur.x, cur.s, tx, ts, delta, s_pred)
+        return self.newton.bordered(cur.x, cur.s, tx, ts, delta, s_pred, abort=self.cfg.step_control == "contraction")
 
     # -- events ----------------------------------------------------------------------------
     @staticmethod
@@ -342,35 +468,58 @@ class _Engine:
             return math.nan
         return float(ev.min()) if lower == 0 else float(ev[np.argmin(np.abs(ev))])
 
+    def _crossing_at(self, x, s, lower: int) -> float:
+        """The crossing eigenvalue at the state ``x`` (factorised there; the current state is restored)."""
+        x_now = self.p.get_state()
+        self.p.set_state(x)
+        self.p.factorize(self.par.from_s(s))
+        f = self._crossing(self.p.stability().eigenvalues, lower)
+        self.newton.stale = True
+        self.p.set_state(x_now)
+        return f
+
     def _crossing_at_row(self, row, lower: int) -> float:
         if lower == 0:
             return float(row["min_eigenvalue"])
         return self._crossing([float(v) for v in str(row["eigenvalues"]).split()], lower)
 
-    def _event(self, cur, x0, s0, n0):
+    def _event(self, cur, x0, s0, n0, location=None):
         """Locate (and classify) the event between the last two points; switch branch at a primary bifurcation.
 
         The crossing eigenvalue must bracket a zero (finite, opposite signs) for the location; otherwise,
-        or if a corrector fails on the way, the event is recorded unlocated at the point past it."""
+        or if a corrector fails on the way, the event is recorded unlocated at the point past it.  ``location``:
+        the event was located before the point past it was accepted (``_locate_ahead``)."""
         cfg = self.cfg
         n1 = cur.n_unstable
+        if location is not None:
+            kind = "bifurcation"
+            try:
+                if cfg.method == "arclength":
+                    kind = "fold" if self._is_fold(x0, s0, cur.x, cur.s) else "bifurcation"
+            except ConvergenceError:
+                pass
+            if location["x"] is not None:
+                self.p.set_state(location["x"])
+            self._record_and_switch(cur, n0, n1, kind, location["value"], location["located"], location["stab"])
+            return
         lower = min(n0, n1)
         f0, f1 = self._crossing_at_row(self.rows[-2], lower), self._crossing_at_row(self.rows[-1], lower)
         if not np.isfinite(f0) and cfg.eigenvalue_every > 1:  # the point before had the inertia only (eigenvalue_every)
-            self.p.set_state(x0)
-            self.p.factorize(self.par.from_s(s0))
-            f0 = self._crossing(self.p.stability().eigenvalues, lower)
-            self.newton.stale = True
-            self.p.set_state(cur.x)
+            f0 = self._crossing_at(x0, s0, lower)
         kind, value, located, stab_c = "bifurcation", self.par.from_s(cur.s), False, None
         try:
             if cfg.method == "arclength":
                 kind = "fold" if self._is_fold(x0, s0, cur.x, cur.s) else "bifurcation"
             if np.isfinite(f0) and np.isfinite(f1) and f0 * f1 < 0:
                 locate = self._locate_on_chord if cfg.method == "arclength" else self._locate_natural
-                value, stab_c, located = locate(x0, s0, f0, cur.x, cur.s, f1, lower)
+                value, stab_c, located, _ = locate(x0, s0, f0, cur.x, cur.s, f1, lower)
         except ConvergenceError:
             located = False
+        self._record_and_switch(cur, n0, n1, kind, value, located, stab_c)
+
+    def _record_and_switch(self, cur, n0, n1, kind, value, located, stab_c):
+        """Record the event; at a primary bifurcation switch onto the new branch from the located state (the current one)."""
+        cfg = self.cfg
         cur.events.append({"kind": kind, "value": value, "index": len(self.rows) - 1, "n_unstable": [n0, n1], "located": located})
         # branch switching at a primary bifurcation (a stable state gains one unstable direction), along its eigenvector
         if kind == "bifurcation" and cfg.switch_amplitude > 0 and (n0, n1) == (0, 1):
@@ -386,6 +535,8 @@ class _Engine:
             cur.x_prev, cur.s_prev = x_c, self.par.to_s(value)
             cur.x_prev2 = cur.s_prev2 = None  # a corner: no quadratic predictor across it
             cur.ds = cfg.ds
+            if cfg.step_control == "contraction":  # the secant across the corner: first a step no longer than the switch's
+                cur.ds = min(cfg.ds, max(cfg.ds_min, self._dist(self.p.weights(), x_c, cur.s_prev, cur.x, cur.s)))
             self._accept(cur, 0, ds=cur.s - cur.s_prev)
         self.p.set_state(cur.x)
 
@@ -445,13 +596,13 @@ class _Engine:
             return self._crossing(stab.eigenvalues, lower), stab
 
         s, stab, converged = self._illinois(s0, f0, s1, f1, evaluate, self.cfg.locate_tol)
-        return self.par.from_s(s), stab, converged
+        return self.par.from_s(s), stab, converged, s
 
     def _locate_on_chord(self, x0, s0, f0, x1, s1, f1, lower):
         """Illinois on the crossing eigenvalue along the chord from point 0 to point 1: the state at
         fraction t solves the bordered system on the hyperplane orthogonal to the chord at distance
         ``t |chord|`` (well posed at folds and at branch points).  Returns the located parameter value,
-        the stability report there and whether the location converged."""
+        the stability report there, whether the location converged and the located fraction ``t``."""
         w = self.p.weights()
         chord = self._dist(w, x0, s0, x1, s1)
         tx, ts = (x1 - x0) / chord, (s1 - s0) / chord
@@ -459,13 +610,13 @@ class _Engine:
 
         def evaluate(t):
             self.p.set_state(x0 + t * (x1 - x0))
-            _, s = self.newton.bordered(x0, s0, tx, ts, t * chord, s0 + t * (s1 - s0))
+            _, s = self.newton.bordered(x0, s0, tx, ts, t * chord, s0 + t * (s1 - s0), polish=True)
             stab = self._stability(s)
             found["s"] = s
             return self._crossing(stab.eigenvalues, lower), stab
 
-        _, stab, converged = self._illinois(0.0, f0, 1.0, f1, evaluate, self.cfg.locate_tol / chord)
-        return self.par.from_s(found["s"]), stab, converged
+        t, stab, converged = self._illinois(0.0, f0, 1.0, f1, evaluate, self.cfg.locate_tol / chord)
+        return self.par.from_s(found["s"]), stab, converged, t
 
     def _switch(self, x_c, s_c, stab: Stability):
         """A bordered step from the located state along the critical mode ``phi``: the constraint

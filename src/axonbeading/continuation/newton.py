@@ -9,7 +9,16 @@ search (the step is halved until the residual norm, or for the bordered system t
 is solved by block elimination with one factorisation per iteration: ``J a = F``,
 ``J b = dF/ds``, ``ds = (<w tau_x, a> - N) / (tau_s - <w tau_x, b>)``, ``dx = -(a + b ds)``.
 Its iterations are chord iterations: the Jacobian is refactorised only when the merit falls
-by less than ``chord_rate`` or the line search cut the step.
+by less than ``chord_rate`` or the line search cut the step; with ``chord_finish`` only when the
+last contraction predicts that one chord iteration converges (the fresh Newton steps before keep
+the convergence quadratic: on a problem with a soft direction a stale factorisation overshoots
+along it, issue 20).
+
+A continuation step can ask the bordered corrector to give up early (``abort=True``): when an
+iteration on a fresh factorisation contracts the merit by less than ``max_contraction``, or its
+line search has to cut the step, the predictor lies outside Newton's basin and a shorter step is
+cheaper than a damped Newton.  ``Correctors.report`` keeps the contraction of the first iteration
+(``contraction``: merit after / before), which the engine's step control reads.
 """
 
 from __future__ import annotations
@@ -37,10 +46,12 @@ class NewtonSettings:
     armijo: float = 1e-4
     chord_rate: float = 0.3
     constraint_tol: float = 1e-9
+    chord_finish: bool = True  # chord iterations only when one is expected to converge (False: whenever the merit fell by chord_rate)
+    max_contraction: float = 0.5  # abort=True: give up when a fresh iteration contracts the merit by less than this
 
     def __post_init__(self):
         if not (self.atol >= 0 and self.rtol >= 0 and self.max_iterations >= 1 and self.bordered_max_iterations >= 1
-                and self.line_search_steps >= 1 and 0 < self.chord_rate < 1):
+                and self.line_search_steps >= 1 and 0 < self.chord_rate < 1 and 0 < self.max_contraction <= 1):
             raise ValueError(f"invalid Newton settings: {self}")
 
 
@@ -50,6 +61,7 @@ class Correctors:
     def __init__(self, problem, parameter, settings: NewtonSettings):
         self.problem, self.parameter, self.cfg = problem, parameter, settings
         self.stale = True
+        self.report: dict = {}  # of the last bordered solve: iterations, factorisations, first contraction
         self._scale = getattr(problem, "residual_scale", lambda value: 1.0)
         self._allreduce = getattr(problem, "allreduce", lambda x: x)
 
@@ -96,10 +108,17 @@ class Correctors:
                 return it
         raise ConvergenceError(f"Newton did not converge in {self.cfg.max_iterations} iterations (residual {rn:.3e})")
 
-    def bordered(self, x_n, s_n: float, tau_x, tau_s: float, delta: float, s_pred: float):
+    def bordered(self, x_n, s_n: float, tau_x, tau_s: float, delta: float, s_pred: float, abort: bool = False,
+                 polish: bool = False):
         """Solve ``F(x, s) = 0`` with ``<w tau_x, x - x_n> + tau_s (s - s_n) = delta`` from the current state and ``s_pred``.
 
-        Returns ``(iterations, s)``; the state is left at the solution.
+        Returns ``(iterations, s)``; the state is left at the solution.  ``abort``: raise ``ConvergenceError`` as soon
+        as an iteration on a fresh factorisation contracts the merit by less than ``max_contraction`` or needs its
+        line search (module docstring).  ``report`` holds ``iterations``, ``factorisations`` and ``contraction`` (the
+        merit after the first iteration over the merit of the predictor; None if the predictor had converged).
+        ``polish``: once converged, one more iteration on a fresh factorisation (kept if it lowers the merit), so that the
+        solution does not carry the tolerance's error: the event location, whose crossing eigenvalue is that sensitive
+        near a fold.
         """
         prob, par, cfg = self.problem, self.parameter, self.cfg
         wt = prob.weights() * tau_x
@@ -117,14 +136,35 @@ class Correctors:
 
         m, (r, N, rn) = merit(s)
         self.stale = True
+        report = self.report = {"iterations": 0, "factorisations": 0, "contraction": None, "predictor_merit": m}
+
+        def polished(it, s):
+            if not polish:
+                return it, s
+            value = par.from_s(s)
+            prob.factorize(value)
+            self.stale = False
+            a = prob.solve(r)
+            b = prob.solve(prob.parameter_derivative(value)) * par.dvalue_ds(s)
+            ds = (self.dot(wt, a) - N) / (tau_s - self.dot(wt, b))
+            x_old = prob.get_state()
+            prob.set_state(x_old - (a + ds * b))
+            if merit(s + ds)[0] <= m:
+                return it + 1, s + ds
+            prob.set_state(x_old)
+            return it, s
+
         if converged(rn, N, s):
-            return 0, s
+            return polished(0, s)
         refactor = True
         for it in range(1, cfg.bordered_max_iterations + 1):  # a retry with a fresh factorisation counts as an iteration
             value = par.from_s(s)
+            fresh = refactor
             if refactor:
                 prob.factorize(value)
                 self.stale = False
+                report["factorisations"] += 1
+            report["iterations"] = it
             a = prob.solve(r)
             b = prob.solve(prob.parameter_derivative(value)) * par.dvalue_ds(s)
             ds = (self.dot(wt, a) - N) / (tau_s - self.dot(wt, b))
@@ -136,11 +176,22 @@ class Correctors:
                     prob.set_state(x_old)
                     s, refactor = s_old, True
                     continue
+                if it <= 2:
+                    report["contraction"] = math.inf
                 raise ConvergenceError(f"arclength Newton line search failed (residual {m:.3e})")
             s = s_old + step * ds
             m_new, (r, N, rn) = result
-            refactor = m_new > cfg.chord_rate * m or step < 1.0
+            rate = m_new / m
+            if it == 1 or (it == 2 and fresh):  # Newton's first contractions (not a chord's): the predictor's distance from the basin
+                report["contraction"] = max(rate, report["contraction"] or 0.0)
+            if abort and fresh and (step < 1.0 or rate > cfg.max_contraction):
+                raise ConvergenceError(f"arclength Newton outside its basin: the merit fell from {m:.3e} to {m_new:.3e} "
+                                       f"(step {step:g}) on a fresh factorisation")
+            if cfg.chord_finish:  # a chord iteration only when, at this rate, it converges
+                refactor = step < 1.0 or rate > cfg.chord_rate or rate * m_new > cfg.atol * self._scale(par.from_s(s))
+            else:
+                refactor = m_new > cfg.chord_rate * m or step < 1.0
             m = m_new
             if converged(rn, N, s):
-                return it, s
+                return polished(it, s)
         raise ConvergenceError(f"arclength Newton did not converge in {cfg.bordered_max_iterations} iterations (residual {m:.3e})")

@@ -158,7 +158,7 @@ def test_the_contraction_step_control(tmp_path):
     eng = _Engine.__new__(_Engine)
     eng.cfg = settings(contraction_target=0.2, grow=1.5)
     assert eng._step_factor(None, 1.5) == 1.5 and eng._step_factor(1e-9, 1.5) == 1.5 and eng._step_factor(0.0, 1.5) == 1.5
-    assert eng._step_factor(0.2, 1.5) == pytest.approx(0.9) and eng._step_factor(100.0, 1.5) == 0.25
+    assert eng._step_factor(0.2, 1.5) == pytest.approx(2 ** -0.25) and eng._step_factor(100.0, 1.5) == 0.25
     assert eng._step_factor(0.1, 1.5) > eng._step_factor(0.2, 1.5) > eng._step_factor(0.4, 1.5)
     # a predictor far off the branch: without abort the damped Newton gets there, with abort it gives up at once
     p = Pitchfork(eps=1e-3)

@@ -12,7 +12,7 @@ a problem implementing ``protocol.ContinuationProblem`` from ``settings.start`` 
 * **step control** (``step_control="contraction"``): the bordered corrector gives up as soon as an
   iteration on a fresh factorisation contracts its merit by less than ``NewtonSettings.max_contraction`` or
   needs its line search (the predictor lies outside Newton's basin: a shorter step is cheaper than a damped
-  Newton), and the next step is sized from the worse of the corrector's first two Newton contractions ``c``:
+  Newton; only at the first attempt from a point, a retry runs the corrector in full), and the next step is sized from the worse of the corrector's first two Newton contractions ``c``:
   ``0.9 (contraction_target / c)^(1/3)`` times this one, within ``[1/4, grow]`` (no growth after more than
   ``easy_iterations``); a failed step shrinks by that factor too (at most ``shrink``).  ``"iterations"`` is the
   rule before issue 20: shrink on non-convergence, grow after easy steps.  A step that overshoots ``stop`` or a
@@ -180,6 +180,7 @@ class _Engine:
         self.s_start, self.s_stop = self.par.to_s(cfg.start), self.par.to_s(cfg.stop)
         self.dir = 1.0 if self.s_stop > self.s_start else -1.0
         self.rows: list[dict] = []
+        self._retry = False  # the last step from the current point failed
 
     # -- the run ---------------------------------------------------------------------------
     def run(self, resume: bool) -> Branch:
@@ -293,8 +294,10 @@ class _Engine:
             if arclength and not refine and cfg.step_control == "contraction":
                 factor = min(cfg.shrink, self._step_factor(self.newton.report.get("contraction"), cfg.shrink))
             cur.ds = max(cfg.ds_min, ds * factor)
+            self._retry = not refine
             p.set_state(cur.x)
             return
+        self._retry = False
         x0, s0, n0 = cur.x, cur.s, cur.n_unstable
         cur.x_prev2, cur.s_prev2 = cur.x_prev, cur.s_prev
         cur.x_prev, cur.s_prev, cur.x, cur.s = cur.x, cur.s, p.get_state(), s_new
@@ -316,7 +319,7 @@ class _Engine:
         """The factor of the next step from the corrector's contraction ``c`` (the worse merit ratio, after / before, of its
         first two Newton iterations; ``Correctors.report``): the predictor's error, and with it ``c``, grows like the step
         cubed (the quadratic predictor), so the step that gives ``contraction_target`` is about ``(target / c)^(1/3)``
-        times this one (with a margin 0.9; in [1/4, grow]; 1/4 after a failed line search).  ``default`` when the
+        times this one (with a margin 0.9, rounded to a quarter power of 2; in [1/4, grow]; 1/4 after a failed line search).  ``default`` when the
         predictor had converged (no contraction)."""
         if contraction is None:
             return default
@@ -324,7 +327,10 @@ class _Engine:
             return self.cfg.grow
         if not math.isfinite(contraction):
             return 0.25
-        return min(self.cfg.grow, max(0.25, 0.9 * (self.cfg.contraction_target / contraction) ** (1.0 / 3.0)))
+        factor = 0.9 * (self.cfg.contraction_target / contraction) ** (1.0 / 3.0)
+        # on a grid of quarter powers of 2: the steps do not follow the rounding of the contraction (MPI against serial)
+        factor = 2.0 ** (round(4.0 * math.log2(factor)) / 4.0)
+        return min(self.cfg.grow, max(0.25, factor))
 
     def _interpolate(self, cur, x_new, s_new: float, s: float):
         """The state at ``s`` between the last point and the new one: the quadratic in ``s`` through the point before
@@ -457,7 +463,9 @@ class _Engine:
         if x_pred is None:
             x_pred, s_pred = cur.x + delta * tx, cur.s + delta * ts
         self.p.set_state(x_pred)
-        return self.newton.bordered(cur.x, cur.s, tx, ts, delta, s_pred, abort=self.cfg.step_control == "contraction")
+        # the corrector gives up early only at the first attempt from this point: a retry (a shorter step) runs it in full
+        abort = self.cfg.step_control == "contraction" and not self._retry
+        return self.newton.bordered(cur.x, cur.s, tx, ts, delta, s_pred, abort=abort)
 
     # -- events ----------------------------------------------------------------------------
     @staticmethod

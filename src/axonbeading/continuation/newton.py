@@ -48,10 +48,14 @@ class NewtonSettings:
     constraint_tol: float = 1e-9
     chord_finish: bool = True  # chord iterations only when one is expected to converge (False: whenever the merit fell by chord_rate)
     max_contraction: float = 0.5  # abort=True: give up when a fresh iteration contracts the merit by less than this
+    second_order: bool = True  # bordered steps along the parabola of the residual's second derivative (one residual, one solve more)
+    second_order_step: float = 0.1  # the fraction of the step at which that derivative is sampled
+    second_order_ratio: float = 0.75  # the correction is used only when it is at most this fraction of the step
 
     def __post_init__(self):
         if not (self.atol >= 0 and self.rtol >= 0 and self.max_iterations >= 1 and self.bordered_max_iterations >= 1
-                and self.line_search_steps >= 1 and 0 < self.chord_rate < 1 and 0 < self.max_contraction <= 1):
+                and self.line_search_steps >= 1 and 0 < self.chord_rate < 1 and 0 < self.max_contraction <= 1
+                and 0 < self.second_order_step < 1 and self.second_order_ratio > 0):
             raise ValueError(f"invalid Newton settings: {self}")
 
 
@@ -69,12 +73,13 @@ class Correctors:
         """Global ``sum(wa * b)`` (``wa`` already weighted)."""
         return self._allreduce(float(np.dot(wa, b)))
 
-    def _line_search(self, x_old, dx, evaluate, current):
-        """Halve ``step`` until, at the state ``x_old - step dx``, ``evaluate(step) -> (merit, result)`` gives a
-        merit below ``(1 - armijo step) current``; returns ``(step, (merit, result))`` or ``(None, None)``."""
+    def _line_search(self, x_old, dx, evaluate, current, dx2=None):
+        """Halve ``step`` until, at the state ``x_old - step dx`` (``- step^2 dx2`` along a parabola), ``evaluate(step) ->
+        (merit, result)`` gives a merit below ``(1 - armijo step) current``; returns ``(step, (merit, result))`` or
+        ``(None, None)``."""
         step = 1.0
         for _ in range(self.cfg.line_search_steps):
-            self.problem.set_state(x_old - step * dx)
+            self.problem.set_state(x_old - step * dx if dx2 is None else x_old - step * dx - step * step * dx2)
             merit, result = evaluate(step)
             if np.isfinite(merit) and merit < (1.0 - self.cfg.armijo * step) * current:
                 return step, (merit, result)
@@ -107,6 +112,26 @@ class Correctors:
             if rn <= tol:
                 return it
         raise ConvergenceError(f"Newton did not converge in {self.cfg.max_iterations} iterations (residual {rn:.3e})")
+
+    def _second_order(self, x, s, dx, ds, a, b, wt, den):
+        """The second-order correction of the bordered Newton step ``(-dx, ds)`` at ``(x, s)`` ("geodesic acceleration"):
+        with ``F(x - h dx, s + h ds) = (1 - h) F + (h^2 / 2) F''`` (``F''`` the second derivative along the step), the
+        bordered system with ``-F'' / 2`` (and 0 for the linear constraint) gives ``(-dx2, ds2)``, and the step follows
+        ``(x - t dx - t^2 dx2, s + t ds + t^2 ds2)``: a curved path that a straight Newton step cannot follow (e.g. a
+        pattern sliding along a soft mode).  One residual and one solve with the same factorisation (the residual stays
+        opaque: ``J^-1 F''`` from the solves).  Returns ``(dx2, ds2)``, or ``(None, 0)`` when the correction is larger
+        than ``second_order_ratio`` times the step (the parabola is not to be trusted there)."""
+        prob, par, h = self.problem, self.parameter, self.cfg.second_order_step
+        prob.set_state(x - h * dx)
+        q = prob.residual(par.from_s(s + h * ds))
+        a2 = (prob.solve(q) - (1.0 - h) * a) / (h * h)  # J^-1 F'' / 2
+        ds2 = self.dot(wt, a2) / den
+        dx2 = a2 + ds2 * b
+        prob.set_state(x)
+        w = prob.weights()
+        if math.sqrt(self.dot(w * dx2, dx2) + ds2 * ds2) > self.cfg.second_order_ratio * math.sqrt(self.dot(w * dx, dx) + ds * ds):
+            return None, 0.0
+        return dx2, ds2
 
     def bordered(self, x_n, s_n: float, tau_x, tau_s: float, delta: float, s_pred: float, abort: bool = False,
                  polish: bool = False):
@@ -167,10 +192,14 @@ class Correctors:
             report["iterations"] = it
             a = prob.solve(r)
             b = prob.solve(prob.parameter_derivative(value)) * par.dvalue_ds(s)
-            ds = (self.dot(wt, a) - N) / (tau_s - self.dot(wt, b))
+            den = tau_s - self.dot(wt, b)
+            ds = (self.dot(wt, a) - N) / den
             dx = a + ds * b
             x_old, s_old = prob.get_state(), s
-            step, result = self._line_search(x_old, dx, lambda st: merit(s_old + st * ds), m)
+            tol = cfg.atol * self._scale(value)
+            # the parabola only far above the tolerance (its second difference would sample the residual's rounding)
+            dx2, ds2 = self._second_order(x_old, s_old, dx, ds, a, b, wt, den) if cfg.second_order and m > 1e3 * tol else (None, 0.0)
+            step, result = self._line_search(x_old, dx, lambda st: merit(s_old + st * ds + st * st * ds2), m, dx2)
             if step is None:
                 if not refactor:  # a stale factorisation: redo this iteration with a fresh one
                     prob.set_state(x_old)
@@ -179,12 +208,13 @@ class Correctors:
                 if it <= 2:
                     report["contraction"] = math.inf
                 raise ConvergenceError(f"arclength Newton line search failed (residual {m:.3e})")
-            s = s_old + step * ds
+            s = s_old + step * ds + step * step * ds2
             m_new, (r, N, rn) = result
             rate = m_new / m
-            if it == 1 or (it == 2 and fresh):  # Newton's first contractions (not a chord's): the predictor's distance from the basin
+            # Newton's first contractions (not a chord's, nor one from next to the tolerance): the distance from the basin
+            if it == 1 or (it == 2 and fresh and m > 100.0 * tol):
                 report["contraction"] = max(rate, report["contraction"] or 0.0)
-            if abort and fresh and (step < 1.0 or rate > cfg.max_contraction):
+            if abort and fresh and m > 100.0 * tol and (step < 1.0 or rate > cfg.max_contraction):
                 raise ConvergenceError(f"arclength Newton outside its basin: the merit fell from {m:.3e} to {m_new:.3e} "
                                        f"(step {step:g}) on a fresh factorisation")
             if cfg.chord_finish:  # a chord iteration only when, at this rate, it converges

@@ -20,10 +20,14 @@ targets (issue 20): 12 wavelengths in <= 12 min, <= 3.5 iterations per point, th
 ``--mpi``: the largest length again with the new engine under ``mpirun -n 2`` (the speed-up and the same branch).
 ``--convergence``: the 12-wavelength run with the new engine at 2 h and sqrt(2) h, and for each mesh against the next
 finer one the bead count and the largest shift of a bead position relative to the mean spacing (target: <= 1 %).
-``--wavelengths 2,4``: other lengths; ``--new-only``: no old runs.
+``--wavelengths 2,4``: other lengths; ``--new-only``: no old runs; ``--keep DIR``: the run folders are kept there.
 
-Run: .venv/bin/python benchmarks/bench_damage.py [h] [--wavelengths 2,4,8,12] [--mpi] [--convergence] [--old REF]
-     (the full table: about 2 h on 2 cores, most of it the old engine's 12 and 8 wavelengths)
+A run that stops early (the engine before issue 20 does at mu_d = 1768 on the 12-wavelength axon at h = 0.1: no
+convergence with the smallest step) keeps its row, with the reason; the branches are then compared at its last point
+only if the other run has one there.
+
+Run: .venv/bin/python benchmarks/bench_damage.py [h] [--wavelengths 2,4,8,12] [--mpi] [--convergence] [--old REF] [--keep DIR]
+     (the full table: about 1.5 h on 2 cores, most of it the old engine's 12 and 8 wavelengths; at h = 0.2: 20 min)
 """
 
 from __future__ import annotations
@@ -73,10 +77,14 @@ def _child(args, out: Path, engine_path: Path | None, np_: int = 1) -> dict:
     p = subprocess.run([*prefix, sys.executable, "-c", _RUNNER, *args, "--out", str(out), "--json"], capture_output=True,
                        text=True, env=env, cwd=out)
     wall = time.perf_counter() - t
-    if p.returncode:
+    summary = None
+    for line in reversed(p.stdout.strip().splitlines()):  # a continuation that stopped early still printed its summary
+        if line.startswith("{"):
+            summary = json.loads(line)
+            break
+    if p.returncode and not (summary and summary.get("error")):
         raise SystemExit(f"{' '.join(args[:1])} failed:\n{p.stderr.strip()[-3000:]}")
     peaks = [int(line.split()[1]) for line in p.stderr.splitlines() if line.startswith("PEAK_RSS_KB")]
-    summary = json.loads(p.stdout.strip().splitlines()[-1])
     with open(out / "branch.csv") as f:
         rows = list(csv.DictReader(f))
     with np.load(out / "checkpoint_rank0.npz") as d:
@@ -96,28 +104,43 @@ def one_cell(h: float, out: Path, engine_path) -> dict:
     return _child(["postbuckle", "--rho", str(RHO), "--lambda-a", str(LAMBDA_A), "--h", str(h)], out, engine_path)
 
 
-def beads_of(run: dict):
-    """The bead history of a damage run (count changes with the new beads' positions) and the final positions."""
-    from axonbeading.workflows.damage import bead_history
+def beads_of(run: dict, end: float):
+    """The bead history of a damage run up to ``mu_d = end`` (count changes with the new beads' positions) and the bead
+    positions at its point at ``end`` (None if it has none there), both by this tree's bead rule (the runs of another
+    engine may have written their summary by another)."""
+    from axonbeading.damage import bead_history, find_beads
 
-    with np.load(run["out"] / "profiles.npz") as d:
-        history = bead_history(d["mu_damaged"], d["outer"], "mu_damaged")
-    return history, np.asarray(run["summary"].get("bead_positions") or [])
+    with np.load(Path(run["out"]) / "profiles.npz") as d:
+        mu, outer = d["mu_damaged"], d["outer"]
+    keep = mu <= end * (1 + 1e-9)
+    history = bead_history(mu[keep], outer[keep], "mu_damaged")
+    at = np.flatnonzero(np.abs(mu / end - 1) <= 1e-9)
+    return history, (find_beads(outer[at[-1]][:, 0], outer[at[-1]][:, 1]).positions if at.size else None)
+
+
+def _end(run: dict) -> float:
+    with np.load(Path(run["out"]) / "profiles.npz") as d:
+        return float(d["mu_damaged"][-1])
 
 
 def compare(new: dict, old: dict) -> dict:
-    """The differences between two damage runs of the same axon: onset (relative), bead positions (Ro), sequence, events."""
+    """The differences between two damage runs of the same axon up to the end of the shorter: onset (relative), bead
+    positions there (Ro; nan when the longer run has no point there), bead sequence, events."""
     a, b = new["summary"], old["summary"]
     onset = abs(a["onset"] / b["onset"] - 1) if a.get("onset") and b.get("onset") else (0.0 if a.get("onset") == b.get("onset") else math.inf)
-    (ha, pa), (hb, pb) = beads_of(new), beads_of(old)
-    beads = float(np.abs(pa - pb).max()) if pa.size == pb.size and pa.size else (0.0 if pa.size == pb.size else math.inf)
+    end = min(_end(new), _end(old))
+    (ha, pa), (hb, pb) = beads_of(new, end), beads_of(old, end)
+    if pa is None or pb is None:
+        beads = math.nan
+    else:
+        beads = float(np.abs(pa - pb).max()) if pa.size == pb.size and pa.size else (0.0 if pa.size == pb.size else math.inf)
     counts = [(e["count_before"], e["count"]) for e in ha] == [(e["count_before"], e["count"]) for e in hb]
     new_beads = counts and all(len(x["new_beads"]) == len(y["new_beads"]) and np.allclose(x["new_beads"], y["new_beads"], atol=1e-3)
                                for x, y in zip(ha, hb))
     events = ([(e["kind"], tuple(e["n_unstable"]), e["located"]) for e in new["events"]]
               == [(e["kind"], tuple(e["n_unstable"]), e["located"]) for e in old["events"]]
               and all(abs(x["value"] / y["value"] - 1) <= 1e-6 for x, y in zip(new["events"], old["events"])))
-    return {"onset": onset, "beads": beads, "sequence": counts and new_beads, "events": events,
+    return {"onset": onset, "beads": beads, "sequence": counts and new_beads, "events": events, "end": end,
             "history": [(e["count_before"], e["count"]) for e in ha]}
 
 
@@ -141,29 +164,31 @@ def main():
     ap.add_argument("--new-only", action="store_true")
     ap.add_argument("--mpi", action="store_true")
     ap.add_argument("--convergence", action="store_true")
+    ap.add_argument("--keep", metavar="DIR", help="keep the run folders in DIR (default: a temporary folder)")
     args = ap.parse_args()
     h, lengths, ref, with_old = args.h, [float(v) for v in args.wavelengths.split(",")], args.old, not args.new_only
     print(f"rho = {RHO}, lambda_a = {LAMBDA_A}, front at L/2 of width {WIDTH}, mu_h = {MU_H:g} -> mu_d = {MU_D:g}, "
           f"L = n x 2 pi / k_cr, h = {h}; old engine: {ref if with_old else '-'}\n", flush=True)
     results = {}
     with tempfile.TemporaryDirectory() as d:
-        d = Path(d)
+        d = Path(args.keep or d)
+        d.mkdir(parents=True, exist_ok=True)
         engines = {"new": None}
         if with_old:
             engines["old"] = export_old(ref, d)
         for n in sorted(lengths, reverse=True):  # the longest first: its new run is the one to watch
             for engine, path in engines.items():
                 o = d / f"{engine}_{n:g}"
-                o.mkdir()
+                o.mkdir(exist_ok=True)
                 results[(n, engine)] = damage(n, h, o, path)
                 print(f"  {n:g} wavelengths, {engine}: {results[(n, engine)]['wall']:.0f} s", file=sys.stderr, flush=True)
         for engine, path in engines.items():
             o = d / f"{engine}_cell"
-            o.mkdir()
+            o.mkdir(exist_ok=True)
             results[("cell", engine)] = one_cell(h, o, path)
         if args.mpi:
             o = d / "new_mpi"
-            o.mkdir()
+            o.mkdir(exist_ok=True)
             results[("mpi", "new")] = damage(max(lengths), h, o, None, 2)
         print("| run | engine | dofs | points | Newton iterations | per point | wall time | per point | per wavelength | peak RSS | onset |")
         print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -183,12 +208,12 @@ def main():
             growth = (results[(big, engine)]["wall"] / big) / (results[(small, engine)]["wall"] / small)
             print(f"{engine}: the wall per wavelength grows {growth:.2f}x from {small:g} to {big:g} wavelengths (target <= 1.5)")
         if with_old:
-            print("\n| wavelengths | onset, new / old - 1 | bead positions at the end, largest difference | bead sequence | events | "
+            print("\n| wavelengths | onset, new / old - 1 | bead positions at the common end, largest difference | bead sequence | events | "
                   "speed-up |")
             print("|---|---|---|---|---|---|")
             for n in lengths:
                 c = compare(results[(n, "new")], results[(n, "old")])
-                print(f"| {n:g} | {c['onset']:.1e} | {c['beads']:.1e} Ro | {'same' if c['sequence'] else 'DIFFERENT'} "
+                print(f"| {n:g} | {c['onset']:.1e} | {c['beads']:.1e} Ro at mu_d = {c['end']:.6g} | {'same' if c['sequence'] else 'DIFFERENT'} "
                       f"{c['history']} | {'same' if c['events'] else 'DIFFERENT'} | "
                       f"{results[(n, 'old')]['wall'] / results[(n, 'new')]['wall']:.2f}x |")
             a, b = results[("cell", "new")]["summary"], results[("cell", "old")]["summary"]
@@ -204,7 +229,7 @@ def main():
             meshes = {h: results[(big, "new")]["summary"]}
             for hc in (h * 2.0, h * math.sqrt(2.0)):  # coarser meshes: h against h / sqrt(2) twice
                 o = d / f"h{hc:.4f}"
-                o.mkdir()
+                o.mkdir(exist_ok=True)
                 meshes[hc] = damage(big, hc, o, None)["summary"]
             print("\n| h | dofs | onset mu_d | beads | mean spacing | largest bead shift against h / sqrt(2), / mean spacing |")
             print("|---|---|---|---|---|---|")

@@ -149,6 +149,39 @@ def test_a_step_that_jumps_onto_another_branch_is_refined(tmp_path):
         assert branch.events == [] and all(r["stable"] for r in branch.points)
 
 
+def test_the_taylor_predictor_is_the_exact_tangent_and_curvature():
+    """``_jet_at`` on the bifurcated pitchfork branch ``c(s) = (x1, x1^2/10, s)``, ``x1 = sqrt(e^s/lam_c - 1)``: the unit
+    tangent ``c'/|c'|`` and the curvature ``(c'' - (c''.t) t)/|c'|^2`` (arclength derivative of ``t``), from the exact
+    derivatives; the engine's come from one solve for ``t`` and a symmetric difference of the residual for ``k``
+    (error O(e^2), e half the step)."""
+    from axonbeading.continuation.engine import _Engine
+    from axonbeading.continuation.newton import Correctors
+    from axonbeading.continuation.store import Cursor
+
+    def curve(s):
+        x1 = math.sqrt(math.exp(s) / LAM_C - 1)
+        d1 = math.exp(s) / LAM_C / (2 * x1)
+        d2 = math.exp(s) / LAM_C / (2 * x1) - d1 * d1 / x1
+        return np.array([x1, x1 ** 2 / 10, s]), np.array([d1, x1 * d1 / 5, 1.0]), np.array([d2, (d1 * d1 + x1 * d2) / 5, 0.0])
+
+    s0 = math.log(12.0)
+    c, c1, c2 = curve(s0)
+    t = c1 / np.linalg.norm(c1)
+    k = (c2 - np.dot(c2, t) * t) / np.dot(c1, c1)
+    p = Pitchfork()
+    eng = _Engine.__new__(_Engine)
+    eng.p, eng.par, eng.rows, eng._jet = p, p.parameter, [], None
+    eng.newton = Correctors(p, p.parameter, EXACT)
+    back, _, _ = curve(s0 - 0.01)
+    cur = Cursor(x=c[:2].copy(), s=s0, x_prev=back[:2], s_prev=s0 - 0.01, ds=1e-3)
+    p.set_state(cur.x)
+    tx, ts, kx, ks = eng._jet_at(cur)
+    assert np.concatenate([tx, [ts]]) == pytest.approx(t, abs=1e-12)
+    assert np.concatenate([kx, [ks]]) == pytest.approx(k, rel=1e-6)
+    assert np.linalg.norm(k) > 0.1  # a curved branch: the test can tell
+    assert eng._jet_at(cur)[2] is kx  # once a point
+
+
 def test_the_contraction_step_control(tmp_path):
     """``step_control="contraction"``: the corrector gives up as soon as it leaves its basin (``abort``), and the next
     step follows the contraction of its first iterations: ``(target / c)^(1/3)`` times this one, within [1/4, grow]."""
@@ -171,10 +204,11 @@ def test_the_contraction_step_control(tmp_path):
     p.set_state([x1, 5.0])
     with pytest.raises(ConvergenceError, match="outside its basin"):
         newton.bordered(np.array([x1, 0.1]), lam, np.array([0.0, 0.0]), 1.0, 0.0, lam, abort=True)
-    # runs: both step controls give the exact bifurcated branch and the same event
-    for control in ("contraction", "iterations"):
+    # runs: both step controls and both predictors give the exact bifurcated branch and the same event
+    for control, predictor in (("contraction", "taylor"), ("contraction", "lagrange"), ("iterations", "taylor")):
         branch = continuation(Pitchfork(), settings(stop=30.0, ds=0.1, ds_max=0.1, method="arclength", switch_amplitude=0.05,
-                                                    locate_tol=1e-12, step_control=control), tmp_path / control)
+                                                    locate_tol=1e-12, step_control=control, predictor=predictor),
+                              tmp_path / (control + predictor))
         assert branch.bifurcations[0] == pytest.approx(LAM_C, rel=1e-10)
         for r in branch.points[branch.events[0].index + 1:]:
             assert r["amplitude"] == pytest.approx(math.sqrt(r["lam"] / LAM_C - 1), rel=1e-10)

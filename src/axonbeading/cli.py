@@ -198,6 +198,10 @@ def _damage_options(p):
            help="front or lesion widths of a width study (deepen runs in DIR/width_W): the report's spacing table")
     option(p, "h")
     option(p, "ds", default=0.1)
+    from .workflows.damage import EIGENVALUE_EVERY
+
+    option(p, "eigenvalue_every", metavar="N", default=EIGENVALUE_EVERY,
+           help="the smallest eigenvalues at every N-th point only (and at every event), the inertia (stability) at every point")
     _out(p)
 
 
@@ -478,7 +482,7 @@ def cmd_damage(a):
     profile = DamageProfile.from_parameters(vars(a), length)
     stop = profile.mu_damaged if a.mode == "deepen" else a.front_stop
     summary = damage_study(axon, profile, a.out, a.mode, stop, a.h, a.ds, a.resume, _point_printer(a, CONTINUED[a.mode]),
-                           a.neck_first, a.views, a.widths)
+                           a.neck_first, a.views, a.widths, a.eigenvalue_every)
     if _rank0():
         _print_summary(a, summary, ("onset", "onset_position", "linear_onset", "envelope_onset", "n_beads", "bead_positions",
                                     "end_beads", "bead_spacings", "branch_csv", "beads_csv", "figures", "report"))

@@ -6,15 +6,19 @@ a problem implementing ``protocol.ContinuationProblem`` from ``settings.start`` 
 ``Parameter`` says:
 
 * **natural** steps: secant predictor in ``s``, Newton at fixed ``lambda``;
-* **arclength** steps (pseudo-arclength): the quadratic through the last three points (the
-  secant after a start or a branch switch), parametrised by chord length in the norm
-  ``sqrt(sum w x^2 + s^2)``, and the bordered corrector (``newton``); such a run passes folds;
+* **arclength** steps (pseudo-arclength) in the norm ``sqrt(sum w x^2 + s^2)``: the predictor is the
+  second-order Taylor polynomial of the branch at the last point (``predictor="taylor"``: the tangent and
+  the curvature from the last factorisation, ``_Engine._jet_at``), or the quadratic through the last three
+  points parametrised by chord length (``"lagrange"``, before issue 20; the secant after a start or a branch
+  switch), and the bordered corrector (``newton``); such a run passes folds;
 * **step control** (``step_control="contraction"``): the bordered corrector gives up as soon as an
   iteration on a fresh factorisation contracts its merit by less than ``NewtonSettings.max_contraction`` or
   needs its line search (the predictor lies outside Newton's basin: a shorter step is cheaper than a damped
   Newton; only at the first attempt from a point, a retry runs the corrector in full), and the next step is sized from the worse of the corrector's first two Newton contractions ``c``:
   ``0.9 (contraction_target / c)^(1/3)`` times this one, within ``[1/4, grow]`` (no growth after more than
-  ``easy_iterations``); a failed step shrinks by that factor too (at most ``shrink``).  ``"iterations"`` is the
+  ``easy_iterations``), and below 0.8 times the last step given up (that cap relaxes by ``CAP_RELAX`` a point: the
+  corrector's basin ends abruptly, and its contraction does not announce it); a failed step shrinks by that factor too
+  (at most ``shrink``).  ``"iterations"`` is the
   rule before issue 20: shrink on non-convergence, grow after easy steps.  A step that overshoots ``stop`` or a
   ``land_on`` value lands on it by a natural step from the state interpolated there;
 * **events**: a change in the number of unstable directions between two accepted points
@@ -44,7 +48,7 @@ iterations, step, eigenvalues, number of unstable directions, stability) and the
 from __future__ import annotations
 
 import math
-from dataclasses import MISSING, asdict, dataclass, field, fields
+from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -53,7 +57,7 @@ from .newton import Correctors, NewtonSettings
 from .protocol import ConvergenceError, Stability
 from .store import BRANCH, EVENTS, BranchStore, Cursor, read_events, read_rows, write_rows
 
-__all__ = ["Settings", "Event", "Branch", "ContinuationError", "continuation"]
+__all__ = ["Settings", "Event", "Branch", "ContinuationError", "continuation", "before_issue_20"]
 
 
 class ContinuationError(RuntimeError):
@@ -96,6 +100,9 @@ class Settings:
     # the crossing eigenvalue changes sign (else refines); "refine": the step is shrunk to ds_min first (before issue 20)
     event_location: str = "bracket"
     bracket_cos: float = 0.9  # "bracket" also needs the step's chord within this cosine of the secant before it
+    # arclength predictor: "taylor", the second-order Taylor polynomial of the branch at the last point (its tangent and
+    # curvature from the last factorisation); "lagrange": the quadratic through the last three points (before issue 20)
+    predictor: str = "taylor"
 
     def __post_init__(self):
         problems = []
@@ -109,6 +116,8 @@ class Settings:
             problems.append(f"method must be 'natural' or 'arclength', got {self.method!r}")
         if self.step_control not in ("contraction", "iterations"):
             problems.append(f"step_control must be 'contraction' or 'iterations', got {self.step_control!r}")
+        if self.predictor not in ("taylor", "lagrange"):
+            problems.append(f"predictor must be 'taylor' or 'lagrange', got {self.predictor!r}")
         if self.event_location not in ("bracket", "refine"):
             problems.append(f"event_location must be 'bracket' or 'refine', got {self.event_location!r}")
         if not (0 < self.contraction_target < 1 and -1 <= self.bracket_cos <= 1):
@@ -124,6 +133,16 @@ class Settings:
             problems.append("branch switching (switch_amplitude > 0) needs the stability (eigenvalues=True)")
         if problems:
             raise ValueError("invalid continuation settings: " + "; ".join(problems))
+
+
+def before_issue_20(settings: Settings) -> Settings:
+    """``settings`` with the rules of the engine before issue 20: the quadratic predictor through three points, growth
+    after easy steps, events refined before they are located, chord iterations whenever the merit fell by
+    ``chord_rate``.  With them a run takes the steps it took then (measured: the reproduction's plain P2/P0 run at
+    h = 0.3 ends at the same mu to the last digit, 621.3300457322783): for the runs whose printed numbers are set by the
+    step sequence rather than by the branch (where Newton fails on that plain branch)."""
+    return replace(settings, predictor="lagrange", step_control="iterations", event_location="refine",
+                   newton=replace(settings.newton, chord_finish=False, second_order=False))
 
 
 @dataclass(frozen=True)
@@ -189,6 +208,9 @@ def continuation(problem, settings: Settings, run_dir, resume: bool = False, ran
     return _Engine(problem, settings, BranchStore(run_dir, rank, columns), progress).run(resume)
 
 
+#: the factor by which the cap below the last step given up relaxes at every accepted point
+CAP_RELAX = 2.0 ** 0.25
+
 #: Settings that older run folders do not record in run.json take these values on resume.
 _SETTING_DEFAULTS = {f.name: f.default for f in fields(Settings) if f.default is not MISSING}
 
@@ -206,6 +228,8 @@ class _Engine:
         self.dir = 1.0 if self.s_stop > self.s_start else -1.0
         self.rows: list[dict] = []
         self._retry = False  # the last step from the current point failed
+        self._cap = None  # 0.8 times the last step the corrector gave up on (relaxed by CAP_RELAX a point)
+        self._jet = None  # the Taylor coefficients at the last point: (row count, s, tx, ts, kx, ks)
 
     # -- the run ---------------------------------------------------------------------------
     def run(self, resume: bool) -> Branch:
@@ -321,6 +345,8 @@ class _Engine:
             if arclength and not refine and cfg.step_control == "contraction":
                 factor = min(cfg.shrink, self._step_factor(self.newton.report.get("contraction"), cfg.shrink))
             cur.ds = max(cfg.ds_min, ds * factor)
+            if arclength and not refine and cfg.step_control == "contraction":
+                self._cap = 0.8 * ds  # the corrector's basin ends below this step: stay under it, relaxing it slowly
             self._retry = not refine
             p.set_state(cur.x)
             return
@@ -331,6 +357,9 @@ class _Engine:
         if arclength and cfg.step_control == "contraction":
             factor = self._step_factor(contraction, cfg.grow)
             cur.ds = min(cfg.ds_max, uncut * (min(factor, 1.0) if its > cfg.easy_iterations else factor))
+            if self._cap is not None:
+                cur.ds = min(cur.ds, max(self._cap, uncut))
+                self._cap *= CAP_RELAX
         else:
             cur.ds = min(cfg.ds_max, uncut * cfg.grow) if its <= cfg.easy_iterations else uncut
         self._accept(cur, its, ds=ds, stab=stab)
@@ -464,35 +493,74 @@ class _Engine:
         return math.sqrt(self.newton.dot(w * d, d) + (sb - sa) ** 2)
 
     def _arclength_step(self, cur, delta):
-        """Predictor and bordered corrector.  With two previous points the predictor is the
-        quadratic through the last three points, parametrised by their chord lengths, evaluated
-        a distance ``delta`` beyond the last one, and the tangent of the arclength constraint is
-        its derivative at the last point; otherwise the secant."""
+        """Predictor and bordered corrector.  ``predictor="taylor"``: ``x_n + delta t + delta^2 k / 2`` with the unit
+        tangent ``t`` and the curvature ``k`` of the branch at the last point (``_jet``), the constraint along ``t``.
+        ``"lagrange"``: with two previous points the quadratic through the last three points, parametrised by their
+        chord lengths, evaluated a distance ``delta`` beyond the last one, the constraint along its derivative at the
+        last point; otherwise the secant."""
         w = self.p.weights()
-        a2 = self._dist(w, cur.x_prev, cur.s_prev, cur.x, cur.s)
-        a1 = 0.0 if cur.x_prev2 is None else self._dist(w, cur.x_prev2, cur.s_prev2, cur.x_prev, cur.s_prev)
-        if a1 > 0 and a2 > 0:
-            t0, t1, t2, t = 0.0, a1, a1 + a2, a1 + a2 + delta
-            L = ((t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2)), (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2)),
-                 (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1)))
-            dL = ((2 * t2 - t1 - t2) / ((t0 - t1) * (t0 - t2)), (2 * t2 - t0 - t2) / ((t1 - t0) * (t1 - t2)),
-                  (2 * t2 - t0 - t1) / ((t2 - t0) * (t2 - t1)))
-            pts = ((cur.x_prev2, cur.s_prev2), (cur.x_prev, cur.s_prev), (cur.x, cur.s))
-            x_pred = sum(c * x for c, (x, _) in zip(L, pts))
-            s_pred = sum(c * s_ for c, (_, s_) in zip(L, pts))
-            tx = sum(c * x for c, (x, _) in zip(dL, pts))
-            ts = sum(c * s_ for c, (_, s_) in zip(dL, pts))
+        x_pred = s_pred = None
+        if self.cfg.predictor == "taylor":
+            tx, ts, kx, ks = self._jet_at(cur)
+            x_pred, s_pred = cur.x + delta * tx + (0.5 * delta * delta) * kx, cur.s + delta * ts + 0.5 * delta * delta * ks
         else:
-            tx, ts = cur.x - cur.x_prev, cur.s - cur.s_prev
-            x_pred = s_pred = None
-        norm = math.sqrt(self.newton.dot(w * tx, tx) + ts * ts)
-        tx, ts = tx / norm, ts / norm
-        if x_pred is None:
-            x_pred, s_pred = cur.x + delta * tx, cur.s + delta * ts
+            a2 = self._dist(w, cur.x_prev, cur.s_prev, cur.x, cur.s)
+            a1 = 0.0 if cur.x_prev2 is None else self._dist(w, cur.x_prev2, cur.s_prev2, cur.x_prev, cur.s_prev)
+            if a1 > 0 and a2 > 0:
+                t0, t1, t2, t = 0.0, a1, a1 + a2, a1 + a2 + delta
+                L = ((t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2)), (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2)),
+                     (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1)))
+                dL = ((2 * t2 - t1 - t2) / ((t0 - t1) * (t0 - t2)), (2 * t2 - t0 - t2) / ((t1 - t0) * (t1 - t2)),
+                      (2 * t2 - t0 - t1) / ((t2 - t0) * (t2 - t1)))
+                pts = ((cur.x_prev2, cur.s_prev2), (cur.x_prev, cur.s_prev), (cur.x, cur.s))
+                x_pred = sum(c * x for c, (x, _) in zip(L, pts))
+                s_pred = sum(c * s_ for c, (_, s_) in zip(L, pts))
+                tx = sum(c * x for c, (x, _) in zip(dL, pts))
+                ts = sum(c * s_ for c, (_, s_) in zip(dL, pts))
+            else:
+                tx, ts = cur.x - cur.x_prev, cur.s - cur.s_prev
+            norm = math.sqrt(self.newton.dot(w * tx, tx) + ts * ts)
+            tx, ts = tx / norm, ts / norm
+            if x_pred is None:
+                x_pred, s_pred = cur.x + delta * tx, cur.s + delta * ts
         self.p.set_state(x_pred)
         # the corrector gives up early only at the first attempt from this point: a retry (a shorter step) runs it in full
         abort = self.cfg.step_control == "contraction" and not self._retry
         return self.newton.bordered(cur.x, cur.s, tx, ts, delta, s_pred, abort=abort)
+
+    def _jet_at(self, cur):
+        """``(tx, ts, kx, ks)``: the unit tangent ``t`` of the branch at the last point (in the arclength norm, oriented
+        along the secant before it) and its curvature ``k = dt/da`` (``a`` the arclength), computed once a point.
+
+        With ``J`` the last factorisation (the corrector's, at the point to its tolerance) and ``b = J^-1 dF/ds``:
+        ``t ~ (-b, 1)``, the null vector of ``[J, dF/ds]``.  Differentiating ``F(x(a), s(a)) = 0`` twice,
+        ``[J, dF/ds] k = -F''[t, t]``, with ``<t, k> = 0`` (``|t| = 1``); ``F''[t, t] = (F(x + e t) + F(x - e t)) / e^2 +
+        O(e^2)`` (``F(x) = 0``; the symmetric difference also cancels the error of a stale ``J`` in ``t``), ``e`` half
+        the current step.  Two residuals and three solves on the existing factorisation."""
+        key = (len(self.rows), cur.s)
+        if self._jet is not None and self._jet[0] == key:
+            return self._jet[1]
+        p, par, w, dot = self.p, self.par, self.p.weights(), self.newton.dot
+        value = par.from_s(cur.s)
+        p.set_state(cur.x)
+        if self.newton.stale:
+            p.factorize(value)
+            self.newton.stale = False
+        b = p.solve(p.parameter_derivative(value)) * par.dvalue_ds(cur.s)
+        norm = math.sqrt(dot(w * b, b) + 1.0)
+        tx, ts = -b / norm, 1.0 / norm
+        if dot(w * tx, cur.x - cur.x_prev) + ts * (cur.s - cur.s_prev) < 0:
+            tx, ts = -tx, -ts
+        e = 0.5 * cur.ds
+        a = 0.0
+        for sign in (1.0, -1.0):  # the residual is opaque to the engine: J^-1 F''[t, t] from the solves
+            p.set_state(cur.x + sign * e * tx)
+            a = a + p.solve(p.residual(par.from_s(cur.s + sign * e * ts))) / (e * e)
+        ks = dot(w * tx, a) / (ts - dot(w * tx, b))
+        kx = -(a + ks * b)
+        p.set_state(cur.x)
+        self._jet = (key, (tx, ts, kx, ks))
+        return self._jet[1]
 
     # -- events ----------------------------------------------------------------------------
     @staticmethod

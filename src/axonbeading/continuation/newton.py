@@ -14,11 +14,17 @@ last contraction predicts that one chord iteration converges (the fresh Newton s
 the convergence quadratic: on a problem with a soft direction a stale factorisation overshoots
 along it, issue 20).
 
+With ``second_order`` (off by default) each bordered step follows a parabola instead of a line: one more
+residual, at a tenth of the step, gives the residual's second derivative along it, and one more solve with
+the same factorisation its correction (Newton with "geodesic acceleration"; used only while the merit is far
+above the tolerance and the correction is smaller than the step).  On the long damaged axon of issue 20 it
+did not pay: with the Taylor predictor, 157 points and 159 s with it against 129 points and 152 s without.
+
 A continuation step can ask the bordered corrector to give up early (``abort=True``): when an
 iteration on a fresh factorisation contracts the merit by less than ``max_contraction``, or its
 line search has to cut the step, the predictor lies outside Newton's basin and a shorter step is
-cheaper than a damped Newton.  ``Correctors.report`` keeps the contraction of the first iteration
-(``contraction``: merit after / before), which the engine's step control reads.
+cheaper than a damped Newton.  ``Correctors.report`` keeps the worse contraction of the first two
+Newton iterations (``contraction``: merit after / before), which the engine's step control reads.
 """
 
 from __future__ import annotations
@@ -48,7 +54,7 @@ class NewtonSettings:
     constraint_tol: float = 1e-9
     chord_finish: bool = True  # chord iterations only when one is expected to converge (False: whenever the merit fell by chord_rate)
     max_contraction: float = 0.5  # abort=True: give up when a fresh iteration contracts the merit by less than this
-    second_order: bool = True  # bordered steps along the parabola of the residual's second derivative (one residual, one solve more)
+    second_order: bool = False  # bordered steps along the parabola of the residual's second derivative (one residual, one solve more)
     second_order_step: float = 0.1  # the fraction of the step at which that derivative is sampled
     second_order_ratio: float = 0.75  # the correction is used only when it is at most this fraction of the step
 
@@ -139,8 +145,9 @@ class Correctors:
 
         Returns ``(iterations, s)``; the state is left at the solution.  ``abort``: raise ``ConvergenceError`` as soon
         as an iteration on a fresh factorisation contracts the merit by less than ``max_contraction`` or needs its
-        line search (module docstring).  ``report`` holds ``iterations``, ``factorisations`` and ``contraction`` (the
-        merit after the first iteration over the merit of the predictor; None if the predictor had converged).
+        line search (module docstring).  ``report`` holds ``iterations``, ``factorisations``, ``predictor_merit`` and
+        ``contraction`` (the worse merit ratio, after / before, of the first two Newton iterations; None if the predictor
+        had converged).
         ``polish``: once converged, one more iteration on a fresh factorisation (kept if it lowers the merit), so that the
         solution does not carry the tolerance's error: the event location, whose crossing eigenvalue is that sensitive
         near a fold.

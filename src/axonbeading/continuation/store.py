@@ -142,10 +142,10 @@ class BranchStore:
             (self.dir / EVENTS).unlink(missing_ok=True)
         self._header = None
 
-    def check_settings(self, settings: dict, defaults: dict | None = None, free=("stop", "max_points")) -> None:
+    def check_settings(self, settings: dict, defaults: dict | None = None, free=("stop", "max_points", "eigenvalue_every")) -> None:
         """Refuse (``ValueError``, one line naming them) to resume with ``settings`` other than the folder's ``run.json``;
         ``defaults``: the values of settings that older folders do not record; ``free``: the settings a resume may change
-        (where to end and the budget of points: they do not shape the branch)."""
+        (where to end, the budget of points, which points report eigenvalues: they do not shape the branch)."""
         path = self.dir / SETTINGS
         if not path.exists():
             return

@@ -45,6 +45,9 @@ __all__ = ["DEFAULT_WAVELENGTHS", "default_length", "run_axon", "onset_spacing",
            "view_points", "damage_figures", "damage_study"]
 
 DEFAULT_WAVELENGTHS = 12  # the default axon: this many critical wavelengths of the healthy axon
+#: a long axon's stability at every point is its inertia (exact, from the factorisation); its smallest eigenvalues, an
+#: eigen solve that costs as much as a Newton iteration, are reported at every this-many-th point (and at every event)
+EIGENVALUE_EVERY = 5
 
 
 def default_length(axon: Axon) -> float:
@@ -107,13 +110,15 @@ def _predictions(axon: Axon, profile: DamageProfile, name: str) -> dict:
 
 
 def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", stop: float | None = None, h: float = 0.1,
-               ds: float = 0.1, resume: bool = False, progress=None, comm=None, neck_first: bool = False) -> dict:
+               ds: float = 0.1, resume: bool = False, progress=None, comm=None, neck_first: bool = False,
+               eigenvalue_every: int = EIGENVALUE_EVERY) -> dict:
     """Deepen (``mu_d`` from ``mu_h`` to ``stop``, default the profile's ``mu_damaged``) or advance (the front from its
     position to ``stop``) the damage of a tethered axon; returns the summary (also ``summary.json``).
 
     At the onset the run switches onto the half of the bifurcated branch with a bead where the critical mode is
     largest (``AxonProblem.stability``); ``neck_first``: the other half, a neck there.  Both halves can be stable
     states with different bead positions (shifted by about half a spacing): a choice, not a detail.
+    ``eigenvalue_every``: the smallest eigenvalues at every this-many-th point (``Settings.eigenvalue_every``).
 
     Returns
     -------
@@ -152,7 +157,7 @@ def run_damage(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", st
     folder.write_parameters(params, problem.dofs)
     Correctors(problem, problem.parameter, NewtonSettings()).natural(start)
     settings = Settings(start=start, stop=stop, ds=ds, ds_max=ds, method="arclength", easy_iterations=5, switch_amplitude=0.02,
-                        max_points=2000)
+                        max_points=2000, eigenvalue_every=eigenvalue_every)
     branch, error = folder.follow(problem, settings, resume, progress)
     event = next((e for e in branch.events if e.kind == "bifurcation"), None)
     summary = {**params, "dofs": problem.dofs, "onset": None if event is None else event.value,
@@ -288,7 +293,8 @@ def damage_figures(out, views=None) -> list[str]:
 
 
 def damage_study(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", stop: float | None = None, h: float = 0.1,
-                 ds: float = 0.1, resume: bool = False, progress=None, neck_first: bool = False, views=None, widths=None) -> dict:
+                 ds: float = 0.1, resume: bool = False, progress=None, neck_first: bool = False, views=None, widths=None,
+                 eigenvalue_every: int = EIGENVALUE_EVERY) -> dict:
     """The ``damage`` command: ``run_damage``, then (rank 0, once the run has points) its figures and report, and with
     ``widths`` a width study (``deepen`` of a front or a lesion) whose table the report adds.  Returns the summary with
     ``figures``, ``report`` and ``widths``."""
@@ -297,7 +303,8 @@ def damage_study(axon: Axon, profile: DamageProfile, out, mode: str = "deepen", 
     if widths and (mode != "deepen" or profile.kind not in ("front", "lesion")):
         raise ParameterError("--widths: a width study deepens a front or a lesion (--continue deepen, --profile front|lesion)")
     rank0 = MPI.COMM_WORLD.rank == 0
-    summary = run_damage(axon, profile, out, mode, stop, h, ds, resume, progress, neck_first=neck_first)
+    summary = run_damage(axon, profile, out, mode, stop, h, ds, resume, progress, neck_first=neck_first,
+                         eigenvalue_every=eigenvalue_every)
     if rank0 and summary["points"]:  # the run's own outputs first: a failing width run cannot cost them
         summary["figures"] = damage_figures(out, views)
         summary["report"] = [str(p) for p in write_report(out, summary, summary["figures"])]

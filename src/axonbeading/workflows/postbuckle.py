@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..continuation import Settings, checkpointed_rows
+from ..continuation import Settings, before_issue_20, checkpointed_rows
 from ..fem.forms import Discretisation
 from ..fem.geometry import Domain
 from ..fem.problem import AxonProblem
@@ -74,7 +74,7 @@ def onset_from_branch(rows, bifurcations) -> float | None:
 
 def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation = Discretisation(), mu_max: float = 2000.0,
                    mu_min: float = 1.0, resume: bool = False, ds: float = 0.2, method: str = "arclength", progress=None, comm=None,
-                   save_at=(), eigenvalues: bool = True, eigenvalue_every: int = 1, land_on=()) -> dict:
+                   save_at=(), eigenvalues: bool = True, eigenvalue_every: int = 1, land_on=(), engine_rules: str = "current") -> dict:
     """Continue one cell (wave number ``k``, default the critical ``k_cr``) from mu = 1 to ``mu_max``; returns the
     summary dict (also in ``summary.json``).
 
@@ -100,6 +100,9 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
         inertia at every point; ``Settings.eigenvalue_every``).
     land_on : sequence of float
         Values of mu the branch has a point at (``Settings.land_on``), so that ``delta_r_at`` reads them exactly.
+    engine_rules : {"current", "before_issue_20"}
+        ``"before_issue_20"``: the steps of the engine before issue 20 (``continuation.before_issue_20``), for a run
+        whose numbers are set by where Newton fails (the plain P2/P0 branch).
 
     Returns
     -------
@@ -130,6 +133,10 @@ def run_postbuckle(axon: Axon, out, k: float | None = None, disc: Discretisation
     settings = Settings(start=1.0, stop=mu_max, ds=ds, ds_max=ds, method=method, easy_iterations=5, eigenvalues=eigenvalues,
                         eigenvalue_every=eigenvalue_every, land_on=tuple(float(v) for v in land_on),
                         switch_amplitude=2e-2 if disc.imperfection == 0 and eigenvalues else 0.0)
+    if engine_rules not in ("current", "before_issue_20"):
+        raise ValueError(f"engine_rules must be 'current' or 'before_issue_20', got {engine_rules!r}")
+    if engine_rules == "before_issue_20":
+        settings = before_issue_20(settings)
     done = checkpointed_rows(out, comm.rank) if resume else []  # the points a resume keeps
     # fields at mu up to the last kept point were written before the interruption
     pending = [v for v in sorted(float(v) for v in save_at) if not done or v > done[-1]["mu"] * (1 + 1e-9)]

@@ -215,7 +215,9 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
     The plain P2/P0 runs (augmentation 0) go without the stability and with steps of at most ``plan.plain_ds``:
     with the default step the predictor past the onset lands nearer the unstable near-straight branch, which Newton
     then follows (Delta r ~ 2e-4 at mu = 2000 on every mesh tried).  Where such a run stops (Newton fails on the
-    plain branch) the point reached is recorded and the values beyond it are missing."""
+    plain branch) the point reached is recorded and the values beyond it are missing.  That point is set by the steps,
+    not by the branch (at h = 0.3: mu = 621 with the engine's rules before issue 20, 579 with today's, 700 and beyond
+    with the old step control alone), so these runs keep the rules they were measured with (``before_issue_20``)."""
     from ..fem.forms import Discretisation
     from .postbuckle import delta_r_at, run_postbuckle
 
@@ -229,7 +231,8 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
                 run_dir = out / "runs" / "discretisation" / f"h{h:g}_c{c:g}"
                 summary = run_postbuckle(paper.fem_axon(plan.error_rho), run_dir, disc=Discretisation(h=h, augmentation=c),
                                          mu_max=max(plan.error_mus), resume=has_checkpoint(run_dir), eigenvalues=c > 0,
-                                         ds=0.2 if c > 0 else plan.plain_ds, land_on=plan.error_mus)
+                                         ds=0.2 if c > 0 else plan.plain_ds, land_on=plan.error_mus,
+                                         engine_rules="current" if c > 0 else "before_issue_20")
                 if summary["error"] and c > 0:
                     raise RuntimeError(summary["error"])
             branch = RunFolder(run_dir).columns()

@@ -229,7 +229,7 @@ class _Engine:
         self.rows: list[dict] = []
         self._retry = False  # the last step from the current point failed
         self._cap = None  # 0.8 times the last step the corrector gave up on (relaxed by CAP_RELAX a point)
-        self._jet = None  # the Taylor coefficients at the last point: (row count, s, tx, ts, kx, ks)
+        self._jet = None  # the Taylor coefficients at the last point: ((row count, s), (tx, ts, kx, ks))
 
     # -- the run ---------------------------------------------------------------------------
     def run(self, resume: bool) -> Branch:
@@ -332,8 +332,9 @@ class _Engine:
                 stab = self._stability(s_new)  # a change of stability: the eigenvalues, for the event's location
             if None not in (n_new, cur.n_unstable) and n_new != cur.n_unstable and ds > cfg.ds_min * 1.0001:
                 located = None
-                if self._bracketed(cur, stab, n_new, s_new):  # locate it now; the point past it is ds_min past it
-                    located, s_new, stab = self._locate_ahead(cur, s_new, stab, n_new)
+                f0 = self._bracketed(cur, stab, n_new, s_new)
+                if f0 is not None:  # locate it now; the point past it is ds_min past it
+                    located, s_new, stab = self._locate_ahead(cur, s_new, stab, n_new, f0)
                 if located is None:
                     ok, refine = False, True  # the stability changes over a long step: refine before accepting
         if not ok:
@@ -344,9 +345,8 @@ class _Engine:
             factor = cfg.shrink
             if arclength and not refine and cfg.step_control == "contraction":
                 factor = min(cfg.shrink, self._step_factor(self.newton.report.get("contraction"), cfg.shrink))
-            cur.ds = max(cfg.ds_min, ds * factor)
-            if arclength and not refine and cfg.step_control == "contraction":
                 self._cap = 0.8 * ds  # the corrector's basin ends below this step: stay under it, relaxing it slowly
+            cur.ds = max(cfg.ds_min, ds * factor)
             self._retry = not refine
             p.set_state(cur.x)
             return
@@ -399,38 +399,39 @@ class _Engine:
             out = out + math.prod((s - sj) / (si - sj) for j, (_, sj) in enumerate(pts) if j != i) * xi
         return out
 
-    def _bracketed(self, cur, stab: Stability, n_new: int, s_new: float) -> bool:
-        """Whether a change of the number of unstable directions over this step can be located at once (``event_location
-        = "bracket"``): one direction changes, the crossing eigenvalue has opposite signs at the two ends, and the step
-        does not turn away from the branch (its chord within ``bracket_cos`` of the secant before it)."""
+    def _bracketed(self, cur, stab: Stability, n_new: int, s_new: float) -> float | None:
+        """The crossing eigenvalue at the last point when a change of the number of unstable directions over this step
+        can be located at once (``event_location = "bracket"``): one direction changes, the crossing eigenvalue has
+        opposite signs at the two ends, and the step does not turn away from the branch (its chord within
+        ``bracket_cos`` of the secant before it); else None."""
         cfg = self.cfg
         if cfg.event_location != "bracket" or abs(n_new - cur.n_unstable) != 1:
-            return False
+            return None
         lower = min(n_new, cur.n_unstable)
         f0, f1 = self._crossing_at_row(self.rows[-1], lower), self._crossing(stab.eigenvalues, lower)
         if not np.isfinite(f0) and cfg.eigenvalue_every > 1:  # the point before had the inertia only
             f0 = self._crossing_at(cur.x, cur.s, lower)
-        self._f0 = f0
         if not (np.isfinite(f0) and np.isfinite(f1) and f0 * f1 < 0):
-            return False
+            return None
         if cur.x_prev is None:
-            return True
+            return f0
         w, x_new = self.p.weights(), self.p.get_state()
         a, b = (cur.x - cur.x_prev, cur.s - cur.s_prev), (x_new - cur.x, s_new - cur.s)
         dot = lambda u, v: self.newton.dot(w * u[0], v[0]) + u[1] * v[1]  # noqa: E731
-        return dot(a, b) >= cfg.bracket_cos * math.sqrt(dot(a, a) * dot(b, b))
+        return f0 if dot(a, b) >= cfg.bracket_cos * math.sqrt(dot(a, a) * dot(b, b)) else None
 
-    def _locate_ahead(self, cur, s1: float, stab1: Stability, n1: int):
+    def _locate_ahead(self, cur, s1: float, stab1: Stability, n1: int, f0: float):
         """The "bracket" rule: locate the event between the last point and the new one (the current state, at ``s1``), then
         replace the new point by the branch point ``ds_min`` past the located one (as the "refine" rule leaves it), so that
-        the branch does not run on past the event before a switch.  Returns ``(location, s, stability)`` of the point to
+        the branch does not run on past the event before a switch (``f0``: the crossing eigenvalue at the last point,
+        from ``_bracketed``).  Returns ``(location, s, stability)`` of the point to
         accept (the current state); ``location`` as ``_event`` takes it.  ``location`` is None when the crossing
         eigenvalue has no zero on the chord (the location did not converge, or it closed on a jump of the eigenvalue,
         larger than 1 % of its values at the ends: the step jumped between branches): the step is then refined."""
         cfg, p = self.cfg, self.p
         x1, x0, s0 = p.get_state(), cur.x, cur.s
         lower = min(cur.n_unstable, n1)
-        f0, f1 = self._f0, self._crossing(stab1.eigenvalues, lower)
+        f1 = self._crossing(stab1.eigenvalues, lower)
         location = None
         try:
             locate = self._locate_on_chord if cfg.method == "arclength" else self._locate_natural

@@ -67,8 +67,9 @@ def test_map_keeps_going_past_a_point_neutral_below_mu_min(capsys, tmp_path):
     rows = {(float(r["rho"]), float(r["lambda_a"])): r for r in csv.DictReader(open(tmp_path / "critical_map.csv"))}
     assert rows[(0.5, 0.12)]["status"] == "below_mu_min" and rows[(0.5, 0.12)]["mu_cr"] == ""
     assert float(rows[(0.8, 0.5)]["mu_cr"]) == pytest.approx(361.487531664, rel=1e-9)
-    code, out, err = run(capsys, "map", "--rho", "0.5", "--lambda-a", "0.12", "--mu-min", "0", "--out", str(tmp_path), "--no-progress")
+    code, out, err = run(capsys, "map", "--rho", "0.8", "--lambda-a", "0.12", "--mu-min", "0", "--out", str(tmp_path), "--no-progress")
     assert code == 0 and "below_mu_min" not in out
+    assert float(next(csv.DictReader(open(tmp_path / "critical_map.csv")))["mu_cr"]) == pytest.approx(0.99000396198, rel=1e-9)
 
 
 @pytest.mark.parametrize(

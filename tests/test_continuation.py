@@ -429,3 +429,31 @@ def test_a_branch_reads_back_by_itself_and_a_resume_keeps_the_settings(tmp_path)
         continuation(Pitchfork(), settings(**{**cfg, "ds_max": 0.2}), tmp_path / "run", resume=True)
     longer = continuation(Pitchfork(), settings(**{**cfg, "stop": 40.0, "max_points": 500}), tmp_path / "run", resume=True)
     assert longer.points[:len(branch.points)] == branch.points and longer.points[-1]["lam"] == pytest.approx(40.0)
+
+
+def test_a_resumed_run_is_the_uninterrupted_one_point_for_point(tmp_path):
+    """Interrupted after any point and resumed, an arclength run with the Taylor predictor and the contraction step
+    control gives the uninterrupted branch to the last bit: the checkpoint keeps what shapes the next step beside the
+    points (the cap below a step given up, the tangent and curvature from the corrector's last factorisation, which a
+    fresh factorisation at the point would change at the corrector's tolerance).  The Bratu fold, a loose tolerance, a
+    first step too long for the corrector."""
+    bratu = _bratu()
+    cfg = Settings(start=1.0, stop=4.0, ds=0.3, ds_max=1.0, method="arclength", locate_tol=1e-10,
+                   newton=NewtonSettings(atol=1e-6, rtol=0.0, constraint_tol=1e-6))
+    ref = continuation(bratu.Bratu(200), cfg, tmp_path / "ref")
+    steps = [r["step"] for r in ref.points]
+    assert [e.kind for e in ref.events] == ["fold"] and any(b < 0.5 * a for a, b in zip(steps[1:], steps[2:]))  # a step given up
+
+    def stop_after(k):
+        def progress(row):
+            progress.n += 1
+            if progress.n > k:
+                raise _Interrupt
+        progress.n = 0
+        return progress
+
+    for k in (3, 6, 9, 12):  # before, at and past the failed step and the fold
+        with pytest.raises(_Interrupt):
+            continuation(bratu.Bratu(200), cfg, tmp_path / f"after_{k}", progress=stop_after(k))
+        again = continuation(bratu.Bratu(200), cfg, tmp_path / f"after_{k}", resume=True)
+        assert again.points == ref.points and [e.value for e in again.events] == [e.value for e in ref.events]

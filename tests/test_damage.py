@@ -356,9 +356,12 @@ def _damage_cli(*args, mpi=None, **kw):
     return subprocess.run(cmd, capture_output=True, text=True, **kw)
 
 
-def test_damage_resume_after_sigkill_and_mpi_give_the_same_run(tmp_path):
-    """`damage` killed (SIGKILL) past the onset and resumed equals the uninterrupted run; so does `mpirun -n 2`."""
-    pytest.importorskip("dolfinx_solver")
+@pytest.mark.xdist_group("damage")  # on the worker that ran the README example
+def test_damage_resume_after_sigkill_and_mpi_give_the_same_run(readme_damage, tmp_path):
+    """The README example killed (SIGKILL) past the onset and resumed equals the uninterrupted run, point for point (the
+    checkpoint keeps the step cap and the Taylor coefficients); `mpirun -n 2` gives the same branch: the same points
+    before the onset, the onset within the location's tolerance (``locate_tol`` = 1e-6 on the arclength: another
+    rounding can end the regula falsi one iteration earlier), the same end point."""
     import csv
     import json
     import signal
@@ -367,32 +370,40 @@ def test_damage_resume_after_sigkill_and_mpi_give_the_same_run(tmp_path):
     import time
     from pathlib import Path
 
-    args = ["--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--mu-healthy", "100", "--mu-damaged", "420", "--front", "18",
-            "--width", "2", "--length", "36", "--h", "0.3", "--json"]
-    ref = _damage_cli(*args, "--out", str(tmp_path / "ref"))
-    assert ref.returncode == 0, ref.stderr
+    from conftest import README_DAMAGE
+
+    ref_dir, first = readme_damage
+    args = README_DAMAGE[1:]
+
+    def rows(folder):
+        with open(folder / "branch.csv") as f:
+            return [(float(r["mu_damaged"]), float(r["delta_r"]), r["stable"]) for r in csv.DictReader(f)]
+
+    a = rows(ref_dir)
+    onset = next(i for i, r in enumerate(a) if r[2] == "False")
     exe = str(Path(sys.executable).with_name("axonbeading"))
     proc = subprocess.Popen([exe, "damage", *args, "--out", str(tmp_path / "killed")], stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
     csv_file = tmp_path / "killed" / "branch.csv"
     t0 = time.time()
-    while time.time() - t0 < 120 and (not csv_file.exists() or len(csv_file.read_text().splitlines()) < 25):  # past the switch
-        time.sleep(0.05)
+    while time.time() - t0 < 120 and (not csv_file.exists() or len(csv_file.read_text().splitlines()) < onset + 4):  # 2 points past it
+        time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+    kept = len(csv_file.read_text().splitlines()) - 1
     again = _damage_cli(*args, "--out", str(tmp_path / "killed"), "--resume")
     par = _damage_cli(*args, "--out", str(tmp_path / "mpi"), mpi=2)
     assert again.returncode == 0 and par.returncode == 0, again.stderr + par.stderr
-
-    def rows(name):
-        with open(tmp_path / name / "branch.csv") as f:
-            return [(float(r["mu_damaged"]), float(r["delta_r"]), r["stable"]) for r in csv.DictReader(f)]
-
-    a, first = rows("ref"), json.loads(ref.stdout)
-    for name, rel in (("killed", 1e-7), ("mpi", 1e-6)):
-        b, d = rows(name), json.loads(again.stdout if name == "killed" else par.stdout)
-        assert len(a) == len(b) and all(m1 == pytest.approx(m2, rel=1e-10) and d1 == pytest.approx(d2, rel=rel, abs=1e-9) and s1 == s2
-                                        for (m1, d1, s1), (m2, d2, s2) in zip(a, b))
-        assert d["onset"] == pytest.approx(first["onset"], rel=1e-10) and d["n_beads"] == first["n_beads"]
+    assert onset + 3 <= kept < len(a)  # killed past the onset, before the end
+    assert rows(tmp_path / "killed") == a  # point for point, to the last digit
+    b = rows(tmp_path / "mpi")
+    assert len(a) == len(b) and [r[2] for r in a] == [r[2] for r in b]
+    assert all(m1 == pytest.approx(m2, rel=1e-10) and d1 == pytest.approx(d2, abs=1e-9) for (m1, d1, _), (m2, d2, _) in zip(a[:onset], b[:onset]))
+    # past the onset the points follow the located one: mu within the location's tolerance, Delta r ~ sqrt(mu - mu_c) with it
+    assert all(m1 == pytest.approx(m2, rel=1e-5) and d1 == pytest.approx(d2, rel=1e-3, abs=1e-9)
+               for (m1, d1, _), (m2, d2, _) in zip(a[onset:], b[onset:]))
+    assert a[-1][1] == pytest.approx(b[-1][1], rel=1e-6)  # the same end point (landed on mu_d = 600)
+    for d in (json.loads(again.stdout), json.loads(par.stdout)):
+        assert d["onset"] == pytest.approx(first["onset"], rel=1e-6) and d["n_beads"] == first["n_beads"]
         assert d["bead_positions"] == pytest.approx(first["bead_positions"], abs=1e-6)
 
 

@@ -167,16 +167,18 @@ def test_map_matches_pointwise():
 
 
 def test_one_point_neutral_below_mu_min_does_not_abort_the_map():
-    """rho = 0.5, lambda_a = 0.12 is neutral at mu = 0.52 < mu_min = 1: that point gets its status, the others their values."""
+    """rho = 0.5, lambda_a = 0.12 is neutral at mu = 0.52 < mu_min = 1: that point gets its status, the others their
+    values; rho = 0.8, lambda_a = 0.12 is neutral at mu = 0.990 < 1: its true threshold (mu_min = 0) by the impedance
+    route and by collocation."""
     cm = critical_map([0.5, 0.8], [0.12, 0.5])
-    assert cm.status[0, 0] == "below_mu_min" and np.isnan(cm.mu_cr[0, 0])
+    assert list(cm.status[:, 0]) == ["below_mu_min", "below_mu_min"] and np.all(np.isnan(cm.mu_cr[:, 0]))
     assert cm.mu_cr[1, 1] == pytest.approx(361.4875317, rel=1e-9) and list(cm.status[:, 1]) == ["ok", "ok"]
     with pytest.raises(BelowMuMinError, match=r"mu = 0\.52"):
         critical_point(Axon(0.5, 0.12))
-    below = critical_points([Axon(0.5, 0.12)], mu_min=1.0).below[0]
-    true = critical_point(Axon(0.5, 0.12), mu_min=0.0)  # the true threshold, confirmed by collocation
-    assert true.mu_cr == pytest.approx(0.5188895, rel=1e-6) and 0 < below < 1
-    assert collocation.marginal_mu(Axon(0.5, 0.12), true.mode, mu_min=0.0) == pytest.approx(true.mu_cr, rel=1e-8)
+    below = critical_points([Axon(0.8, 0.12)], mu_min=1.0).below[0]
+    true = critical_point(Axon(0.8, 0.12), mu_min=0.0)
+    assert true.mu_cr == pytest.approx(0.99000396198, rel=1e-9) and 0 < below < 1
+    assert collocation.marginal_mu(Axon(0.8, 0.12), true.mode, mu_min=0.0) == pytest.approx(true.mu_cr, rel=1e-10)
 
 
 def test_too_stiff_points_fall_back_to_collocation():

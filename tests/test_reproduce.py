@@ -16,8 +16,9 @@ from axonbeading.workflows.reproduce import QUICK, reproduce  # noqa: E402
 pytestmark = pytest.mark.xdist_group("reproduce")  # one worker: the module shares its expensive fixtures
 
 
-TINY = replace(QUICK, name="tiny", h=0.15, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3), map_lambda_a=(0.4, 0.6, 3), curve_points=40,
-               azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.15, 0.3), error_mus=(1000.0,), frames=6)
+TINY = replace(QUICK, name="tiny", h=0.2, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3), map_lambda_a=(0.4, 0.6, 3), curve_points=40,
+               tension_lambda_a=(0.3, 1.0, 3), tension_mus=(2.0, 300.0), strain_grid=(0.3, 1.0, 4),
+               azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.2, 0.3), error_mus=(1000.0,), frames=6)
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +49,7 @@ def test_every_step_and_the_report(tiny):
 
 
 def test_the_discretisation_table(tiny, tmp_path):
-    """h = 0.15 and 0.3 with the augmented term: the run of the post-buckling step is reused (same numbers), the report's
+    """h = 0.2 and 0.3 with the augmented term: the run of the post-buckling step is reused (same numbers), the report's
     table puts each against the finest.  The plain P2/P0 formulation (augmentation 0, no stability, steps <= 0.02) on
     h = 0.3: its beaded branch ends where Newton fails on it (mu = 621 here), which the table and the report say."""
     from axonbeading.workflows.report import _discretisation_section
@@ -56,19 +57,19 @@ def test_the_discretisation_table(tiny, tmp_path):
 
     out, res = tiny
     rows = {(r["h"], r["augmentation"]): r for r in res["discretisation"]["rows"]}
-    assert sorted(rows) == [(0.15, 1.0), (0.3, 1.0)]
-    assert rows[(0.15, 1.0)]["run_dir"] == "runs/rho0.9" and rows[(0.3, 1.0)]["run_dir"] == "runs/discretisation/h0.3_c1"
-    assert rows[(0.15, 1.0)]["onset_mu"] == res["postbuckle_rho0.9"]["summary"]["onset_mu"]
+    assert sorted(rows) == [(0.2, 1.0), (0.3, 1.0)]
+    assert rows[(0.2, 1.0)]["run_dir"] == "runs/rho0.9" and rows[(0.3, 1.0)]["run_dir"] == "runs/discretisation/h0.3_c1"
+    assert rows[(0.2, 1.0)]["onset_mu"] == res["postbuckle_rho0.9"]["summary"]["onset_mu"]
     for r in rows.values():
         assert abs(r["onset_mu"] / r["linear_mu"] - 1) < 5e-3 and 0.43 < r["delta_r_1000"] < 0.45
     md = (out / "report.md").read_text()
-    assert "## Discretisation error of the FEM numbers" in md and "| 0.15 | augmented (this package) | 10306 |" in md
+    assert "## Discretisation error of the FEM numbers" in md and "| 0.2 | augmented (this package) | 6430 |" in md
     assert "the paper's is h = 0.0354" in md and (out / "tables" / "discretisation.csv").exists()
     plain = step_discretisation(replace(TINY, error_hs=(0.3,), error_augmentations=(0.0,), error_mus=(700.0,)), tmp_path,
                                 lambda *_: None)["rows"][0]
     assert abs(plain["onset_mu"] / plain["linear_mu"] - 1) < 3e-2  # the plain onset converges more slowly: -2.3 % at h = 0.3
     assert 0.3 < plain["delta_r_reached"] < 0.5 and 600 < plain["mu_reached"] < 700 and math.isnan(plain["delta_r_700"])
-    section = "\n".join(_discretisation_section({"rho": 0.9, "lambda_a": 0.5, "mus": [700.0], "rows": [rows[(0.15, 1.0)], plain]},
+    section = "\n".join(_discretisation_section({"rho": 0.9, "lambda_a": 0.5, "mus": [700.0], "rows": [rows[(0.2, 1.0)], plain]},
                                                 TINY))
     line = next(x for x in section.splitlines() if x.startswith("| 0.3 | plain P2/P0 (the paper's) | 3434 |"))
     assert line.split(" | ")[4] == "not reached"  # its Delta r(700) cell

@@ -39,7 +39,8 @@ a problem implementing ``protocol.ContinuationProblem`` from ``settings.start`` 
   corner, is no longer than the switch's own);
 * **the store** (``store``): ``branch.csv`` appended point by point, ``checkpoint_rank*.npz``
   after every point (once an event on it is handled); ``resume=True`` continues from the
-  checkpoint and gives the branch of an uninterrupted run.
+  checkpoint and gives the branch of an uninterrupted run, point for point (the checkpoint holds the step control's
+  state and the next predictor's Taylor coefficients too).
 
 Returns a ``Branch``: the points (dicts: the parameter, the problem's observables, Newton
 iterations, step, eigenvalues, number of unstable directions, stability) and the events.
@@ -228,7 +229,6 @@ class _Engine:
         self.dir = 1.0 if self.s_stop > self.s_start else -1.0
         self.rows: list[dict] = []
         self._retry = False  # the last step from the current point failed
-        self._cap = None  # 0.8 times the last step the corrector gave up on (relaxed by CAP_RELAX a point)
         self._jet = None  # the Taylor coefficients at the last point: ((row count, s), (tx, ts, kx, ks))
 
     # -- the run ---------------------------------------------------------------------------
@@ -241,6 +241,8 @@ class _Engine:
         if saved is not None:
             cur, self.rows, _ = saved
             p.set_state(cur.x)
+            if cur.jet is not None:  # the tangent and curvature the interrupted run had (from its stale factorisation)
+                self._jet = ((len(self.rows), cur.s), cur.jet)
         else:
             cur = Cursor(ds=cfg.ds)
             self.store.start(asdict(cfg))
@@ -268,6 +270,11 @@ class _Engine:
                              "(interrupted while they were written): start the run afresh")
 
     def _save(self, cur):
+        cur.jet = None
+        if self.cfg.predictor == "taylor" and self.cfg.method == "arclength" and cur.x_prev is not None and not self._done(cur):
+            # the next step's Taylor coefficients, kept with the checkpoint: they come from the corrector's last
+            # factorisation (not the point's own), so that a resumed run predicts exactly as the uninterrupted one
+            cur.jet = self._jet_at(cur)
         self.store.save(cur, len(self.rows), self.processes)
 
     def _branch(self, cur) -> Branch:
@@ -345,7 +352,7 @@ class _Engine:
             factor = cfg.shrink
             if arclength and not refine and cfg.step_control == "contraction":
                 factor = min(cfg.shrink, self._step_factor(self.newton.report.get("contraction"), cfg.shrink))
-                self._cap = 0.8 * ds  # the corrector's basin ends below this step: stay under it, relaxing it slowly
+                cur.cap = 0.8 * ds  # the corrector's basin ends below this step: stay under it, relaxing it slowly
             cur.ds = max(cfg.ds_min, ds * factor)
             self._retry = not refine
             p.set_state(cur.x)
@@ -357,9 +364,9 @@ class _Engine:
         if arclength and cfg.step_control == "contraction":
             factor = self._step_factor(contraction, cfg.grow)
             cur.ds = min(cfg.ds_max, uncut * (min(factor, 1.0) if its > cfg.easy_iterations else factor))
-            if self._cap is not None:
-                cur.ds = min(cur.ds, max(self._cap, uncut))
-                self._cap *= CAP_RELAX
+            if cur.cap is not None:
+                cur.ds = min(cur.ds, max(cur.cap, uncut))
+                cur.cap *= CAP_RELAX
         else:
             cur.ds = min(cfg.ds_max, uncut * cfg.grow) if its <= cfg.easy_iterations else uncut
         self._accept(cur, its, ds=ds, stab=stab)

@@ -6,8 +6,9 @@
   by itself (``Branch.load``);
 * ``run.json``: the settings of the run; a resume with other settings is refused (``check_settings``);
 * ``checkpoint_rank<r>.npz``: per process, written atomically after every accepted point
-  (once an event on it is handled): the last three states, the step, the number of rows it
-  covers and the events.  A resume truncates ``branch.csv`` to those rows, so a crash between
+  (once an event on it is handled): the last three states, the step, the cap below a step given up, the Taylor
+  coefficients of the next predictor (they come from the corrector's last factorisation, which a resume does not
+  have), the number of rows it covers and the events: a resumed run is the uninterrupted one to the last bit.  A resume truncates ``branch.csv`` to those rows, so a crash between
   the two writes loses nothing and duplicates nothing.
 """
 
@@ -73,6 +74,8 @@ class Cursor:
     x_prev2: np.ndarray | None = None
     s_prev2: float | None = None
     ds: float = 0.0
+    cap: float | None = None  # 0.8 times the last step the corrector gave up on (relaxed by CAP_RELAX a point)
+    jet: tuple | None = None  # the Taylor coefficients (tx, ts, kx, ks) of the branch at x, when the predictor uses them
     n_unstable: int | None = None
     events: list = field(default_factory=list)
     finished: bool = False
@@ -172,11 +175,11 @@ class BranchStore:
     def save(self, cursor: Cursor, n_rows: int, processes: int = 1) -> None:
         """Checkpoint this process's cursor, covering the first ``n_rows`` rows (``processes``: the size of the run)."""
         c = cursor
-        save_npz(self.checkpoint, x=c.x, s=c.s, ds=c.ds, processes=processes,
+        save_npz(self.checkpoint, x=c.x, s=c.s, ds=c.ds, cap=np.nan if c.cap is None else c.cap, processes=processes,
                  x_prev=c.x if c.x_prev is None else c.x_prev, s_prev=np.nan if c.s_prev is None else c.s_prev,
                  x_prev2=c.x if c.x_prev2 is None else c.x_prev2, s_prev2=np.nan if c.s_prev2 is None else c.s_prev2,
                  n_rows=n_rows, n_unstable=-1 if c.n_unstable is None else c.n_unstable, finished=c.finished,
-                 events=json.dumps(c.events))
+                 events=json.dumps(c.events), **({} if c.jet is None else dict(zip(("jet_tx", "jet_ts", "jet_kx", "jet_ks"), c.jet))))
         if self.rank == 0:
             write_json(self.dir / EVENTS, {"events": c.events})
 
@@ -188,6 +191,10 @@ class BranchStore:
             n_rows = _n_rows(d, self.checkpoint)
             cur = Cursor(x=d["x"].copy(), s=float(d["s"]), ds=float(d["ds"]), events=json.loads(str(d["events"])),
                          finished=bool(d["finished"]), n_unstable=None if int(d["n_unstable"]) < 0 else int(d["n_unstable"]))
+            if "jet_tx" in d:
+                cur.jet = (d["jet_tx"].copy(), float(d["jet_ts"]), d["jet_kx"].copy(), float(d["jet_ks"]))
+            if "cap" in d and np.isfinite(d["cap"]):
+                cur.cap = float(d["cap"])
             if np.isfinite(d["s_prev"]):
                 cur.x_prev, cur.s_prev = d["x_prev"].copy(), float(d["s_prev"])
             if np.isfinite(d["s_prev2"]):

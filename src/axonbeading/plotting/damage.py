@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..parameters import PARAMETERS  # noqa: E402
-from .postbuckling import draw_revolved, frames_of  # noqa: E402
+from .postbuckling import draw_revolved, frames_of, revolved_image  # noqa: E402
 
 __all__ = ["plot_kymograph", "plot_spacing", "plot_revolved_points", "animation"]
 
@@ -27,7 +27,7 @@ def plot_kymograph(run):
     z = np.linspace(0.0, summary["length"], 800)
     r = np.array([np.interp(z, o[:, 0], o[:, 1]) for o in outer])
     fig, ax = plt.subplots(figsize=(9, 4))
-    mesh = ax.pcolormesh(z, values, r, shading="nearest", cmap="magma")
+    mesh = ax.pcolormesh(z, values, r, shading="nearest", cmap="magma", rasterized=True)  # a PDF of one image, not of quads
     fig.colorbar(mesh, ax=ax, label=r"outer radius $r/R_o$")
     if summary.get("onset"):
         ax.axhline(summary["onset"], color="w", ls="--", lw=0.8)
@@ -89,16 +89,20 @@ def animation(run, z, mu, frames: int = 60):
     r_range = (float(np.min(outer[:, :, 1])), rmax)
     mu_max = float(np.max(mu))
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 3.2), gridspec_kw={"height_ratios": [1.3, 1]}, sharex=True)
+    image = draw_revolved(ax1, outer[0][:, 0], outer[0][:, 1], rmax, ny=160, r_range=r_range)
+    ax1.set_yticks([])
+    title = ax1.set_title("", fontsize=9)
+    (line,) = ax2.plot(z, mu[0], color="tab:blue")
+    ax2.set_ylim(0.0, 1.05 * mu_max)
+    ax2.set_ylabel(r"$\mu(z)$")
+    ax2.set_xlabel(r"$z$ ($R_o$)")
+    fig.tight_layout()
 
-    def draw(i):
-        ax1.clear()
-        ax2.clear()
-        draw_revolved(ax1, outer[i][:, 0], outer[i][:, 1], rmax, ny=160, r_range=r_range)
-        ax1.set_yticks([])
-        ax1.set_title(f"{_label(run)} = {values[i]:.4g}", fontsize=9)
-        ax2.plot(z, mu[i], color="tab:blue")
-        ax2.set_ylim(0.0, 1.05 * mu_max)
-        ax2.set_ylabel(r"$\mu(z)$")
-        ax2.set_xlabel(r"$z$ ($R_o$)")
+    def draw(i):  # the axes are drawn once; a frame changes the picture, the profile and the title
+        img, extent = revolved_image(outer[i][:, 0], outer[i][:, 1], rmax, ny=160, r_range=r_range)
+        image.set_data(img)
+        image.set_extent(extent)
+        line.set_ydata(mu[i])
+        title.set_text(f"{_label(run)} = {values[i]:.4g}")
 
     return FuncAnimation(fig, draw, frames=frames_of(len(values), frames))

@@ -99,11 +99,8 @@ def plot_revolved(run, index=-1, periods=4):
     return fig
 
 
-def draw_revolved(ax, z, r, rmax=None, ny=400, r_range=None):
-    """Draw the surface of revolution of ``r(z)`` seen from the side into ``ax`` (the shading of ``plot_revolved``).
-
-    ``rmax`` fixes the half-height of the picture and ``r_range = (r_min, r_max)`` the colour scale (frames of an
-    animation share both); by default they are those of ``r``."""
+def revolved_image(z, r, rmax=None, ny=400, r_range=None):
+    """The picture of ``draw_revolved``: ``(rgb, extent)``, an ``ny x len(z) x 3`` image and its ``imshow`` extent."""
     r = np.asarray(r, dtype=float)
     rmax = float(r.max()) if rmax is None else rmax
     lo, hi = (float(r.min()), float(r.max())) if r_range is None else r_range
@@ -112,8 +109,19 @@ def draw_revolved(ax, z, r, rmax=None, ny=400, r_range=None):
     shade = np.sqrt(np.clip(1.0 - (y / r[None, :]) ** 2, 0.0, 1.0))
     colour = plt.cm.viridis(np.clip((r - lo) / max(hi - lo, 1e-12), 0.0, 1.0))[None, :, :3]
     img = np.where(inside[..., None], colour * (0.25 + 0.75 * shade[..., None]), 1.0)
-    ax.imshow(img, extent=(z[0], z[-1], y[0, 0], y[-1, 0]), origin="lower", interpolation="bilinear")
+    return img, (z[0], z[-1], y[0, 0], y[-1, 0])
+
+
+def draw_revolved(ax, z, r, rmax=None, ny=400, r_range=None):
+    """Draw the surface of revolution of ``r(z)`` seen from the side into ``ax`` (the shading of ``plot_revolved``);
+    returns the image.
+
+    ``rmax`` fixes the half-height of the picture and ``r_range = (r_min, r_max)`` the colour scale (frames of an
+    animation share both); by default they are those of ``r``."""
+    img, extent = revolved_image(z, r, rmax, ny, r_range)
+    image = ax.imshow(img, extent=extent, origin="lower", interpolation="bilinear")
     ax.set_aspect("equal")
+    return image
 
 
 def frames_of(count: int, frames: int) -> np.ndarray:

@@ -457,3 +457,71 @@ def test_a_resumed_run_is_the_uninterrupted_one_point_for_point(tmp_path):
             continuation(bratu.Bratu(200), cfg, tmp_path / f"after_{k}", progress=stop_after(k))
         again = continuation(bratu.Bratu(200), cfg, tmp_path / f"after_{k}", resume=True)
         assert again.points == ref.points and [e.value for e in again.events] == [e.value for e in ref.events]
+
+
+def _gelfand():
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location("gelfand_cusp", Path(__file__).parents[1] / "docs" / "examples" / "gelfand_cusp.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_fold_curve_solve_inverts_the_jacobian_of_the_augmented_system(tmp_path):
+    """``FoldCurve.solve`` (the elimination that keeps the null direction apart) against the Jacobian of
+    ``G = (F, g)`` by central differences of ``FoldCurve.residual`` itself, near a fold of the Gelfand problem; and
+    ``g`` vanishes where the smallest eigenvalue of ``J`` does (Newton on ``G`` at fixed eps)."""
+    from axonbeading.continuation.fold import FoldCurve
+
+    gel = _gelfand()
+    g = gel.Gelfand(60, 0.2)
+    states = []
+    branch = continuation(g, Settings(start=1.0, stop=4.8, ds=0.05, ds_max=0.05, method="arclength", max_points=90), tmp_path,
+                          progress=lambda row: states.append((row["lambda"], g.get_state())))
+    lam0, x0 = min(states, key=lambda s: abs(s[0] - branch.events[0].value))
+    g.set_state(x0)
+    curve = FoldCurve(g, lam0, 0.2)
+    X = curve.get_state()
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        e = rng.standard_normal(X.size)
+        t = 1e-6
+        curve.set_state(X + t * e)
+        rp = curve.residual(0.2)
+        curve.set_state(X - t * e)
+        rm = curve.residual(0.2)
+        curve.set_state(X)
+        curve.factorize(0.2)
+        back = curve.solve(((rp[0] - rm[0]) / (2 * t), (rp[1] - rm[1]) / (2 * t)))
+        assert np.linalg.norm(back - e) < 1e-4 * np.linalg.norm(e)
+    for _ in range(8):  # Newton on G at eps = 0.2
+        curve.set_state(X)
+        R = curve.residual(0.2)
+        curve.factorize(0.2)
+        X = X - curve.solve(R)
+    curve.set_state(X)
+    R = curve.residual(0.2)
+    assert curve.norm(R) < 1e-11
+    g.factorize(X[-1])
+    assert abs(g.stability().eigenvalues[0]) < 1e-9 * 2.0 / g.h  # J is singular there (relative to its largest entries)
+
+
+def test_the_gelfand_cusp_converges_to_the_quadrature_of_the_first_integral(tmp_path):
+    """The fold curve of the Gelfand problem continued in eps by the engine (``FoldCurve``): from the first fold at
+    eps = 0.2 over the cusp (located as the zero of the fold's quadratic coefficient, where the curve turns in eps) back
+    to eps = 0.2 on the second fold.  Second-order finite differences on N = 50 and 100 intervals, extrapolated in
+    h^2 (Richardson), against the independent route: the quadrature of the first integral, ``lambda = 4 T(m)^2``."""
+    gel = _gelfand()
+    found = {}
+    for n in (50, 100):
+        _, locus = gel.fold_curve(n, 0.2, run=str(tmp_path / f"n{n}"))
+        assert [(e.kind, e.located) for e in locus.events] == [("fold", True)] and locus.points[-1]["eps"] == 0.2
+        found[n] = np.array([locus.events[0].value, locus.points[0]["lambda"], locus.points[-1]["lambda"]])
+    extrapolated = (4 * found[100] - found[50]) / 3
+    eps_c, _ = gel.quadrature_cusp()
+    (_, lam1), (_, lam2) = gel.quadrature_folds(0.2)
+    exact = np.array([eps_c, lam1, lam2])
+    assert np.all(np.abs(found[100] / exact - 1) < 1.5e-4)  # O(h^2) at N = 100: 1.1e-5, 6.2e-5, 8.0e-5
+    assert np.all(np.abs(extrapolated / exact - 1) < 2e-7)  # the h^2 term removed: 5e-8 or less

@@ -26,6 +26,12 @@ EXPECTED = {
     # the fold of the 1-D Bratu problem, lambda* = 3.51383071912516 (e.g. Boyd, Appl. Math. Comput. 1986)
     "bratu_fold": (r"fold at lambda = (\S+) \(exact (\S+),",
                    lambda fold, exact: exact == pytest.approx(3.51383071912516, rel=1e-9) and abs(fold / 3.51383071912516 - 1) < 1e-6),
+    # the cusp of the Gelfand problem (finite differences, N = 400) against the quadrature of its first integral
+    "gelfand_cusp": (r"cusp at eps = (\S+), lambda = (\S+); at eps = 0.2 the folds at lambda = (\S+) and (\S+)\n"
+                     r"quadrature of the first integral: cusp at eps = (\S+), lambda = (\S+); at eps = 0.2 the folds at lambda = (\S+) and (\S+)",
+                     lambda e, lc, l1, l2, qe, qlc, q1, q2: (e == pytest.approx(qe, rel=1e-5) and lc == pytest.approx(qlc, rel=1e-5)
+                                                              and l1 == pytest.approx(q1, rel=1e-5) and l2 == pytest.approx(q2, rel=1e-5)
+                                                              and qe == pytest.approx(0.24578, abs=1e-5) and l2 < l1 < lc)),
 }
 
 

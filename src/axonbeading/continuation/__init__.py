@@ -2,13 +2,15 @@
 
 ``protocol`` (``ContinuationProblem``, ``Parameter``, ``Stability``, ``ConvergenceError``),
 ``newton`` (Newton and bordered correctors), ``engine`` (``continuation``, ``Settings``,
-``Branch``, ``Event``), ``store`` (``branch.csv``, checkpoints, resume).
+``Branch``, ``Event``), ``store`` (``branch.csv``, checkpoints, resume), ``fold`` (``FoldCurve``: the folds of a
+two-parameter problem continued in its second parameter, the cusp as an event).
 """
 
 from .engine import Branch, ContinuationError, Event, Settings, before_issue_20, continuation
+from .fold import FoldCurve
 from .newton import NewtonSettings
 from .protocol import ContinuationProblem, ConvergenceError, Parameter, Stability
 from .store import checkpoint_path, checkpointed_rows, has_checkpoint, read_rows
 
-__all__ = ["Branch", "ContinuationError", "Event", "Settings", "before_issue_20", "continuation", "NewtonSettings", "ContinuationProblem",
+__all__ = ["Branch", "ContinuationError", "Event", "Settings", "before_issue_20", "continuation", "FoldCurve", "NewtonSettings", "ContinuationProblem",
            "ConvergenceError", "Parameter", "Stability", "checkpoint_path", "checkpointed_rows", "has_checkpoint", "read_rows"]

@@ -525,3 +525,44 @@ def test_the_gelfand_cusp_converges_to_the_quadrature_of_the_first_integral(tmp_
     exact = np.array([eps_c, lam1, lam2])
     assert np.all(np.abs(found[100] / exact - 1) < 1.5e-4)  # O(h^2) at N = 100: 1.1e-5, 6.2e-5, 8.0e-5
     assert np.all(np.abs(extrapolated / exact - 1) < 2e-7)  # the h^2 term removed: 5e-8 or less
+
+
+class GradientPitchfork(Pitchfork):
+    """``E = (1 - lam/lam_c) x1^2 / 2 + x1^4 / 4 + x2^2 / 2 + beta x1^2 x2``: on its bifurcated branch ``x2 = -beta x1^2``
+    and ``(1 - lam/lam_c) + (1 - 2 beta^2) x1^2 = 0``: supercritical for ``beta^2 < 1/2``, subcritical beyond."""
+
+    def __init__(self, beta):
+        super().__init__()
+        self.beta = beta
+
+    def F(self, x, lam):
+        b = self.beta
+        return np.array([(1 - lam / LAM_C) * x[0] + x[0] ** 3 + 2 * b * x[0] * x[1], x[1] + b * x[0] ** 2])
+
+    def J(self, x, lam):
+        b = self.beta
+        return np.array([[1 - lam / LAM_C + 3 * x[0] ** 2 + 2 * b * x[1], 2 * b * x[0]], [2 * b * x[0], 1.0]])
+
+    def pairing(self, r, dx):
+        return float(np.dot(r, dx))
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.4, 1.0])
+def test_the_normal_form_of_a_pitchfork_is_the_exact_one(beta, tmp_path):
+    """At lam_c: a = d/ds (1 - lam/lam_c) = -1 (s = log lam), c = 0, b = 1 - 2 beta^2 (the F''[phi, w] term is the
+    -2 beta^2 of the slaved x2), so super- or subcritical with beta; at the bifurcation the engine locates, from its
+    mode."""
+    from axonbeading.continuation.normalform import normal_form
+
+    problem = GradientPitchfork(beta)
+    branch = continuation(problem, settings(stop=8.0, method="natural", locate_tol=1e-13), tmp_path)
+    lam_c = branch.bifurcations[0]
+    assert lam_c == pytest.approx(LAM_C, rel=1e-10)
+    problem.set_state(np.zeros(2))
+    problem.factorize(lam_c)
+    nf = normal_form(problem, lam_c, problem.stability().mode)
+    assert nf.a == pytest.approx(-1.0, rel=1e-6) and abs(nf.c) < 1e-8 and nf.b == pytest.approx(1 - 2 * beta**2, abs=1e-6)
+    assert nf.criticality == ("supercritical" if beta**2 < 0.5 else "subcritical")
+    if beta**2 < 0.5:  # the branch: x1^2 = (lam/lam_c - 1) / (1 - 2 beta^2) ~ log(lam/lam_c) / b to first order
+        assert nf.amplitude(1e-4) ** 2 == pytest.approx(1e-4 / (1 - 2 * beta**2), rel=1e-6)
+        assert nf.coefficient("amplitude") == pytest.approx(1 / math.sqrt(1 - 2 * beta**2), rel=1e-6)

@@ -172,6 +172,13 @@ def _postbuckle_options(p):
     _out(p)
 
 
+def _criticality_options(p):
+    _axon_options(p)
+    option(p, "k", help="wave number of the cell (default: k_cr of the linear analysis)")
+    option(p, "h", default=0.2, help="maximum cell diameter in Ro (the coefficients are those of this mesh)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+
+
 def _capillary_options(p):
     _axon_options(p)
     option(p, "mu", required=True, help="stiffness ratio mu_o/mu_i (fixed)")
@@ -437,6 +444,37 @@ def cmd_postbuckle(a):
                                     "branch_csv"))
 
 
+def cmd_criticality(a):
+    import tempfile
+
+    from .fem.forms import Discretisation
+    from .linear import critical_point
+    from .model import Mode
+    from .workflows.onset import criticality
+
+    axon = _axon(a)
+    if a.k is None:
+        cp = critical_point(axon)
+        if cp.k_cr is None:
+            raise ValueError(f"the straight axon is stable for every mu at {axon.label()}: give --k")
+        mode = cp.mode
+    else:
+        mode = Mode(a.k)
+    with tempfile.TemporaryDirectory() as run:
+        result = criticality(axon, mode, Discretisation(h=a.h), run)
+    result["coefficient"] = result["b"]
+    if not _rank0():
+        return
+    if a.json:
+        print(json.dumps(result))
+        return
+    print(f"{axon.label()}, k = {result['k']:.8g}, h = {result['h']:g}: FEM onset mu_c = {result['mu_c']:.8g} "
+          f"(linear {result['linear_mu']:.8g})")
+    print(f"normal form a log(mu/mu_c) A + c A^2 + b A^3 = 0: a = {result['a']:.6g}, b = {result['b']:.6g}, c = {result['c']:.3g}")
+    print(f"{result['criticality']}: Delta r ~ {result['amplitude_coefficient']:.6g} sqrt(mu/mu_c - 1)" if result["b"] > 0 else
+          f"{result['criticality']}: the beaded branch bends back (a fold below mu_c); the onset is abrupt")
+
+
 def _point_printer(a, name):
     """A progress callback printing one line per branch point on rank 0 (silent with --json)."""
     rank0 = _rank0()
@@ -653,6 +691,8 @@ COMMANDS = {
     "marginal": ("marginal stability curve mu(k) (or Gamma(k))", _marginal_options, cmd_marginal),
     "map": ("critical points over a grid of two parameters (Fig. 4: rho x lambda_a)", _map_options, cmd_map),
     "postbuckle": ("finite-element post-buckling by continuation in mu (Sec. IV)", _postbuckle_options, cmd_postbuckle),
+    "criticality": ("the normal form at the onset of one cell (FEM): supercritical (continuous) or subcritical (abrupt), "
+                    "and C of Delta r ~ C sqrt(mu/mu_c - 1)", _criticality_options, cmd_criticality),
     "capillary": ("the capillary regime: a long tethered axon continued in the surface tension Gamma", _capillary_options,
                   cmd_capillary),
     "damage": ("a damaged stretch: a tethered axon whose axoplasm softens along it (deepen or advance)", _damage_options,

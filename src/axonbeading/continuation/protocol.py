@@ -88,8 +88,10 @@ class ContinuationProblem(Protocol):
     """The interface the engine drives (see the module docstring).
 
     Optional methods: ``residual_scale(value) -> float`` (the absolute Newton tolerance is
-    ``atol * residual_scale``; default 1) and ``allreduce(x) -> float`` (a global sum for
-    distributed states; default the identity).
+    ``atol * residual_scale``; default 1), ``allreduce(x) -> float`` (a global sum for
+    distributed states; default the identity), ``inertia() -> int`` (the number of unstable directions of the last
+    factorisation, without eigenvalues) and ``pairing(r, dx) -> float`` (a residual applied to a state increment: the
+    energy's derivative along ``dx`` when the residual is its gradient; ``normalform`` needs it).
     """
 
     parameter: Parameter

@@ -177,6 +177,7 @@ class AxonForms:
         self.J = fem.form(ufl.derivative(residual, self.w, dw))
         self.dF = {name: fem.form(parameter_derivative(residual, var)) for name, var in variables.items()}
         self.elastic_energy = fem.form(elastic)
+        self.lagrangian = fem.form(Pi)  # whose derivative the residual is (the pairing's check)
         self.area = fem.form(area)
         self.M = mass_form(dw, v, R, dx)
 

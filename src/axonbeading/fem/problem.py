@@ -186,6 +186,18 @@ class AxonProblem:
         self.value.value = value
         return self._assemble_reduced(self.forms.dF[self.parameter.name])
 
+    def pairing(self, r, dx: np.ndarray) -> float:
+        """``r . dx``: the reduced residual ``r = P^T F`` applied to a state increment ``dx = P dx_r`` that satisfies the
+        constraints, i.e. ``F . dx`` (the energy's derivative along ``dx``).  ``dx_r`` is ``P^T`` of ``dx`` with its
+        periodic copies (the slave dofs) zeroed: every reduced dof has one master row of ``P``, of value 1."""
+        n_owned = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
+        with self._dx.localForm() as loc:
+            loc.array[:] = 0.0
+            loc.array[:n_owned] = np.where(self.red.is_slave[:n_owned], 0.0, dx[:n_owned])
+        dx_r = self.red.vector()
+        self.red.P.multTranspose(self._dx, dx_r)
+        return float(r.dot(dx_r))
+
     def observables(self) -> dict:
         outer, inner = self.curve("outer"), self.curve("interface")
         bulge, neck = cortex_thickness(outer, inner)
@@ -198,7 +210,8 @@ class AxonProblem:
 
     def stability(self) -> Stability:
         """Inertia of the last factorisation and the two eigenvalues nearest 0, with the critical mode:
-        the displacement part of the eigenvector of the smaller, scaled to ``max |u_R| = 1`` (Newton recovers the pressure).
+        the displacement part of the eigenvector of the smaller, scaled to ``max |u_R| = 1`` (Newton recovers the pressure;
+        the whole vector is kept as ``eigenvector``).
 
         Its sign is fixed (an eigen solver's is arbitrary, and the two halves of a bifurcated branch may be different
         stable states, e.g. a bead or a neck at the growth-cone end of a damaged axon): ``u_R`` is ``+1`` where
@@ -206,11 +219,12 @@ class AxonProblem:
         are equal to 1e-6, ``u_R > 0`` at ``(Z, R) = (L, 1)``; times ``mode_sign`` (-1: a neck there)."""
         n_neg = unstable_directions(self.solver, self.n_pressure)
         vals, vec = nearest_eigenvalues(self.solver, self.M, self.comm)
-        mode = None
+        mode = self.eigenvector = None
         if vec is not None:
             self.red.expand(vec, self._dx)
             with self._dx.localForm() as loc:
                 v = loc.array.copy()
+            self.eigenvector = v  # the whole eigenvector (pressure too), state layout: the null vector at a bifurcation
             top, bottom = (self.comm.allreduce(float(np.max(sgn * v[self.disp.dofs[1]], initial=-np.inf)), op=MPI.MAX)
                            for sgn in (1.0, -1.0))
             peak = max(top, bottom)

@@ -16,13 +16,14 @@ import numpy as np
 
 from ..continuation import Branch, ContinuationError, NewtonSettings, Settings, continuation
 from ..continuation.newton import Correctors
+from ..continuation.normalform import normal_form
 from ..fem.forms import Discretisation
 from ..fem.geometry import Domain
 from ..fem.problem import AxonProblem
 from ..linear import critical_point, marginal_mu
 from ..model import Axon, Mode
 
-__all__ = ["perfect_axon_branch", "fem_onset", "pitchfork_fit"]
+__all__ = ["perfect_axon_branch", "fem_onset", "pitchfork_fit", "criticality"]
 
 
 def perfect_axon_branch(axon: Axon, mode: Mode, disc: Discretisation, out, window, ds: float, method: str = "natural",
@@ -77,3 +78,26 @@ def pitchfork_fit(axon: Axon, h: float, out, k: float | None = None, window=(1e-
     beta = float(np.polyfit(x, y, 1)[0])
     return {**axon.parameters(), "h": h, "k": float(mode.k), "mu_c": mu_c, "linear_mu": lin, "beta": beta,
             "points": int(len(pts)), "range": [float(np.exp(x.min())), float(np.exp(x.max()))]}
+
+
+def criticality(axon: Axon, mode: Mode, disc: Discretisation, out, comm=None) -> dict:
+    """The normal form of the perfect cell's first bifurcation (``continuation.normalform``): the FEM onset ``mu_c``
+    (``fem_onset``), then at the straight state there, with the critical eigenvector, the coefficients of
+    ``a log(mu/mu_c) A + c A^2 + b A^3 = 0``; ``criticality`` (``"supercritical"``: b > 0, a continuous onset;
+    ``"subcritical"``: abrupt) and ``amplitude_coefficient`` ``C`` of ``Delta r ~ C sqrt(log(mu/mu_c))`` (to first
+    order ``C sqrt(mu/mu_c - 1)``), on the same mesh.  Returns those with ``a``, ``b``, ``c``, ``linear_mu``."""
+    from pathlib import Path
+
+    lin = float(marginal_mu(axon, mode))
+    mu_c = fem_onset(axon, mode, disc, Path(out) / "onset", linear=lin, comm=comm)
+    if mu_c is None:
+        raise ContinuationError(f"no FEM onset within 5 % of the linear mu(k) = {lin:.6g}", Branch("mu", [], []))
+    problem = AxonProblem(axon, Domain.cell(mode), dataclasses.replace(disc, imperfection=0.0), comm)
+    newton = Correctors(problem, problem.parameter, NewtonSettings())
+    newton.natural(0.9 * lin)
+    newton.natural(mu_c)  # the straight state (an exact discrete solution for every mu)
+    problem.factorize(mu_c)
+    problem.stability()
+    nf = normal_form(problem, mu_c, problem.eigenvector)
+    return {**axon.parameters(), "k": float(mode.k), "h": disc.h, "mu_c": mu_c, "linear_mu": lin, "a": nf.a, "b": nf.b,
+            "c": nf.c, "criticality": nf.criticality, "amplitude_coefficient": nf.coefficient("delta_r")}

@@ -42,16 +42,23 @@ class Bratu:
     def weights(self):
         return np.full(self.u.size, 1.0 / self.u.size)  # the arclength norm uses the RMS of u
 
+    def f(self, u):
+        """The nonlinearity ``f(u)`` of ``u'' + lambda f(u) = 0`` (``gelfand_cusp.py`` takes another one)."""
+        return np.exp(u)
+
+    def df(self, u):
+        return np.exp(u)
+
     def residual(self, lam):
         u, h = self.u, self.h
         lap = 2 * u - np.r_[u[1:], 0.0] - np.r_[0.0, u[:-1]]
-        return lap / h - h * lam * np.exp(u)
+        return lap / h - h * lam * self.f(u)
 
     def norm(self, r):
         return float(np.linalg.norm(r))
 
     def factorize(self, lam):
-        self.diag = 2.0 / self.h - self.h * lam * np.exp(self.u)
+        self.diag = 2.0 / self.h - self.h * lam * self.df(self.u)
         self.off = np.full(self.u.size - 1, -1.0 / self.h)
 
     def solve(self, r):
@@ -60,7 +67,7 @@ class Bratu:
         return solve_banded((1, 1), bands, r)
 
     def parameter_derivative(self, lam):
-        return -self.h * np.exp(self.u)
+        return -self.h * self.f(self.u)
 
     def observables(self):
         return {"u_max": float(self.u.max())}

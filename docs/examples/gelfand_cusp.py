@@ -6,7 +6,7 @@ For small ``eps`` its branch of solutions in ``lambda`` is S-shaped: a fold at `
 stable branch) and a second one at ``lambda_2 < lambda_1`` on the way up; as ``eps`` grows the two approach and
 vanish together at a cusp ``(eps_c, lambda_c)`` (the "hysteresis" of thermal explosion disappears).
 
-Here: the finite differences of ``bratu_fold.py`` (the gradient of a discrete energy, N intervals), a fold of the
+Here: the finite differences of ``bratu_fold.py`` (its class, with this ``f``; N intervals), a fold of the
 branch at eps = 0.2 located by the one-parameter engine, then ``FoldCurve`` (the minimally augmented system) continued
 in ``eps`` by the same engine: up to the cusp (an event: the fold's quadratic coefficient changes sign, the fold curve
 turns in eps) and back down to eps = 0.2 on the other fold.
@@ -17,22 +17,27 @@ extrema of ``T``, the cusp where ``T' = T'' = 0``.  Gauss-Legendre quadrature af
 integrand), roots by brentq.  The finite differences converge to it like h^2.
 """
 
+import sys
 import tempfile
+from pathlib import Path
 
 import numpy as np
-from scipy.linalg import eigh_tridiagonal, solve_banded
 from scipy.optimize import brentq
 
-from axonbeading.continuation import FoldCurve, Parameter, Settings, Stability, continuation
+from axonbeading.continuation import FoldCurve, Parameter, Settings, continuation
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bratu_fold import Bratu  # noqa: E402  (the examples share the discretisation)
 
 
-class Gelfand:
-    parameter = Parameter("lambda", scale="linear")
+class Gelfand(Bratu):
+    """The finite differences of ``bratu_fold.Bratu`` with ``f(u) = exp(u / (1 + eps u))`` and the second parameter."""
+
     second = Parameter("eps", scale="linear")
 
     def __init__(self, n: int = 400, eps: float = 0.2):
-        self.h, self.eps = 1.0 / n, eps
-        self.u = np.zeros(n - 1)
+        super().__init__(n)
+        self.eps = eps
 
     def f(self, u):
         return np.exp(u / (1.0 + self.eps * u))
@@ -42,41 +47,6 @@ class Gelfand:
 
     def set_second(self, eps):
         self.eps = float(eps)
-
-    def get_state(self):
-        return self.u.copy()
-
-    def set_state(self, x):
-        self.u = np.array(x, dtype=float)
-
-    def weights(self):
-        return np.full(self.u.size, 1.0 / self.u.size)
-
-    def residual(self, lam):
-        u, h = self.u, self.h
-        return (2 * u - np.r_[u[1:], 0.0] - np.r_[0.0, u[:-1]]) / h - h * lam * self.f(u)
-
-    def norm(self, r):
-        return float(np.linalg.norm(r))
-
-    def factorize(self, lam):
-        self.diag = 2.0 / self.h - self.h * lam * self.df(self.u)
-        self.off = np.full(self.u.size - 1, -1.0 / self.h)
-
-    def solve(self, r):
-        bands = np.zeros((3, self.u.size))
-        bands[0, 1:], bands[1], bands[2, :-1] = self.off, self.diag, self.off
-        return solve_banded((1, 1), bands, r)
-
-    def parameter_derivative(self, lam):
-        return -self.h * self.f(self.u)
-
-    def observables(self):
-        return {"u_max": float(self.u.max())}
-
-    def stability(self):
-        ev = eigh_tridiagonal(self.diag, self.off, select="i", select_range=(0, 1), eigvals_only=True)
-        return Stability(ev, int(np.sum(ev < 0)))
 
 
 def quadrature(eps: float, nodes: int = 80):

@@ -8,8 +8,9 @@
 * ``checkpoint_rank<r>.npz``: per process, written atomically after every accepted point
   (once an event on it is handled): the last three states, the step, the cap below a step given up, the Taylor
   coefficients of the next predictor (they come from the corrector's last factorisation, which a resume does not
-  have), the number of rows it covers and the events: a resumed run is the uninterrupted one to the last bit.  A resume truncates ``branch.csv`` to those rows, so a crash between
-  the two writes loses nothing and duplicates nothing.
+  have), the number of rows it covers and the events: a resumed run is the uninterrupted one to the last bit.  A
+  resume truncates ``branch.csv`` to those rows, so a crash between the two writes loses nothing and duplicates
+  nothing.
 """
 
 from __future__ import annotations
@@ -179,7 +180,8 @@ class BranchStore:
                  x_prev=c.x if c.x_prev is None else c.x_prev, s_prev=np.nan if c.s_prev is None else c.s_prev,
                  x_prev2=c.x if c.x_prev2 is None else c.x_prev2, s_prev2=np.nan if c.s_prev2 is None else c.s_prev2,
                  n_rows=n_rows, n_unstable=-1 if c.n_unstable is None else c.n_unstable, finished=c.finished,
-                 events=json.dumps(c.events), **({} if c.jet is None else dict(zip(("jet_tx", "jet_ts", "jet_kx", "jet_ks"), c.jet))))
+                 events=json.dumps(c.events),
+                 **({} if c.jet is None else dict(zip(("jet_tx", "jet_ts", "jet_kx", "jet_ks"), c.jet))))
         if self.rank == 0:
             write_json(self.dir / EVENTS, {"events": c.events})
 

@@ -173,6 +173,13 @@ class AxonProblem:
         return A
 
     def factorize(self, value: float) -> None:
+        if self.comm.size > 1:
+            # petsc4py destroys a PETSc object shared by several processes that Python dropped (the reduced residuals
+            # and parameter derivatives, the eigenvectors, SLEPc's spectral transforms) only at garbage_cleanup on its
+            # communicator: without this they piled up, one reduced vector per evaluation, on the mesh's duplicate of
+            # comm (cleaning up comm alone frees none of them).  Collective, as the factorisation is; serial frees at once.
+            PETSc.garbage_cleanup(self.mesh.comm)
+            PETSc.garbage_cleanup(self.comm)
         self.solver.factorize(self.jacobian(value))
 
     def solve(self, r) -> np.ndarray:

@@ -17,7 +17,8 @@ __all__ = ["LDLSolver", "OPTIONS"]
 #: LDL^T (symmetric indefinite) by MUMPS: its inertia counts the unstable directions.  The ordering is the approximate
 #: minimum fill (ICNTL(7) = 2): on these long thin meshes its factors are about 10 % faster to compute and to solve with
 #: than METIS's (the default choice), and its analysis 3.5 times faster (issue 20: 94k and 282k unknowns, one process);
-#: under MPI MUMPS orders in parallel as before (ICNTL(28)).
+#: under MPI too: the analysis stays sequential (ICNTL(28) = 1, read back from the factor), so AMF orders there as well
+#: (INFOG(7) = 2).
 OPTIONS = {"ksp_type": "preonly", "pc_type": "cholesky", "pc_factor_mat_solver_type": "mumps",
            "mat_mumps_icntl_14": 200, "mat_mumps_icntl_24": 1, "mat_mumps_icntl_7": 2}
 

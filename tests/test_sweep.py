@@ -90,14 +90,14 @@ def test_critical_sweep_on_a_local_cluster_equals_the_linear_engine(tmp_path):
 
 
 def test_postbuckle_sweep_2x2_on_two_workers_records_failures_and_matches_a_single_run(tmp_path):
-    """2 x 2 coarse post-buckling sweep (h = 0.2) on a local cluster of 2 workers, one grid point failing by design
+    """2 x 2 coarse post-buckling sweep (h = 0.3) on a local cluster of 2 workers, one grid point failing by design
     (lambda_a = 1: no contraction, the straight axon is stable at every mu, so there is no k_cr to run at): it is recorded
     with its error and the others finish; the task's numbers are those of the same run done alone."""
     from axonbeading.fem.forms import Discretisation
     from axonbeading.workflows.postbuckle import run_postbuckle
 
     out = tmp_path / "pb"
-    code = main(["sweep", "--task", "postbuckle", "--rho", "0.8", "0.9", "--lambda-a", "0.5", "1", "--h", "0.2", "--mu-max", "400",
+    code = main(["sweep", "--task", "postbuckle", "--rho", "0.8", "0.9", "--lambda-a", "0.5", "1", "--h", "0.3", "--mu-max", "400",
                  "--delta-r-at", "390", "--out", str(out), "--workers", "2", "--no-progress"])
     assert code == 0
     rows = {r["task"]: r for r in _table(out)}
@@ -106,7 +106,7 @@ def test_postbuckle_sweep_2x2_on_two_workers_records_failures_and_matches_a_sing
     assert "stable for every mu" in rows["rho0.8_lambda_a1"]["error"]
     assert (out / "tasks" / "rho0.8_lambda_a1" / "error.txt").exists()
     ok = rows["rho0.8_lambda_a0.5"]
-    alone = run_postbuckle(Axon(0.8, 0.5), tmp_path / "alone", disc=Discretisation(h=0.2), mu_max=400.0)
+    alone = run_postbuckle(Axon(0.8, 0.5), tmp_path / "alone", disc=Discretisation(h=0.3), mu_max=400.0)
     assert float(ok["delta_r_final"]) == pytest.approx(alone["delta_r_final"], rel=1e-8)
     assert float(ok["onset_mu"]) == pytest.approx(alone["onset_mu"], rel=1e-9)
     assert float(ok["delta_r_at_390"]) > 0.1 and ok["stable_all"] == "True" and ok["attempts"] == "1"
@@ -217,7 +217,7 @@ def test_dask_mpi_workers_run_fem_tasks_on_their_own_rank(tmp_path):
 
 def test_resume_after_the_whole_sweep_is_killed_skips_finished_tasks(tmp_path):
     out = tmp_path / "sweep"
-    args = [EXE, "sweep", "--task", "postbuckle", "--rho", "0.8", "0.85", "--lambda-a", "0.5", "--h", "0.3", "--mu-max", "1000",
+    args = [EXE, "sweep", "--task", "postbuckle", "--rho", "0.8", "0.85", "--lambda-a", "0.5", "--h", "0.3", "--mu-max", "700",
             "--workers", "1", "--out", str(out), "--no-progress"]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     first, second = out / "tasks" / "rho0.8", out / "tasks" / "rho0.85"

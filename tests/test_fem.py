@@ -218,13 +218,13 @@ def test_postbuckle_cli_json_and_bad_input(tmp_path):
         assert bad.returncode == 2 and "different from the run" in bad.stderr and word in bad.stderr, bad.stderr
         assert len(bad.stderr.strip().splitlines()) == 1
     # neutral below mu = 1: the error says --mu-min, and --mu-min 0 runs at the true critical wave number
-    bad = _cli("postbuckle", "--rho", "0.5", "--lambda-a", "0.12", "--out", str(tmp_path / "s"))
+    bad = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.12", "--out", str(tmp_path / "s"))
     assert bad.returncode == 2 and "--mu-min" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
-    p = _cli("postbuckle", "--rho", "0.5", "--lambda-a", "0.12", "--mu-min", "0", "--h", "0.3", "--mu-max", "1.5", "--out",
+    p = _cli("postbuckle", "--rho", "0.8", "--lambda-a", "0.12", "--mu-min", "0", "--h", "0.3", "--mu-max", "1.5", "--out",
              str(tmp_path / "s"), "--json")
     assert p.returncode == 0, p.stderr
-    d = json.loads(p.stdout)
-    assert d["k"] == pytest.approx(0.5003906199, rel=1e-8) and d["linear_mu"] == pytest.approx(0.518889487, rel=1e-8)
+    d = json.loads(p.stdout)  # the true threshold (test_linear: by collocation too)
+    assert d["k"] == pytest.approx(0.4216623228, rel=1e-8) and d["linear_mu"] == pytest.approx(0.990003962, rel=1e-8)
 
 
 def test_resume_after_sigkill_and_mpi_give_the_same_branch(tmp_path):

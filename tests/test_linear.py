@@ -238,7 +238,7 @@ def test_general_path_solves_for_the_active_stretch():
         neutral_values(Axon(0.8, 0.5), Mode(0.7), "lambda_a")
 
 
-@pytest.mark.parametrize("rho, la", [(0.8, 0.5), (0.7, 0.15), (0.3, 0.2)])
+@pytest.mark.parametrize("rho, la", [(0.8, 0.5), (0.7, 0.15), (0.3, 0.3)])
 def test_mode_shape_solves_the_stroh_system_and_the_interface(rho, la):
     """In the cortex eta = [U, W, R S_RR, R S_RZ] of the mode satisfies R eta' = N eta (finite
     differences of the returned fields); U, W are continuous at rho; U(0) = 0; finite everywhere."""

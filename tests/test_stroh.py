@@ -79,6 +79,7 @@ def symbolic_stroh(m: int):
     return sp.lambdify((R, k, mu, lt, lz, p), Nsym.subs({U: 0, V: 0, W: 0}), "numpy")
 
 
+@pytest.mark.xdist_group("stroh")  # one worker: the symbolic matrix of each m is derived once for both strains
 @pytest.mark.parametrize("m", [0, 1, 2, 3])
 @pytest.mark.parametrize("isotropic", [True, False])
 def test_stroh_matrix_matches_symbolic_derivation(m, isotropic):

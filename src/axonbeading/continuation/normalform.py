@@ -16,8 +16,9 @@ bifurcated one exists there when ``b > 0``: **supercritical** (continuous onset)
 (abrupt, with a fold behind) if ``b < 0``.
 
 Every derivative is a difference of residuals at ``x_c + h phi``, ``x_c + h phi + h w`` ... paired with ``phi``, and
-``w`` one solve with the factorisation at the point (its large component along ``phi``, from the nearly singular ``J``,
-projected out); ``d/ds J`` along the branch needs its tangent ``x_0' = -J^-1 F_s``, projected likewise.  The engine's
+``w`` solves with ``J`` (factorised at the parameter just above and just below the point, where it is regular: the
+mean of the two solves is ``J^-1`` off ``phi`` to second order); ``d/ds J`` along the branch needs its tangent
+``x_0' = -J^-1 F_s``, solved likewise.  The engine's
 protocol and ``pairing`` are all it needs.
 """
 
@@ -101,9 +102,25 @@ def _normal_form(problem, value: float, mode: np.ndarray, h: float):
     def project(u):  # remove the component along phi (the nearly singular J's large one)
         return u - (dot(phi, u) / dot(phi, phi)) * phi
 
+    def regular_solves(makers, shift=1e-3):
+        """``J^-1`` of the residuals ``makers()`` on the complement of ``phi``.  At the bifurcation ``J`` is singular
+        to the location's tolerance, and a solve with it amplifies every rounding error along ``phi`` by
+        ``1/sigma`` and spills it into the rest; so ``J`` is factorised at the parameter ``s_c +- shift`` instead
+        (``sigma ~ +- a shift``), where the two large components along ``phi`` cancel in the mean and the rest is
+        ``J^-1`` to O(shift^2)."""
+        out = [0.0] * len(makers)
+        for sign in (1.0, -1.0):
+            p.set_state(x)
+            p.factorize(par.from_s(s_c + sign * shift))
+            for i, make in enumerate(makers):
+                out[i] = out[i] + 0.5 * p.solve(make())
+        p.set_state(x)
+        return [project(u) for u in out]
+
     # the branch tangent x_0' = -J^-1 F_s (d/ds), projected
     p.set_state(x)
-    tangent = project(-p.solve(p.parameter_derivative(value)) * par.dvalue_ds(s_c))
+    (tangent,) = regular_solves([lambda: p.parameter_derivative(value)])
+    tangent = -tangent * par.dvalue_ds(s_c)
     # a = phi . d/ds (J phi) along (x_0', 1): J phi by a central difference, then a central difference along the branch
     t = h * size / max(1.0, math.sqrt(dot(tangent, tangent) + 1.0))
     a = 0.0
@@ -113,11 +130,8 @@ def _normal_form(problem, value: float, mode: np.ndarray, h: float):
     # F''[phi, phi] paired (c), and solved (w)
     f_plus, f_0, f_minus = paired(x + e * phi, s_c), paired(x, s_c), paired(x - e * phi, s_c)
     c = 0.5 * (f_plus - 2 * f_0 + f_minus) / (e * e)
-    p.set_state(x)
-    w = 0.0
-    for coef, y in ((1.0, x + e * phi), (-2.0, x), (1.0, x - e * phi)):
-        w = w + coef * p.solve(F_at(y, s_c))
-    w = project(-0.5 * w / (e * e))
+    parts = regular_solves([lambda y=y: F_at(y, s_c) for y in (x + e * phi, x, x - e * phi)])
+    w = -0.5 * (parts[0] - 2 * parts[1] + parts[2]) / (e * e)
     # b: phi . F'''[phi, phi, phi] / 6 by the third central difference, phi . F''[phi, w] by the mixed one
     third = (paired(x + 2 * e * phi, s_c) - 2 * f_plus + 2 * f_minus - paired(x - 2 * e * phi, s_c)) / (2 * e**3)
     q = h * size / max(1e-300, math.sqrt(dot(w, w)))

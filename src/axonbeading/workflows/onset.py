@@ -11,6 +11,7 @@ biased by the imperfection), and the start of the pitchfork fit.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -95,7 +96,16 @@ def criticality(axon: Axon, mode: Mode, disc: Discretisation, out, comm=None) ->
     problem = AxonProblem(axon, Domain.cell(mode), dataclasses.replace(disc, imperfection=0.0), comm)
     newton = Correctors(problem, problem.parameter, NewtonSettings())
     newton.natural(0.9 * lin)
-    newton.natural(mu_c)  # the straight state (an exact discrete solution for every mu)
+    newton.natural(mu_c * math.exp(-1e-4))  # the straight state (an exact discrete solution for every mu) just below
+    below = problem.get_state()
+    newton.natural(mu_c)
+    # at mu_c J is singular to the location's tolerance: Newton's last step drifts along the critical mode by rounding
+    # over sigma (3e-5 at h = 0.2).  The straight branch has no component along the mode (its symmetry): remove it.
+    problem.factorize(mu_c)
+    problem.stability()
+    phi, x, w = problem.eigenvector, problem.get_state(), problem.weights()
+    drift = problem.allreduce(float(np.dot(w * phi, x - below))) / problem.allreduce(float(np.dot(w * phi, phi)))
+    problem.set_state(x - drift * phi)
     problem.factorize(mu_c)
     problem.stability()
     nf = normal_form(problem, mu_c, problem.eigenvector)

@@ -457,6 +457,8 @@ def cmd_criticality(a):
         cp = critical_point(axon)
         if cp.k_cr is None:
             raise ValueError(f"the straight axon is stable for every mu at {axon.label()}: give --k")
+        if cp.k_cr == 0:
+            raise ValueError(f"the onset at {axon.label()} is long-wave (k_cr = 0), which no periodic cell holds: give --k > 0")
         mode = cp.mode
     else:
         mode = Mode(a.k)

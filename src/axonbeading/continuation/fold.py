@@ -36,7 +36,7 @@ import math
 
 import numpy as np
 
-from .protocol import Parameter, Stability
+from .protocol import Parameter, Stability, weighted_dot
 
 __all__ = ["FoldCurve"]
 
@@ -66,8 +66,7 @@ class FoldCurve:
 
     # -- helpers ---------------------------------------------------------------------------
     def _dot(self, a, b) -> float:
-        s = float(np.dot(self.p.weights() * a, b))
-        return float(self.p.allreduce(s)) if hasattr(self.p, "allreduce") else s
+        return weighted_dot(self.p, a, b)
 
     def _at(self, x, lam, mu):
         self.p.set_state(x)

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .protocol import weighted_dot
+
 __all__ = ["NormalForm", "normal_form"]
 
 
@@ -72,6 +74,7 @@ def normal_form(problem, value: float, mode: np.ndarray, h: float = 1e-3) -> Nor
     ``NormalForm.difference_error`` is the largest relative change the extrapolation made.  The problem's state is
     left as it was."""
     fine, coarse = _normal_form(problem, value, mode, h), _normal_form(problem, value, mode, 2 * h)
+    problem.factorize(value)  # the solves were made with factorisations just beside the point: back at it
     ext = [(4 * f - g) / 3 for f, g in zip(fine[:3], coarse[:3])]
     slopes = {k: 2 * fine[3][k] - coarse[3][k] for k in fine[3]}
     change = max(abs(e / f - 1) for e, f in zip(ext[:2], fine[:2]))
@@ -83,10 +86,8 @@ def _normal_form(problem, value: float, mode: np.ndarray, h: float):
     p, par = problem, problem.parameter
     pair = p.pairing
     x = p.get_state()
-    w8 = p.weights()
-    dot = (lambda u, v: float(p.allreduce(float(np.dot(w8 * u, v))))) if hasattr(p, "allreduce") else (lambda u, v: float(np.dot(w8 * u, v)))
+    dot = lambda u, v: weighted_dot(p, u, v)  # noqa: E731
     s_c = par.to_s(value)
-    p.factorize(value)
     phi = np.asarray(mode, dtype=float)
     phi = phi / math.sqrt(dot(phi, phi))  # |phi| = 1 in the arclength norm (a ~ |phi|^2, b ~ |phi|^4: A phi is invariant)
     size = max(1.0, math.sqrt(dot(x, x)))
@@ -143,6 +144,5 @@ def _normal_form(problem, value: float, mode: np.ndarray, h: float):
     p.set_state(x + e * phi)
     o_1 = p.observables()
     p.set_state(x)
-    p.factorize(value)
     slopes = {k: (o_1[k] - o_0[k]) / e for k in o_0 if isinstance(o_0[k], (int, float)) and k in o_1}
     return a, b, c, slopes

@@ -20,7 +20,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Parameter", "Stability", "ConvergenceError", "ContinuationProblem"]
+__all__ = ["Parameter", "Stability", "ConvergenceError", "ContinuationProblem", "weighted_dot"]
 
 
 class ConvergenceError(RuntimeError):
@@ -123,3 +123,10 @@ class ContinuationProblem(Protocol):
 
     def stability(self) -> Stability:
         """Stability at the last factorisation (the engine refactorises first when it is stale)."""
+
+
+def weighted_dot(problem, u: np.ndarray, v: np.ndarray) -> float:
+    """The arclength inner product of two state vectors, ``sum_i w_i u_i v_i`` over all processes (``weights``, and
+    ``allreduce`` when the problem has it)."""
+    s = float(np.dot(problem.weights() * u, v))
+    return float(problem.allreduce(s)) if hasattr(problem, "allreduce") else s

@@ -18,6 +18,7 @@ import numpy as np
 from ..continuation import Branch, ContinuationError, NewtonSettings, Settings, continuation
 from ..continuation.newton import Correctors
 from ..continuation.normalform import normal_form
+from ..continuation.protocol import weighted_dot
 from ..fem.forms import Discretisation
 from ..fem.geometry import Domain
 from ..fem.problem import AxonProblem
@@ -103,8 +104,8 @@ def criticality(axon: Axon, mode: Mode, disc: Discretisation, out, comm=None) ->
     # over sigma (3e-5 at h = 0.2).  The straight branch has no component along the mode (its symmetry): remove it.
     problem.factorize(mu_c)
     problem.stability()
-    phi, x, w = problem.eigenvector, problem.get_state(), problem.weights()
-    drift = problem.allreduce(float(np.dot(w * phi, x - below))) / problem.allreduce(float(np.dot(w * phi, phi)))
+    phi, x = problem.eigenvector, problem.get_state()
+    drift = weighted_dot(problem, phi, x - below) / weighted_dot(problem, phi, phi)
     problem.set_state(x - drift * phi)
     problem.factorize(mu_c)
     problem.stability()

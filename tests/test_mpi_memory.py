@@ -48,7 +48,9 @@ for i in range(300):  # as a continuation does: residuals, derivatives, solves, 
     if i % 10 == 9:
         p.factorize(300.0)
 vector = p.red.vector().getLocalSize() * 8
-print(json.dumps({"growth": in_use() - before, "vector": vector}))
+rows = p.comm.gather({"growth": in_use() - before, "vector": vector}, root=0)  # one writer: lines would interleave
+if p.comm.rank == 0:
+    print(json.dumps(rows), flush=True)
 '''
 
 
@@ -60,7 +62,8 @@ def test_dropped_vectors_are_freed_under_mpi(tmp_path):
     assert p.returncode == 0, p.stderr[-2000:]
     import json
 
-    for line in p.stdout.strip().splitlines():  # one line a process
-        d = json.loads(line)
+    rows = json.loads(p.stdout.strip().splitlines()[-1])
+    assert len(rows) == 2
+    for d in rows:  # one a process
         # 600 dropped reduced vectors would be 600 x vector bytes; freed, the growth is a few of them at most
         assert d["growth"] < 20 * d["vector"], d

@@ -32,6 +32,12 @@ EXPECTED = {
                      lambda e, lc, l1, l2, qe, qlc, q1, q2: (e == pytest.approx(qe, rel=1e-5) and lc == pytest.approx(qlc, rel=1e-5)
                                                               and l1 == pytest.approx(q1, rel=1e-5) and l2 == pytest.approx(q2, rel=1e-5)
                                                               and qe == pytest.approx(0.24578, abs=1e-5) and l2 < l1 < lc)),
+    # the pitchfork of u'' + lambda (u + mu u^3 - u^5)/(1 + mu^2) = 0 continued in mu, against its closed forms
+    "pitchfork_curve": (r"largest relative difference (\S+); a against .*: (\S+); b against .*: (\S+) \(of its value at mu = 1\)\n"
+                        r"the pitchfork turns subcritical at mu = (\S+) \(exact 0\), lambda = .*; at mu = 0.25: b = (\S+) \(exact (\S+)\)",
+                        lambda curve, a, b, mu0, b25, exact: (curve < 1e-9 and a < 1e-8 and b < 1e-8 and abs(mu0) < 1e-8
+                                                              and b25 == pytest.approx(exact, rel=1e-8)
+                                                              and exact == pytest.approx(-1.5 * 0.995**2 * 9.8694014672 / 4, rel=1e-9))),
 }
 
 

@@ -112,7 +112,7 @@ def fold_curve(n: int = 400, eps: float = 0.2, run=None):
 if __name__ == "__main__":
     branch, locus = fold_curve()
     cusp = locus.events[0]
-    at_cusp = locus.points[cusp.index]
+    at_cusp = cusp.at  # the located point
     first, last = locus.points[0], locus.points[-1]
     print(f"finite differences (N = 400, {len(locus.points)} points on the fold curve): cusp at eps = {cusp.value:.7f}, "
           f"lambda = {at_cusp['lambda']:.6f}; at eps = 0.2 the folds at lambda = {first['lambda']:.7f} and {last['lambda']:.7f}")

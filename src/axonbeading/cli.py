@@ -179,6 +179,18 @@ def _criticality_options(p):
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
 
+def _track_options(p):
+    for name in ("rho", "lambda_a", "gamma", "k"):
+        option(p, name, grids=True, required=name in ("rho", "lambda_a"), default=[0.0] if name == "gamma" else None,
+               help={"k": "axial wave number of the cell (default: k_cr of the linear analysis at the first value)"}.get(name))
+    option(p, "h")
+    p.add_argument("--critical-k", dest="critical_k", action="store_true",
+                   help="the cell at each value's critical wave number k_cr (a mesh per value) instead of one k")
+    p.add_argument("--normal-form", dest="normal_form", action="store_true",
+                   help="the normal form at every onset: criticality, the cubic coefficient and C of Delta r ~ C sqrt(mu/mu_c - 1)")
+    _out(p, resume=False)
+
+
 def _capillary_options(p):
     _axon_options(p)
     option(p, "mu", required=True, help="stiffness ratio mu_o/mu_i (fixed)")
@@ -477,6 +489,33 @@ def cmd_criticality(a):
           f"{result['criticality']}: the beaded branch bends back (a fold below mu_c); the onset is abrupt")
 
 
+def cmd_track(a):
+    from .fem.forms import Discretisation
+    from .workflows.onset import TRACKED, onset_curve
+
+    ranges = [name for name in TRACKED if len(getattr(a, name) or []) > 1]
+    if len(ranges) != 1:
+        raise ParameterError("give exactly one of --rho, --lambda-a, --gamma, --k as a range start:stop:count (count >= 2), "
+                             f"the others as one value{'' if not ranges else ' (got ranges for ' + ', '.join(ranges) + ')'}")
+    (parameter,) = ranges
+    one = {name: (getattr(a, name) or [None])[0] for name in TRACKED}
+    axon = Axon.from_parameters({"rho": one["rho"], "lambda_a": one["lambda_a"], "gamma": one["gamma"]}, names=STRAIN_FLAGS)
+
+    def progress(row):
+        if not a.json and _rank0():
+            extra = (f"  b = {row['coefficient']:.6g}  C = {row['amplitude_coefficient']:.6g}" if a.normal_form else "")
+            print(f"{parameter} = {row[parameter]:.8g}  mu_c = {row['mu_c']:.10g}  linear = {row['linear_mu']:.10g}  "
+                  f"relative_difference = {row['relative_difference']:+.2e}{extra}", flush=True)
+
+    if a.critical_k and (parameter == "k" or one["k"] is not None):
+        raise ParameterError("--critical-k takes the wave number from the linear analysis: leave out --k")
+    k = "critical" if a.critical_k else one["k"] if parameter != "k" else None
+    summary = onset_curve(axon, parameter, getattr(a, parameter), a.out, k=k,
+                          disc=Discretisation(h=a.h), normal_form=a.normal_form, progress=progress)
+    if _rank0() and a.json:
+        print(json.dumps(summary))
+
+
 def _point_printer(a, name):
     """A progress callback printing one line per branch point on rank 0 (silent with --json)."""
     rank0 = _rank0()
@@ -695,6 +734,8 @@ COMMANDS = {
     "postbuckle": ("finite-element post-buckling by continuation in mu (Sec. IV)", _postbuckle_options, cmd_postbuckle),
     "criticality": ("the normal form at the onset of one cell (FEM): supercritical (continuous) or subcritical (abrupt), "
                     "and C of Delta r ~ C sqrt(mu/mu_c - 1)", _criticality_options, cmd_criticality),
+    "track": ("the FEM onset of one cell along a second parameter (lambda_a, rho, gamma or k as a range), against the linear "
+              "threshold; --normal-form: its criticality along it", _track_options, cmd_track),
     "capillary": ("the capillary regime: a long tethered axon continued in the surface tension Gamma", _capillary_options,
                   cmd_capillary),
     "damage": ("a damaged stretch: a tethered axon whose axoplasm softens along it (deepen or advance)", _damage_options,

@@ -155,6 +155,7 @@ class Event:
     index: int  # the first point past it (an index into Branch.points)
     n_unstable: tuple  # (before, after)
     located: bool = True  # False: the crossing eigenvalue did not bracket a zero, or the location did not converge
+    at: dict = field(default_factory=dict)  # the parameter and the observables at the located point (empty if not located)
 
 
 @dataclass
@@ -181,7 +182,7 @@ class Branch:
         folder = Path(folder)
         with open(folder / BRANCH, newline="") as f:
             parameter = f.readline().strip().split(",")[0]
-        events = [Event(e["kind"], e["value"], e["index"], tuple(e["n_unstable"]), e.get("located", True))
+        events = [Event(e["kind"], e["value"], e["index"], tuple(e["n_unstable"]), e.get("located", True), e.get("at", {}))
                   for e in read_events(folder)]
         return cls(parameter, read_rows(folder / BRANCH), events)
 
@@ -278,8 +279,8 @@ class _Engine:
         self.store.save(cur, len(self.rows), self.processes)
 
     def _branch(self, cur) -> Branch:
-        return Branch(self.par.name, self.rows, [Event(e["kind"], e["value"], e["index"], tuple(e["n_unstable"]), e.get("located", True))
-                                                 for e in cur.events])
+        return Branch(self.par.name, self.rows, [Event(e["kind"], e["value"], e["index"], tuple(e["n_unstable"]),
+                                                       e.get("located", True), e.get("at", {})) for e in cur.events])
 
     def _done(self, cur) -> bool:
         return cur.finished or self.dir * (cur.s - self.s_stop) >= -1e-12
@@ -631,7 +632,13 @@ class _Engine:
     def _record_and_switch(self, cur, n0, n1, kind, value, located, stab_c):
         """Record the event; at a primary bifurcation switch onto the new branch from the located state (the current one)."""
         cfg = self.cfg
-        cur.events.append({"kind": kind, "value": value, "index": len(self.rows) - 1, "n_unstable": [n0, n1], "located": located})
+        at = {}
+        if located:  # the state is the located one; the parameter set to its value (by a residual: the protocol's way)
+            self.p.residual(value)
+            at = {name: float(v) for name, v in {self.par.name: value, **self.p.observables()}.items()
+                  if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))}
+        cur.events.append({"kind": kind, "value": value, "index": len(self.rows) - 1, "n_unstable": [n0, n1], "located": located,
+                           "at": at})
         # branch switching at a primary bifurcation (a stable state gains one unstable direction), along its eigenvector
         if kind == "bifurcation" and cfg.switch_amplitude > 0 and (n0, n1) == (0, 1):
             if not located:

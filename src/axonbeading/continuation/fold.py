@@ -45,8 +45,8 @@ class FoldCurve:
     """The folds in ``lambda`` of a two-parameter ``problem`` (module docstring), continued in its second parameter.
 
     ``problem`` holds a state near a fold at the first parameter's value ``lam``; ``c``: the fixed border (default the
-    normalised ``J^-1 F_lambda`` there, about the null vector); ``delta``: the size of the difference steps (in the
-    arclength norm of ``(x, lambda)``, relative to ``max(1, |state|)``).  The state is ``(x, lambda)``; the
+    normalised ``J^-1 F_lambda`` there, about the null vector); ``delta``: the size of the difference steps (relative: the
+    state moves by ``delta max(1, |x|)`` in its arclength norm, a parameter by ``delta max(1, |value|)``).  The state is ``(x, lambda)``; the
     observables are the first parameter's value, the problem's observables and ``g``; the one "eigenvalue" of
     ``stability`` is the fold's quadratic coefficient ``D g[v]`` (its zero: a cusp)."""
 
@@ -81,10 +81,17 @@ class FoldCurve:
             return self._point
         self._at(x, lam, mu)
         self.p.factorize(lam)
-        y = self.p.solve(self.p.parameter_derivative(lam))
+        y = self.p.solve(self._border(lam))
         self._point = {"key": key, "x": x.copy(), "y": y, "g": -1.0 / self._dot(self.c, y)}
         self._p_at = self._point
         return self._point
+
+    def _border(self, lam):
+        """The border ``b`` of the bordered system: here ``F_lambda`` at the current state (it moves with the point)."""
+        return self.p.parameter_derivative(lam)
+
+    #: whether the border moves with the point (``D g`` then has the term ``D b[d]``)
+    _moving_border = True
 
     def _refactor(self, point):
         """The problem's factorisation back at ``point`` if another one was made since (its state unchanged)."""
@@ -99,17 +106,18 @@ class FoldCurve:
         """``D g[dx, dlam, dmu]`` at ``point`` (module docstring), by differences of the residual."""
         self._refactor(point)
         x, (lam, mu), y, g, p = point["x"], point["key"], point["y"], point["g"], self.p
-        scale = max(1.0, math.sqrt(self._dot(x, x) + lam * lam))
-        size = math.sqrt(self._dot(dx, dx) + dlam * dlam + dmu * dmu)
+        scale = max(1.0, math.sqrt(self._dot(x, x)))  # each part of d moves by at most delta relative to its own scale
+        size = math.sqrt(self._dot(dx, dx) / scale**2 + (dlam / max(1.0, abs(lam))) ** 2 + (dmu / max(1.0, abs(mu))) ** 2)
         if size == 0.0:
             return 0.0
-        t = self.delta * scale / size
+        t = self.delta / size
         h = self.delta * scale / math.sqrt(self._dot(y, y))
         z = 0.0  # J^-1 (D F_lambda[d] - D J[d] y): central and mixed second differences, each term solved at once
         for sign in (1.0, -1.0):  # (a problem may return its residuals in one work vector)
             xs, ls, ms = x + sign * t * dx, lam + sign * t * dlam, mu + sign * t * dmu
             self._at(xs, ls, ms)
-            z = z + (sign / (2.0 * t)) * p.solve(p.parameter_derivative(ls))
+            if self._moving_border:
+                z = z + (sign / (2.0 * t)) * p.solve(self._border(ls))
             for s2 in (1.0, -1.0):
                 p.set_state(xs + s2 * h * y)
                 z = z - (sign * s2 / (4.0 * t * h)) * p.solve(p.residual(ls))

@@ -102,6 +102,18 @@ def mass_form(trial, test, R, dx):
     return fem.form(ufl.inner(du, vu) * R * dx)
 
 
+class _Compiled(dict):
+    """UFL forms by name, each compiled (``fem.form``) at its first lookup: a problem continued in ``mu`` never compiles
+    the derivatives in the other parameters."""
+
+    def __getitem__(self, name):
+        form = super().__getitem__(name)
+        if isinstance(form, ufl.Form):
+            form = fem.form(form)
+            self[name] = form
+        return form
+
+
 def parameter_derivative(form: ufl.Form, variable) -> ufl.Form:
     """``d form / d variable`` for a ``ufl.variable`` (integral by integral, measures and metadata kept)."""
     return ufl.Form([itg.reconstruct(integrand=ufl.diff(itg.integrand(), variable)) for itg in form.integrals()])
@@ -126,8 +138,10 @@ def surface_area(u, msh, ds):
 class AxonForms:
     """The compiled forms of one axon on the mixed space ``W`` (P2 x P0) with cortex indicator ``chi``.
 
-    ``constants`` maps each model parameter the continuation may vary (``"mu"``, ``"gamma"``) to
-    its ``fem.Constant``; ``dF[name]`` is the compiled derivative of the residual in it.  The
+    ``constants`` maps each model parameter the continuation may vary (``"mu"``, ``"gamma"``) to its ``fem.Constant``;
+    ``dF[name]`` is the compiled derivative of the residual in it (compiled at its first use).  ``variable_strain``: the
+    cortex metric ``B`` as three constants (``set_strain``; a second parameter ``lambda_a``, whose derivative no one needs:
+    the two-parameter systems take differences of the residual) instead of numbers folded into the kernels.  The
     surface tension acts on the current area of the outer surface, the facets ``outer_facets``
     (located on the unperturbed mesh)::
 
@@ -141,7 +155,7 @@ class AxonForms:
     """
 
     def __init__(self, W, axon: Axon, chi, outer_facets, quadrature_degree: int = 4, augmentation: float = 1.0,
-                 axoplasm_modulus=None, field_parameters=None):
+                 axoplasm_modulus=None, field_parameters=None, variable_strain: bool = False):
         msh = W.mesh
         self.w = fem.Function(W)
         self.constants = {"mu": fem.Constant(msh, PETSc.ScalarType(1.0 if axon.mu is None else axon.mu)),
@@ -154,6 +168,9 @@ class AxonForms:
         R = ufl.SpatialCoordinate(msh)[1]
         F, J = kinematics(u, R)
         metric = active_metric(axon.lambda_theta, axon.lambda_z)
+        if variable_strain:  # the cortex metric as constants that set_strain changes (numbers otherwise: 2.3x faster kernels)
+            self.metric = tuple(fem.Constant(msh, PETSc.ScalarType(b)) for b in metric)
+            metric = self.metric
         blended = tuple(a + chi * (b - a) for a, b in zip(AXOPLASM_METRIC, metric))
         base = BaseState(axon.rho, metric, mu, gamma)
         # the axoplasm modulus: 1 (the unit), or a field mu_i(Z) (a UFL expression of the coordinates; ``damage``)
@@ -175,11 +192,16 @@ class AxonForms:
         residual = ufl.derivative(Pi, self.w, v)
         self.F = fem.form(residual)
         self.J = fem.form(ufl.derivative(residual, self.w, dw))
-        self.dF = {name: fem.form(parameter_derivative(residual, var)) for name, var in variables.items()}
+        self.dF = _Compiled({name: parameter_derivative(residual, var) for name, var in variables.items()})
         self.elastic_energy = fem.form(elastic)
         self.lagrangian = fem.form(Pi)  # whose derivative the residual is (the pairing's check)
         self.area = fem.form(area)
         self.M = mass_form(dw, v, R, dx)
+
+    def set_strain(self, lambda_theta: float, lambda_z: float) -> None:
+        """The active strain of the cortex (``variable_strain`` forms only): its metric ``B`` (eq. 8)."""
+        for c, b in zip(self.metric, active_metric(lambda_theta, lambda_z)):
+            c.value = b
 
     def density(self, F, J, q):
         """The Lagrangian per unit reference volume, ``W(F) + (c mu/2)(J - 1)^2 - (p_base + q)(J - 1)``, for any

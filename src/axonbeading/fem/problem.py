@@ -43,6 +43,11 @@ __all__ = ["AxonProblem"]
 PARAMETERS = {"mu": Parameter("mu", scale="log"), "gamma": Parameter("gamma", scale="linear"),
               "mu_damaged": Parameter("mu_damaged", scale="log"), "front": Parameter("front", scale="linear")}
 
+#: The second parameters of a two-parameter problem (``continuation.fold``, ``continuation.branchpoint``): those the forms
+#: hold as constants on a fixed mesh (``rho`` and ``k`` change the mesh).
+SECOND_PARAMETERS = {"gamma": Parameter("gamma", scale="linear"), "lambda_a": Parameter("lambda_a", scale="linear"),
+                     "mu": Parameter("mu", scale="log")}
+
 
 class AxonProblem:
     """Mixed P2/P0 axisymmetric axon on ``domain``, continued in ``mu`` (log scale, default) or ``gamma`` (linear).
@@ -58,9 +63,13 @@ class AxonProblem:
                "newton_iterations", "step", "eigenvalues")
 
     def __init__(self, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), comm=None, prefix: str = "axon_",
-                 parameter: str = "mu", axoplasm_modulus=None, mode_sign: int = 1):
+                 parameter: str = "mu", axoplasm_modulus=None, mode_sign: int = 1, second: str | None = None):
         if parameter not in PARAMETERS:
             raise ValueError(f"parameter must be one of {', '.join(PARAMETERS)}, got {parameter!r}")
+        if second is not None and (second not in SECOND_PARAMETERS or second == parameter):
+            raise ValueError(f"second must be one of {', '.join(set(SECOND_PARAMETERS) - {parameter})}, got {second!r}")
+        if second == "lambda_a" and axon.lambda_theta != axon.lambda_z:
+            raise ValueError("the second parameter lambda_a needs an isotropic active strain (lambda_theta = lambda_z)")
         if parameter != "mu" and axon.mu is None:
             raise ValueError(f"continuing in {parameter} needs the stiffness ratio: set Axon.mu (--mu)")
         fields = {} if axoplasm_modulus is None else axoplasm_modulus.parameters()
@@ -94,10 +103,13 @@ class AxonProblem:
             raise ValueError("a tethered axon takes no cosine imperfection (imperfection = 0)")
         # a damaged axoplasm: the field mu_i(Z) and its continuable parameters (damage.DamageProfile)
         modulus = None if axoplasm_modulus is None else functools.partial(modulus_field, axoplasm_modulus)
-        self.forms = AxonForms(W, axon, self.chi, outer, disc.quadrature_degree, disc.augmentation, modulus, fields)
+        self.forms = AxonForms(W, axon, self.chi, outer, disc.quadrature_degree, disc.augmentation, modulus, fields,
+                               variable_strain=second == "lambda_a")
         self.w = self.forms.w
         self.mu, self.gamma = self.forms.constants["mu"], self.forms.constants["gamma"]
         self.value = self.forms.constants[parameter]  # the continued parameter
+        if second is not None:
+            self.second = SECOND_PARAMETERS[second]
         self.solver = LDLSolver(comm, prefix)
         self.J = dolfinx.fem.petsc.create_matrix(self.forms.J)
         self._F = dolfinx.fem.petsc.create_vector(W)
@@ -257,6 +269,17 @@ class AxonProblem:
         elastic = assemble_energy(self.forms.elastic_energy, self.comm)
         gamma = float(self.gamma.value)
         return elastic + gamma * assemble_energy(self.forms.area, self.comm) if gamma else elastic
+
+    def set_second(self, value: float) -> None:
+        """The second parameter (``second=``) set to ``value``: the forms' constants (``lambda_a``: both stretches) and
+        the axon the reference energy is of."""
+        name, value = self.second.name, float(value)
+        if name == "lambda_a":
+            self.forms.set_strain(value, value)
+            self.axon = self.axon.replace(lambda_a=value)
+        else:
+            self.forms.constants[name].value = value
+            self.axon = self.axon.replace(**{name: value})
 
     def reference_energy(self) -> float:
         """Energy of the straight axon at the current parameters (``BaseState.reference_energy``)."""

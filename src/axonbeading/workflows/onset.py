@@ -14,18 +14,24 @@ import dataclasses
 import math
 
 import numpy as np
+from mpi4py import MPI
 
-from ..continuation import Branch, ContinuationError, NewtonSettings, Settings, continuation
+from ..continuation import Branch, BranchPointCurve, ContinuationError, NewtonSettings, Settings, continuation
 from ..continuation.newton import Correctors
 from ..continuation.normalform import normal_form
 from ..continuation.protocol import weighted_dot
 from ..fem.forms import Discretisation
 from ..fem.geometry import Domain
-from ..fem.problem import AxonProblem
+from ..fem.problem import SECOND_PARAMETERS, AxonProblem
+from ..io import write_csv
 from ..linear import critical_point, marginal_mu
-from ..model import Axon, Mode
+from ..model import Axon, Mode, ParameterError
+from ..runfolder import RunFolder
 
-__all__ = ["perfect_axon_branch", "fem_onset", "pitchfork_fit", "criticality"]
+__all__ = ["perfect_axon_branch", "fem_onset", "pitchfork_fit", "criticality", "TRACKED", "bifurcation_point", "onset_curve"]
+
+#: the parameters an onset curve can run along: on one mesh (the forms' constants) or on a mesh per value
+TRACKED = ("lambda_a", "gamma", "rho", "k")
 
 
 def perfect_axon_branch(axon: Axon, mode: Mode, disc: Discretisation, out, window, ds: float, method: str = "natural",
@@ -112,3 +118,149 @@ def criticality(axon: Axon, mode: Mode, disc: Discretisation, out, comm=None) ->
     nf = normal_form(problem, mu_c, problem.eigenvector)
     return {**axon.parameters(), "k": float(mode.k), "h": disc.h, "mu_c": mu_c, "linear_mu": lin, "a": nf.a, "b": nf.b,
             "c": nf.c, "criticality": nf.criticality, "amplitude_coefficient": nf.coefficient("delta_r")}
+
+
+def _onset_point(axon: Axon, mode: Mode, disc: Discretisation, second: str, linear: float, comm=None, normal_form=False):
+    """The FEM cell's straight state at the linear threshold ``linear``, and the ``BranchPointCurve`` of its bifurcation
+    there (started from the eigenvector of the smallest eigenvalue), the second parameter ``second``."""
+    problem = AxonProblem(axon, Domain.cell(mode), dataclasses.replace(disc, imperfection=0.0), comm, second=second)
+    problem.factorize(linear)
+    problem.stability()
+    value = getattr(axon, second) if second != "lambda_a" else axon.lambda_theta
+    return problem, BranchPointCurve(problem, linear, value, problem.eigenvector, normal_form=normal_form)
+
+
+def _row(axon: Axon, mode: Mode, linear: float, observed: dict, normal_form: bool) -> dict:
+    row = {"k": float(mode.k), "mu_c": observed["mu"], "linear_mu": linear, "relative_difference": observed["mu"] / linear - 1}
+    if normal_form:
+        row.update({"coefficient": observed["nf_b"], "amplitude_coefficient": observed["C_delta_r"],
+                    "criticality": "supercritical" if observed["nf_b"] > 0 else "subcritical"})
+    return row
+
+
+def _threshold(axon: Axon, k) -> tuple:
+    """``(mode, linear mu(k))`` of the cell: ``k`` a number, or ``"critical"`` (``k_cr`` of the linear analysis);
+    ``ParameterError`` naming the axon where the cell has no finite threshold above mu = 1."""
+    from ..linear.critical import BelowMuMinError
+
+    if k == "critical":
+        try:
+            cp = critical_point(axon)
+        except BelowMuMinError as exc:
+            raise ParameterError(f"{axon.label()}: no onset of a cell (the capillary band is unstable already: {exc})") from None
+        if cp.k_cr is None or cp.k_cr == 0:
+            raise ParameterError(f"{axon.label()}: no finite critical wave number (stable, or a long-wave onset): give --k")
+        k = cp.k_cr
+    mode = Mode(k)
+    linear = float(marginal_mu(axon, mode))
+    if not math.isfinite(linear):
+        raise ParameterError(f"{axon.label()}: the cell of k = {mode.k:.6g} has no linear threshold above mu = 1 (stable for every "
+                             f"mu, or unstable at every mu): give a range where it has one")
+    return mode, linear
+
+
+def bifurcation_point(axon: Axon, k="critical", disc: Discretisation = Discretisation(), comm=None,
+                      normal_form: bool = False) -> dict:
+    """The FEM onset of one perfect cell of wave number ``k`` (or ``"critical"``: ``k_cr``) as the solution of the
+    minimally augmented system of ``continuation.branchpoint``, by Newton from the linear threshold on the straight
+    state (no continuation); with ``normal_form``, the reduced equation there.  Returns ``k``, ``mu_c``, ``linear_mu``,
+    ``relative_difference`` (and ``coefficient`` b, ``amplitude_coefficient`` C, ``criticality``), ``dofs``."""
+    mode, linear = _threshold(axon, k)
+    problem, curve = _onset_point(axon, mode, disc, "gamma", linear, comm, normal_form)
+    Correctors(curve, curve.parameter, NewtonSettings()).natural(axon.gamma)
+    curve.factorize(axon.gamma)
+    return {**_row(axon, mode, linear, curve.observables(), normal_form), "dofs": problem.dofs}
+
+
+def onset_curve(axon: Axon, parameter: str, values, out, k=None, disc: Discretisation = Discretisation(),
+                normal_form: bool = False, comm=None, progress=None) -> dict:
+    """The FEM onset ``mu_c`` of one periodic cell along a second ``parameter`` (``TRACKED``) at ``values``, with the
+    linear threshold ``mu(k)`` of each (the check) and, with ``normal_form``, the cubic coefficient and ``C`` of the
+    reduced equation at each onset (``criticality``).
+
+    The onset is the bifurcation of the straight state (an exact discrete solution), solved as the minimally augmented
+    system of ``continuation.branchpoint`` by Newton from the linear threshold.  Along ``lambda_a`` and ``gamma`` (the
+    forms' constants) on one cell, one curve is continued by the engine from the first value, landing on each; ``rho``
+    and ``k`` change the mesh, and so does ``k = "critical"`` (the cell at each value's ``k_cr``): there each value is
+    ``bifurcation_point`` on its own mesh.  ``k``: the cell's wave number (default: ``k_cr`` at the first value; along
+    ``k``, the values).  Writes ``params.json``, ``onset_curve.csv`` and ``summary.json`` in ``out``; returns the
+    summary: ``parameter``, ``k`` (``None`` when it varies), ``h``, ``onset_curve`` ``[[value, mu_c], ...]``, ``linear``
+    ``[[value, mu], ...]``, ``relative_difference``, ``wave_numbers``, and with the normal form its ``coefficient`` (b),
+    ``amplitude_coefficient`` (C of ``Delta r ~ C sqrt(mu/mu_c - 1)``) and ``criticality`` per value, and
+    ``tricritical`` ``[[value, mu_c], ...]`` where ``b`` vanishes: events of the continued curve (located by the engine
+    to 1e-8 in the parameter), or on a mesh per value a sign change of ``b`` between two
+    values refined by Brent's method to 1e-7 (relative).  ``ParameterError`` (one line) where a cell has no threshold."""
+    from pathlib import Path
+
+    from scipy.optimize import brentq
+
+    if parameter not in TRACKED:
+        raise ParameterError(f"parameter must be one of {', '.join(TRACKED)}, got {parameter!r}")
+    values = [float(v) for v in values]
+    if len(values) < 2 or len(set(values)) != len(values):
+        raise ParameterError(f"--{parameter.replace('_', '-')} needs at least two different values (start:stop:count)")
+    if parameter == "lambda_a" and axon.lambda_theta != axon.lambda_z:
+        raise ParameterError("an onset curve in lambda_a needs an isotropic active strain (give --lambda-a, not the two stretches)")
+    at = (lambda v: axon) if parameter == "k" else (lambda v: axon.replace(**{parameter: v}))  # noqa: E731
+    if parameter == "k":
+        ks = values
+    else:
+        ks = [_threshold(at(values[0]), "critical")[0].k if k is None else k] * len(values)
+    thresholds = [_threshold(at(v), kv) for v, kv in zip(values, ks)]  # bad input: one line, before any FEM
+    one_cell = parameter in SECOND_PARAMETERS and k != "critical"
+    out = Path(out)
+    folder = RunFolder(out, MPI.COMM_WORLD if comm is None else comm)
+    fixed = {name: v for name, v in axon.parameters().items() if name != parameter}
+    rows, degenerate = [], []
+
+    def record(value, row):
+        rows.append({parameter: value, **row})
+        if progress is not None:
+            progress(rows[-1])
+
+    if one_cell:
+        (mode, linear0) = thresholds[0]
+        problem, curve = _onset_point(at(values[0]), mode, disc, parameter, linear0, comm, normal_form)
+        step = abs(values[1] - values[0])
+        wanted = iter(zip(values, thresholds))
+        target = [next(wanted)]
+
+        def on_point(row):  # the engine lands on every value, in order
+            if target[0] is not None and abs(row[parameter] - target[0][0]) <= 1e-12 * max(1.0, abs(target[0][0])):
+                record(target[0][0], _row(at(target[0][0]), mode, target[0][1][1], row, normal_form))
+                target[0] = next(wanted, None)
+
+        branch = continuation(curve, Settings(start=values[0], stop=values[-1], ds=step, ds_max=step, ds_min=step * 1e-3,
+                                              method="natural", land_on=tuple(values), locate_tol=1e-8), out / "curve",
+                              rank=problem.comm.rank, progress=on_point)
+        for event in branch.events if normal_form else ():  # the cubic coefficient's zeros: where the onset turns abrupt
+            if event.located:
+                degenerate.append([event.value, event.at["mu"]])
+        if len(rows) != len(values):
+            raise ContinuationError(f"the onset curve reached {len(rows)} of {len(values)} values of {parameter}",
+                                    Branch(parameter, [], []))
+    else:
+        def point(v, kv):
+            return bifurcation_point(at(v), kv, disc, comm, normal_form)
+
+        for v, kv in zip(values, ks):
+            record(v, point(v, kv))
+        for r0, r1, kv in zip(rows, rows[1:], ks) if normal_form else ():
+            if r0["coefficient"] * r1["coefficient"] < 0:
+                root = brentq(lambda v: point(v, kv if parameter != "k" else v)["coefficient"], r0[parameter], r1[parameter],
+                              xtol=1e-7 * max(1.0, abs(r0[parameter])))
+                degenerate.append([root, point(root, kv if parameter != "k" else root)["mu_c"]])
+    k_fixed = ks[0] if parameter != "k" and k != "critical" else None
+    folder.write_parameters({**fixed, "parameter": parameter, "values": values, "k": k_fixed, "h": disc.h,
+                             "normal_form": normal_form}, problem.dofs if one_cell else rows[0]["dofs"])
+    if folder.rank == 0:
+        write_csv(out / "onset_curve.csv", rows, list(rows[0]))
+    summary = {**fixed, "parameter": parameter, "k": k_fixed, "h": disc.h,
+               "onset_curve": [[r[parameter], r["mu_c"]] for r in rows], "linear": [[r[parameter], r["linear_mu"]] for r in rows],
+               "relative_difference": [r["relative_difference"] for r in rows], "wave_numbers": [r["k"] for r in rows]}
+    if normal_form:
+        summary.update({"coefficient": [[r[parameter], r["coefficient"]] for r in rows],
+                        "amplitude_coefficient": [[r[parameter], r["amplitude_coefficient"]] for r in rows],
+                        "criticality": [r["criticality"] for r in rows], "tricritical": degenerate})
+    folder.write_summary(summary)
+    return summary

@@ -1,0 +1,126 @@
+"""Onsets in two parameters: ``continuation.branchpoint`` (the generic system, on the quintic pitchfork of
+docs/examples/pitchfork_curve.py) and the FEM onset of a cell along a second parameter (``workflows.onset.onset_curve``,
+``axonbeading track``) against the engine's located onsets, the normal form at them, and the linear thresholds."""
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from axonbeading.continuation import BranchPointCurve
+from axonbeading.model import Axon, Mode
+from axonbeading.parameters import ParameterError
+
+
+def _example():
+    spec = importlib.util.spec_from_file_location("pitchfork_curve", Path(__file__).parents[1] / "docs" / "examples" / "pitchfork_curve.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_branch_point_solve_inverts_the_jacobian_of_the_unfolded_system():
+    """``BranchPointCurve.solve`` (elimination with the null direction kept apart) against the Jacobian of
+    ``G = (F + xi b, g, c . x - kappa)`` by central differences of its own residual, near the pitchfork, off the
+    trivial state (so that every block of the Jacobian is exercised); Newton on ``G`` converges quadratically to
+    ``lambda_1 (1 + mu^2)``, ``x = 0``, ``xi = 0``."""
+    ex = _example()
+    n, mu = 40, 0.3
+    q = ex.Quintic(n, mu)
+    rng = np.random.default_rng(3)
+    q.set_state(1e-3 * rng.standard_normal(n - 1))
+    curve = BranchPointCurve(q, 1.02 * ex.lambda_1(n) * (1 + mu * mu), mu, np.sin(math.pi * np.arange(1, n) / n))
+    curve.xi, curve.kappa = 1e-4, 0.0  # kappa = c . x on the trivial branch (the random start has another)
+    X = curve.get_state()
+    for _ in range(3):
+        e = rng.standard_normal(X.size)
+        t = 1e-6
+        curve.set_state(X + t * e)
+        rp = curve.residual(mu)
+        curve.set_state(X - t * e)
+        rm = curve.residual(mu)
+        curve.set_state(X)
+        curve.factorize(mu)
+        back = curve.solve(tuple((a - b) / (2 * t) for a, b in zip(rp, rm)))
+        assert np.linalg.norm(back - e) < 1e-5 * np.linalg.norm(e)
+    norms = []
+    for _ in range(6):
+        curve.set_state(X)
+        R = curve.residual(mu)
+        norms.append(curve.norm(R))
+        curve.factorize(mu)
+        X = X - curve.solve(R)
+    curve.set_state(X)
+    assert curve.norm(curve.residual(mu)) < 1e-11 and norms[2] < 1e-2 * norms[1] ** 1.5  # quadratic, not linear
+    assert curve.lam == pytest.approx(ex.lambda_1(n) * (1 + mu * mu), rel=1e-12) and abs(curve.xi) < 1e-12
+    assert np.abs(q.get_state()).max() < 1e-12
+
+
+@pytest.fixture(scope="session")
+def lambda_a_curve(tmp_path_factory):
+    """The onset of the cell of k_cr(0.9, 0.5) continued in lambda_a from 0.5 down to 0.45 (h = 0.1), the normal form at
+    each value; and the onset of the same cell at 0.5 by the other route: an event of the engine's one-parameter
+    continuation of the straight branch, located to 1e-10 (``fem_onset``)."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.linear import critical_point
+    from axonbeading.workflows.onset import fem_onset, onset_curve
+
+    out = tmp_path_factory.mktemp("track")
+    axon = Axon(0.9, 0.5)
+    mode = critical_point(axon).mode
+    summary = onset_curve(axon, "lambda_a", [0.5, 0.475, 0.45], out / "curve", k=mode.k, disc=Discretisation(h=0.1),
+                          normal_form=True)
+    return summary, fem_onset(axon, mode, Discretisation(h=0.1), out / "located"), out / "curve"
+
+
+def test_the_continued_onset_is_the_located_onset_and_the_linear_threshold(lambda_a_curve):
+    """At lambda_a = 0.5 the continued onset equals the one the engine locates on the straight branch to 1e-9, and its
+    C is that of ``validation/criticality.py`` at h = 0.1 (0.740188: the normal form at the located onset, within 3e-4 of
+    the FEM branch's fit); along the curve the FEM onset is the linear threshold to 1e-4 (h = 0.1: 2e-5 and less),
+    supercritical, lower for a less contracted cortex."""
+    summary, located, folder = lambda_a_curve
+    (v0, mu0), *_ = summary["onset_curve"]
+    assert v0 == 0.5 and mu0 == pytest.approx(located, rel=1e-9)
+    assert summary["amplitude_coefficient"][0][1] == pytest.approx(0.740188, rel=1e-5)
+    assert [v for v, _ in summary["onset_curve"]] == [0.5, 0.475, 0.45]
+    assert all(abs(d) < 1e-4 for d in summary["relative_difference"]) and summary["criticality"] == ["supercritical"] * 3
+    assert [m for _, m in summary["onset_curve"]] == sorted(m for _, m in summary["onset_curve"])[::-1]
+    assert summary["tricritical"] == []
+    rows = (folder / "onset_curve.csv").read_text().splitlines()
+    assert rows[0].startswith("lambda_a,k,mu_c,linear_mu") and len(rows) == 4
+    assert json.loads((folder / "summary.json").read_text())["onset_curve"] == summary["onset_curve"]
+
+
+def test_an_onset_on_its_own_mesh_is_the_located_onset(tmp_path):
+    """Along rho each value has its own mesh: the Newton solve of the augmented system from the linear threshold
+    (``bifurcation_point``) equals the engine's located onset (``fem_onset``) on that mesh to 1e-9 (h = 0.3)."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.workflows.onset import fem_onset, onset_curve
+
+    k = 0.7
+    summary = onset_curve(Axon(0.85, 0.5), "rho", [0.85, 0.8], tmp_path / "rho", k=k, disc=Discretisation(h=0.3))
+    located = fem_onset(Axon(0.8, 0.5), Mode(k), Discretisation(h=0.3), tmp_path / "located")
+    assert summary["onset_curve"][1] == [0.8, pytest.approx(located, rel=1e-9)]
+    assert summary["wave_numbers"] == [k, k] and all(abs(d) < 3e-3 for d in summary["relative_difference"])
+
+
+def test_track_refuses_bad_ranges_in_one_line(tmp_path, capsys):
+    """Two ranges, none, or a range past the cell's threshold: one line naming the parameter, exit 2, before any FEM."""
+    from axonbeading.cli import main
+    from axonbeading.workflows.onset import onset_curve
+
+    for argv, words in ((["--lambda-a", "0.4:0.5:3", "--gamma", "0:1:2"], "exactly one of"),
+                        (["--lambda-a", "0.5"], "exactly one of"),
+                        (["--lambda-a", "0.5:0.7:3", "--k", "0.6587"], "lambda_a = 0.7"),
+                        (["--lambda-a", "0.4:0.5:3", "--k", "0.6", "--critical-k"], "--critical-k")):
+        assert main(["track", "--rho", "0.9", *argv, "--out", str(tmp_path / "t")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and words in err
+    with pytest.raises(ParameterError, match="rho = 0.9, lambda_a = 0.7.*k = 0.6587"):
+        onset_curve(Axon(0.9, 0.5), "lambda_a", [0.5, 0.7], tmp_path / "u", k=0.6587)
+    assert not (tmp_path / "t").exists() and not (tmp_path / "u").exists()

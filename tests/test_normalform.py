@@ -66,6 +66,18 @@ def test_the_amplitude_coefficient_is_that_of_the_fem_branch(capsys, tmp_path):
     assert len(fit) >= 8
     c2, _ = np.linalg.lstsq(np.c_[fit[:, 0], fit[:, 0] ** 2], fit[:, 1] ** 2, rcond=None)[0]
     assert np.sqrt(c2) == pytest.approx(nf["amplitude_coefficient"], rel=5e-3)
+    # the sweep's criticality task: the same cell's onset by the augmented system's Newton (no continuation), its normal form
+    from axonbeading.workflows.sweep import SweepSpec, run_task
+
+    spec = SweepSpec("criticality", {"rho": [0.8], "lambda_a": [0.5], "h": [0.3]})
+    record = run_task(spec.to_dict(), {"rho": 0.8, "lambda_a": 0.5, "lambda_theta": None, "lambda_z": None, "gamma": 0.0,
+                                       "k": None, "h": 0.3}, str(tmp_path / "task"))
+    assert record["status"] == "ok"
+    record = record["numbers"]
+    assert record["criticality"] == "supercritical"
+    assert record["mu_c"] == pytest.approx(nf["mu_c"], rel=1e-9) and record["k"] == pytest.approx(nf["k"], rel=1e-12)
+    assert record["coefficient"] == pytest.approx(nf["b"], rel=1e-5)
+    assert record["amplitude_coefficient"] == pytest.approx(nf["amplitude_coefficient"], rel=1e-5)
     assert main(["criticality", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "h must be" in err

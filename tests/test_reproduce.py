@@ -18,7 +18,8 @@ pytestmark = pytest.mark.xdist_group("reproduce")  # one worker: the module shar
 
 TINY = replace(QUICK, name="tiny", h=0.2, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3), map_lambda_a=(0.4, 0.6, 3), curve_points=40,
                tension_lambda_a=(0.3, 1.0, 3), tension_mus=(2.0, 300.0), strain_grid=(0.3, 1.0, 4), capillary_h=0.4,
-               azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.2, 0.3), error_mus=(1000.0,), frames=6)
+               azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.2, 0.3), error_mus=(1000.0,), frames=6,
+               criticality_h=0.3, criticality_gammas=(120.0, 140.0, 2))
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +42,7 @@ def test_every_step_and_the_report(tiny):
     assert 0.45 < res["postbuckle_rho0.9"]["final"]["delta_r"] < 0.55
     assert 0.45 < res["pitchfork"]["beta"] < 0.55
     verdicts = {c.statement: c.holds for c in checks(res)}
-    assert len(verdicts) == 16 and all(v is True for v in verdicts.values()), verdicts
+    assert len(verdicts) == 18 and all(v is True for v in verdicts.values()), verdicts
     md = (out / "report.md").read_text()
     assert "det(rho Sigma - Z Omega)" in md and "| 0.8 | 0.5 | 0.6915435833 |" in md
     html = (out / "report.html").read_text()
@@ -82,7 +83,7 @@ def test_a_second_call_continues(tiny):
     lines = []
     again = reproduce(out, TINY, log=lines.append)
     assert any(line.startswith("map: ") and "kept" not in line for line in lines)
-    assert sum("kept" in line for line in lines) == 8
+    assert sum("kept" in line for line in lines) == 9
     assert again["postbuckle_rho0.8"] == json.loads(json.dumps(res["postbuckle_rho0.8"]))
 
 
@@ -106,12 +107,12 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     def find(prefix):
         return next(c for c in cs if c.statement.startswith(prefix))
 
-    assert len(cs) == 15
+    assert len(cs) == 17
     k = find("k_cr of the figures' parameters")
     assert k.holds is False and k.verdict == "does not hold" and "0.9000]" in k.computed
     assert find("k_cr depends (about) linearly on rho").verdict == "not checked"
-    assert sum(c.holds is True for c in cs) == 13
+    assert sum(c.holds is True for c in cs) == 15
     write_report(tmp_path, TINY, bad, {name: 60.0 for name in bad}, {"axonbeading": "test"})
     md = (tmp_path / "report.md").read_text()
-    assert "13 of 15 statements hold, the others are discussed below." in md
+    assert "15 of 17 statements hold, the others are discussed below." in md
     assert "| **does not hold** |" in md and "| **not checked** |" in md

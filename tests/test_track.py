@@ -110,7 +110,8 @@ def test_an_onset_on_its_own_mesh_is_the_located_onset(tmp_path):
 
 
 def test_track_refuses_bad_ranges_in_one_line(tmp_path, capsys):
-    """Two ranges, none, or a range past the cell's threshold: one line naming the parameter, exit 2, before any FEM."""
+    """``track``: two ranges, none, or a range past the cell's threshold; ``tricritical``: one tension, or an active
+    strain without a threshold: one line naming the parameter, exit 2, before any FEM."""
     from axonbeading.cli import main
     from axonbeading.workflows.onset import onset_curve
 
@@ -121,6 +122,32 @@ def test_track_refuses_bad_ranges_in_one_line(tmp_path, capsys):
         assert main(["track", "--rho", "0.9", *argv, "--out", str(tmp_path / "t")]) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and words in err
+    for argv, words in ((["--lambda-a", "0.5", "--gamma", "100"], "--gamma needs a range"),
+                        (["--lambda-a", "0.5:1:2", "--gamma", "0:100:3"], "lambda_a = 1")):
+        assert main(["tricritical", "--rho", "0.9", *argv, "--out", str(tmp_path / "t")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and words in err
     with pytest.raises(ParameterError, match="rho = 0.9, lambda_a = 0.7.*k = 0.6587"):
         onset_curve(Axon(0.9, 0.5), "lambda_a", [0.5, 0.7], tmp_path / "u", k=0.6587)
     assert not (tmp_path / "t").exists() and not (tmp_path / "u").exists()
+
+
+def test_the_onset_turns_abrupt_at_a_tricritical_tension(tmp_path):
+    """rho 0.9, lambda_a 0.5, the cell of k = 0.6587, h = 0.3: continued in Gamma from 130 to 135 with the normal form,
+    the cubic coefficient changes sign (the engine locates the tricritical tension, 134.21 on this mesh; 134.01 at
+    h = 0.2).  The independent route on both sides: the FEM states at fixed amplitudes +-A along the critical mode
+    (``fixed_amplitude_states``) lie above mu_c at Gamma = 130 and below it at 135, with
+    ``log(mu/mu_c) / A^2 -> -b/a`` to 2e-3 (measured 1e-4 at h = 0.2)."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.workflows.onset import fixed_amplitude_states, onset_curve
+
+    disc = Discretisation(h=0.3)
+    summary = onset_curve(Axon(0.9, 0.5), "gamma", [130.0, 135.0], tmp_path, k=0.6587, disc=disc, normal_form=True)
+    assert summary["criticality"] == ["supercritical", "subcritical"]
+    ((gamma_t, mu_t),) = summary["tricritical"]
+    assert 134.0 < gamma_t < 134.5 and summary["onset_curve"][1][1] < mu_t < summary["onset_curve"][0][1]
+    for gamma, sign in ((130.0, 1), (135.0, -1)):
+        states = fixed_amplitude_states(Axon(0.9, 0.5, gamma=gamma), 0.6587, disc, [0.01, 0.02])
+        assert all(sign * (r["mu"] - states["mu_c"]) > 0 for r in states["rows"])
+        assert states["extrapolated"] == pytest.approx(states["predicted"], rel=2e-3)

@@ -191,6 +191,16 @@ def _track_options(p):
     _out(p, resume=False)
 
 
+def _tricritical_options(p):
+    option(p, "rho", required=True)
+    option(p, "lambda_a", grids=True, required=True)
+    option(p, "gamma", grids=True, default=None, required=True,
+           help="the tensions scanned for each lambda_a (increasing; the scan also visits the end of the cell's threshold)")
+    option(p, "k", help="wave number of the cell (default: k_cr at each point, the onset of a long axon)")
+    option(p, "h", default=0.2)
+    _out(p, resume=False)
+
+
 def _capillary_options(p):
     _axon_options(p)
     option(p, "mu", required=True, help="stiffness ratio mu_o/mu_i (fixed)")
@@ -516,6 +526,27 @@ def cmd_track(a):
         print(json.dumps(summary))
 
 
+def cmd_tricritical(a):
+    from .fem.forms import Discretisation
+    from .workflows.onset import tricritical_curve
+
+    gammas = sorted(a.gamma)
+    if len(gammas) < 2:
+        raise ParameterError("--gamma needs a range start:stop:count (count >= 2): the tensions scanned")
+
+    def progress(row):
+        if not a.json and _rank0():
+            where = ("none: continuous up to the end of the threshold" if row["gamma_t"] is None
+                     else f"{row['gamma_t']:.8g} (mu_c = {row['mu_t']:.8g}, k = {row['k_t']:.6g})")
+            end = "beyond the scan" if row["gamma_end"] is None else f"{row['gamma_end']:.6g}"
+            print(f"lambda_a = {row['lambda_a']:.6g}  tricritical Gamma_t = {where}  threshold ends at Gamma = {end}", flush=True)
+
+    summary = tricritical_curve(Axon(a.rho, a.lambda_a[0]), a.lambda_a, gammas, a.out, k="critical" if a.k is None else a.k,
+                                disc=Discretisation(h=a.h), progress=progress)
+    if _rank0():
+        print(json.dumps(summary) if a.json else f"figures = {', '.join(summary.get('figures', []))}")
+
+
 def _point_printer(a, name):
     """A progress callback printing one line per branch point on rank 0 (silent with --json)."""
     rank0 = _rank0()
@@ -736,6 +767,8 @@ COMMANDS = {
                     "and C of Delta r ~ C sqrt(mu/mu_c - 1)", _criticality_options, cmd_criticality),
     "track": ("the FEM onset of one cell along a second parameter (lambda_a, rho, gamma or k as a range), against the linear "
               "threshold; --normal-form: its criticality along it", _track_options, cmd_track),
+    "tricritical": ("where the onset of beading turns abrupt: the tricritical tension Gamma_t(lambda_a) of the cell's normal "
+                    "form (FEM), with the phase diagram", _tricritical_options, cmd_tricritical),
     "capillary": ("the capillary regime: a long tethered axon continued in the surface tension Gamma", _capillary_options,
                   cmd_capillary),
     "damage": ("a damaged stretch: a tethered axon whose axoplasm softens along it (deepen or advance)", _damage_options,

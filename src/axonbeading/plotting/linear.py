@@ -14,7 +14,8 @@ import numpy as np  # noqa: E402
 
 from ..parameters import PARAMETERS  # noqa: E402
 
-__all__ = ["plot_marginal_curves", "plot_critical_map", "plot_regime_map", "plot_mode_shape", "plot_azimuthal"]
+__all__ = ["plot_marginal_curves", "plot_critical_map", "plot_regime_map", "plot_mode_shape", "plot_azimuthal",
+           "plot_criticality_phase_diagram"]
 
 
 def plot_marginal_curves(panels, critical=None):
@@ -149,5 +150,29 @@ def plot_azimuthal(k, roots_by_m, axon):
     ax.set_title(rf"neutral stiffness ratios, $\rho={axon.rho:g}$, {_strain_label(axon)}", fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_criticality_phase_diagram(rows, gamma_max: float, title: str = ""):
+    """Where the onset of beading is continuous or abrupt over (lambda_a, Gamma): ``rows`` of ``tricritical_curve``
+    (``lambda_a``, ``gamma_t``: the tricritical tension, None if none; ``gamma_end``: past it no cell has a threshold,
+    None if beyond ``gamma_max``).  Supercritical below the tricritical curve, subcritical between it and the end."""
+    la = np.array([r["lambda_a"] for r in rows], dtype=float)
+    end = np.array([gamma_max if r["gamma_end"] is None else r["gamma_end"] for r in rows], dtype=float)
+    tri = np.array([np.nan if r["gamma_t"] is None else r["gamma_t"] for r in rows], dtype=float)
+    lower = np.where(np.isfinite(tri), tri, end)
+    fig, ax = plt.subplots(figsize=(5.4, 4.2))
+    ax.fill_between(la, 0, lower, color="tab:blue", alpha=0.18, label="supercritical: continuous onset")
+    ax.fill_between(la, lower, end, color="tab:red", alpha=0.25, label="subcritical: abrupt onset (a fold below mu_c)")
+    ax.fill_between(la, end, gamma_max, color="0.6", alpha=0.25, label="no threshold of a cell (capillary band)")
+    ax.plot(la, tri, "o-", color="tab:red", ms=4, label=r"tricritical $\Gamma_t$")
+    ax.plot(la, end, "s:", color="0.3", ms=3, label="end of the cell's threshold")
+    ax.set_xlabel(PARAMETERS["lambda_a"].tex)
+    ax.set_ylabel(PARAMETERS["gamma"].tex)
+    ax.set_ylim(0, min(gamma_max, 1.3 * float(np.max(end))))
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig

@@ -23,6 +23,8 @@ FIGURES = {
                    ("delta_r_final", "delta_r_final", r"$\Delta r / R_o$ at the end")],
     "bloch": [("stable_mu_min", "stable_mu_min", r"smallest Bloch-stable $\mu$"),
               ("first_unstable_mu", "first_unstable_mu", r"first Bloch-unstable $\mu$")],
+    "criticality": [("coefficient", "coefficient", r"cubic coefficient $b$ of the normal form ($< 0$: abrupt onset)"),
+                    ("amplitude_coefficient", "amplitude_coefficient", r"$C$ of $\Delta r \approx C \sqrt{\mu/\mu_c - 1}$")],
     "damage": [("onset", "onset", "FEM onset"), ("n_beads", "n_beads", "beads at the end"),
                ("spacing_ratio", "spacing_ratio", r"mean spacing / $(2\pi/k_{cr})$ at the end")],
 }

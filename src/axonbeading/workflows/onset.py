@@ -28,7 +28,8 @@ from ..linear import critical_point, marginal_mu
 from ..model import Axon, Mode, ParameterError
 from ..runfolder import RunFolder
 
-__all__ = ["perfect_axon_branch", "fem_onset", "pitchfork_fit", "criticality", "TRACKED", "bifurcation_point", "onset_curve"]
+__all__ = ["perfect_axon_branch", "fem_onset", "pitchfork_fit", "criticality", "TRACKED", "bifurcation_point", "onset_curve",
+           "fixed_amplitude_states", "tricritical_tension", "tricritical_curve"]
 
 #: the parameters an onset curve can run along: on one mesh (the forms' constants) or on a mesh per value
 TRACKED = ("lambda_a", "gamma", "rho", "k")
@@ -262,5 +263,123 @@ def onset_curve(axon: Axon, parameter: str, values, out, k=None, disc: Discretis
         summary.update({"coefficient": [[r[parameter], r["coefficient"]] for r in rows],
                         "amplitude_coefficient": [[r[parameter], r["amplitude_coefficient"]] for r in rows],
                         "criticality": [r["criticality"] for r in rows], "tricritical": degenerate})
+    folder.write_summary(summary)
+    return summary
+
+
+def fixed_amplitude_states(axon: Axon, k, disc: Discretisation, amplitudes, comm=None) -> dict:
+    """The bifurcated states of one perfect cell at fixed amplitudes ``A`` along the critical mode, against the normal
+    form (the independent route for its cubic coefficient and its sign): from the onset (``bifurcation_point``'s
+    system) with its null vector ``phi`` (unit arclength norm), ``F(x, mu) = 0`` with ``<w phi, x - x_c> = A`` (the
+    bordered corrector), so that ``eps = log(mu/mu_c)`` follows the branch through a fold too.  The reduced equation
+    ``a eps A + b A^3 = 0`` (``c = 0``: the cell's symmetry) predicts ``eps / A^2 -> -b / a``: a supercritical onset
+    has the branch above ``mu_c`` (``-b/a > 0``, as ``a < 0``), a subcritical one below it.  Returns ``mu_c``, ``a``,
+    ``b``, ``predicted`` (``-b/a``), ``rows`` (``amplitude``, ``mu``, ``eps``, ``ratio`` = eps / A^2, ``delta_r``) and
+    ``extrapolated``: the ratio at ``A -> 0`` from the two smallest amplitudes (Richardson in ``A^2``)."""
+    mode, linear = _threshold(axon, k)
+    problem, curve = _onset_point(axon, mode, disc, "gamma", linear, comm, normal_form=True)
+    Correctors(curve, curve.parameter, NewtonSettings()).natural(axon.gamma)
+    curve.factorize(axon.gamma)
+    nf = curve.normal_form()
+    x_c, mu_c = problem.get_state(), curve.lam
+    phi = curve._fact["v"]
+    phi = phi / math.sqrt(weighted_dot(problem, phi, phi))
+    par = problem.parameter
+    s_c = par.to_s(mu_c)
+    newton = Correctors(problem, par, NewtonSettings())
+    rows = []
+    for amp in sorted(float(a) for a in amplitudes):
+        eps, delta_r = [], []
+        for signed in (amp, -amp):  # the two halves: their mean removes the A^-1 term of the mesh's small c (odd in A)
+            problem.set_state(x_c + signed * phi)
+            _, s = newton.bordered(x_c, s_c, phi, 0.0, signed, s_c - nf.b / nf.a * amp * amp, polish=True)
+            eps.append(s - s_c)
+            delta_r.append(problem.observables()["delta_r"])
+        mean = 0.5 * (eps[0] + eps[1])
+        rows.append({"amplitude": amp, "mu": par.from_s(s_c + mean), "eps": mean, "ratio": mean / amp**2,
+                     "asymmetry": 0.5 * (eps[0] - eps[1]) / amp**2, "delta_r": delta_r[0]})
+    (a1, r1), (a2, r2) = [(r["amplitude"], r["ratio"]) for r in rows[:2]]
+    return {"k": float(mode.k), "mu_c": mu_c, "a": nf.a, "b": nf.b, "predicted": -nf.b / nf.a, "rows": rows,
+            "extrapolated": (a2**2 * r1 - a1**2 * r2) / (a2**2 - a1**2)}
+
+
+def tricritical_tension(axon: Axon, gammas, k="critical", disc: Discretisation = Discretisation(), comm=None,
+                        xtol: float = 1e-6) -> dict:
+    """The tension ``Gamma_t`` where the onset of one cell turns from continuous to abrupt (the cubic coefficient ``b``
+    of the normal form vanishes) for the axon's rho and active strain: ``bifurcation_point`` with the normal form at
+    each of ``gammas`` (increasing) where the linear analysis gives the cell a threshold, and at the end of that range
+    (located by bisection on the linear analysis to 1e-4, minus 0.2 %: past it the capillary band is unstable at every
+    mu, and ``b`` often changes sign just before), until ``b`` changes sign; then Brent's method on ``b(Gamma)`` to
+    ``xtol`` (relative).  ``k``: the cell's wave number, or ``"critical"`` (``k_cr`` at each tension: the physical
+    onset of a long axon).  Returns ``gamma_t`` (None if ``b`` keeps its sign over the scan), ``mu_t`` and ``k_t`` there,
+    ``gamma_end`` (the end of the range with a threshold; None if it holds the whole scan) and the scan's ``rows``."""
+    from scipy.optimize import brentq
+
+    def has_threshold(g):
+        try:
+            _threshold(axon.replace(gamma=g), k)
+            return True
+        except ParameterError:
+            return False
+
+    scan, end = [], None
+    for g in (float(v) for v in gammas):
+        if not has_threshold(g):
+            lo, hi = (scan[-1], g) if scan else (None, g)
+            if lo is not None:
+                while hi - lo > 1e-4 * hi:
+                    mid = 0.5 * (lo + hi)
+                    lo, hi = (mid, hi) if has_threshold(mid) else (lo, mid)
+                end = lo
+                scan.append(lo * (1 - 2e-3))
+            break
+        scan.append(g)
+
+    def b_at(g):
+        return bifurcation_point(axon.replace(gamma=g), k, disc, comm, normal_form=True)
+
+    rows = []
+    for g in scan:
+        rows.append({"gamma": g, **b_at(g)})
+        if len(rows) > 1 and rows[-2]["coefficient"] * rows[-1]["coefficient"] < 0:
+            g_t = brentq(lambda x: b_at(x)["coefficient"], rows[-2]["gamma"], g, xtol=xtol * abs(g))
+            at = b_at(g_t)
+            return {"gamma_t": g_t, "mu_t": at["mu_c"], "k_t": at["k"], "gamma_end": end, "rows": rows}
+    return {"gamma_t": None, "mu_t": None, "k_t": None, "gamma_end": end, "rows": rows}
+
+
+def tricritical_curve(axon: Axon, lambda_as, gammas, out, k="critical", disc: Discretisation = Discretisation(), comm=None,
+                      progress=None) -> dict:
+    """The phase diagram of the onset's criticality over (lambda_a, Gamma) at the axon's rho: for each active strain,
+    ``tricritical_tension`` over ``gammas`` (the tension where the onset turns abrupt, and where the cell's threshold
+    ends).  Writes ``tricritical.csv``, ``summary.json`` and the figure ``phase_diagram.png``/``.pdf`` in ``out``;
+    returns the summary: ``rho``, ``k``, ``h``, ``rows`` (``lambda_a``, ``gamma_t``, ``mu_t``, ``k_t``, ``gamma_end``,
+    ``b_first``: b at the first tension), ``tricritical`` ``[[lambda_a, gamma_t], ...]`` (where there is one)."""
+    from pathlib import Path
+
+    from .figures import _save
+
+    out = Path(out)
+    folder = RunFolder(out, MPI.COMM_WORLD if comm is None else comm)
+    for la in lambda_as:  # bad input: one line, before any FEM
+        _threshold(axon.replace(lambda_a=float(la), gamma=float(gammas[0])), k)
+    rows = []
+    for la in (float(v) for v in lambda_as):
+        res = tricritical_tension(axon.replace(lambda_a=la), gammas, k, disc, comm)
+        rows.append({"lambda_a": la, "gamma_t": res["gamma_t"], "mu_t": res["mu_t"], "k_t": res["k_t"],
+                     "gamma_end": res["gamma_end"], "b_first": res["rows"][0]["coefficient"], "dofs": res["rows"][0]["dofs"]})
+        if progress is not None:
+            progress(rows[-1])
+    folder.write_parameters({"rho": axon.rho, "lambda_a": [float(v) for v in lambda_as], "gamma": [float(g) for g in gammas],
+                             "k": k, "h": disc.h}, rows[0]["dofs"])
+    summary = {"rho": axon.rho, "k": k, "h": disc.h, "gammas": [float(g) for g in gammas], "rows": rows,
+               "tricritical": [[r["lambda_a"], r["gamma_t"]] for r in rows if r["gamma_t"] is not None]}
+    if folder.rank == 0:
+        from ..plotting.linear import plot_criticality_phase_diagram
+
+        write_csv(out / "tricritical.csv", rows, list(rows[0]))
+        fig = plot_criticality_phase_diagram(rows, max(summary["gammas"]), f"rho = {axon.rho:g}, h = {disc.h:g}, "
+                                             + ("k = k_cr" if k == "critical" else f"k = {k:g}"))
+        summary["figures"] = [str(f) for f in _save({"phase_diagram": fig}, out)]
     folder.write_summary(summary)
     return summary

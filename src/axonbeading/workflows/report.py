@@ -120,7 +120,45 @@ def checks(results: dict) -> list[Check]:
         out.append(Check("supercritical pitchfork: Delta r ~ (mu - mu_c)^(1/2)", "continuous growth at onset",
                          f"fitted exponent {pf['beta']:.4f} over {pf['points']} points, mu/mu_c - 1 in "
                          f"[{pf['range'][0]:.1e}, {pf['range'][1]:.1e}] (perfect axon, h = {pf['h']:g})", abs(pf["beta"] - 0.5) < 0.05))
+    cr = results.get("criticality")
+    if cr:
+        sides = cr["sides"]
+        confirmed = len(sides) == 2 and all(m > sides[0]["mu_c"] for m in sides[0]["mu"]) and all(m < sides[1]["mu_c"] for m in sides[1]["mu"])
+        out.append(Check("the onset is continuous: a supercritical pitchfork (normal form)", "supercritical",
+                         "; ".join(f"rho = {c['rho']:g}: b = {c['coefficient']:.4g}, Delta r ~ {c['amplitude_coefficient']:.4f} "
+                                   f"sqrt(mu/mu_c - 1)" for c in cr["cells"]) + f" (h = {cr['h']:g}, k_cr)",
+                         all(c["criticality"] == "supercritical" for c in cr["cells"])))
+        out.append(Check("a membrane tension makes the onset abrupt before the capillary mechanism takes over (beyond the paper)",
+                         "(beyond the paper)", "no sign change of b over the scan" if cr["gamma_t"] is None else
+                         f"rho = {cr['rho']:g}, lambda_a = {cr['lambda_a']:g}: b = 0 at Gamma_t = {cr['gamma_t']:.6g} (mu_c = "
+                         f"{cr['mu_t']:.5g}), the cell's threshold ends at {_f(cr['gamma_end'], '.5g')}; FEM states at fixed amplitude: "
+                         + ("above mu_c below Gamma_t, below mu_c above it" if confirmed else "not confirmed"),
+                         cr["gamma_t"] is not None and confirmed))
     return out
+
+
+def _criticality_section(cr: dict) -> list:
+    """Where beading turns abrupt (beyond the paper): the normal forms and the tricritical tension."""
+    md = ["## Continuous or abrupt onset: the normal form (beyond the paper)", "",
+          f"At the FEM onset of one cell (h = {cr['h']:g}, k_cr), the reduced equation a log(mu/mu_c) A + c A^2 + b A^3 = 0 "
+          "from the critical mode and differences of the residual (`continuation.normalform`); the onset is continuous "
+          "(supercritical) when b > 0, abrupt (subcritical, a fold below mu_c) when b < 0.", "",
+          markdown_table([(f"{c['rho']:g}", f"{c['lambda_a']:g}", f"{c['k']:.6f}", f"{c['mu_c']:.6f}", f"{c['relative_difference']:+.1e}",
+                           f"{c['coefficient']:.5g}", c["criticality"], f"{c['amplitude_coefficient']:.5f}") for c in cr["cells"]],
+                         ["rho", "lambda_a", "k_cr", "mu_c (FEM)", "against linear", "b", "onset", "C"]), "",
+          f"**With a membrane tension** (rho = {cr['rho']:g}, lambda_a = {cr['lambda_a']:g}, k_cr at each Gamma): b falls with Gamma"]
+    if cr["gamma_t"] is None:
+        md[-1] += " but keeps its sign over the scan."
+    else:
+        md[-1] += (f" and vanishes at the tricritical tension Gamma_t = {cr['gamma_t']:.7g} (mu_c = {cr['mu_t']:.6g}, k_cr = "
+                   f"{cr['k_t']:.5f}); above it the onset is abrupt, until at Gamma = {_f(cr['gamma_end'], '.6g')} the cell's "
+                   "threshold ends (the capillary band is unstable at every mu). The check by the FEM states at fixed amplitudes "
+                   "+-A along the critical mode, log(mu/mu_c)/A^2 extrapolated to A = 0 against -b/a:")
+    md += ["", markdown_table([(f"{r['gamma']:.5g}", f"{r['b']:.4g}", f"{r['mu_c']:.6f}", f"{r['predicted']:.6f}", f"{r['extrapolated']:.6f}",
+                                f"{r['extrapolated'] / r['predicted'] - 1:+.1e}") for r in cr["sides"]],
+                              ["Gamma", "b", "mu_c", "-b/a", "FEM states", "difference"]), "",
+           "Scan: " + ", ".join(f"Gamma = {r['gamma']:.4g}: b = {r['b']:.3g}" for r in cr["scan"]) + ".", ""]
+    return md
 
 
 def markdown_table(rows, header):
@@ -191,6 +229,8 @@ def _markdown(plan, results, timings, versions) -> str:
                + ", ".join(f"`{f['run_dir']}`" for f in fem) + ".", ""]
     if results.get("discretisation"):
         md += _discretisation_section(results["discretisation"], plan)
+    if results.get("criticality"):
+        md += _criticality_section(results["criticality"])
     pr = lin["printed_a12"]
     md += ["## Errors in the printed formulas, and what was used instead", "",
            "* **Eq. (A12)** (with A11): the printed bifurcation condition det(Sigma - Z Omega) = 0 drops a factor rho. With the "

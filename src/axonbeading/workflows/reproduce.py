@@ -54,6 +54,8 @@ class Plan:
     error_hs: tuple = (0.1, 0.0707)  # ... its meshes ...
     error_augmentations: tuple = (1.0,)  # ... its formulations (1: this package's augmented term; 0: the paper's plain P2/P0) ...
     error_mus: tuple = (700.0, 2000.0)  # ... and where it reads Delta r
+    criticality_h: float = 0.2  # the mesh of the normal forms and the tricritical tension (issue 21)
+    criticality_gammas: tuple = (0.0, 200.0, 11)  # (start, stop, count): the tensions scanned for it (rho 0.9)
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
@@ -64,7 +66,7 @@ QUICK = Plan("quick", h=DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map
 FULL = Plan("full", h=paper.PAPER_H, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
             capillary_length=40.0, capillary_h=0.2, error_hs=(0.1, 0.05, 0.0354, 0.025), error_augmentations=(1.0, 0.0),
-            expected_minutes=50)
+            criticality_h=0.1, expected_minutes=50)
 
 #: The axon of the capillary FEM run (weak activity) and the end of its continuation in Gamma.
 CAPILLARY_AXON, CAPILLARY_GAMMA = Axon(0.9, 0.9, mu=2.0), 8.0
@@ -207,6 +209,32 @@ def step_pitchfork(plan: Plan, out: Path, progress) -> dict:
     return res
 
 
+def step_criticality(plan: Plan, out: Path, progress) -> dict:
+    """Beyond the paper (issue 21): the normal form at the FEM onset of the figures' cells (k_cr), and at rho 0.9 the
+    tension where the onset turns abrupt, with the FEM states at fixed amplitude on both sides of it."""
+    from ..fem.forms import Discretisation
+    from .onset import bifurcation_point, fixed_amplitude_states, tricritical_tension
+
+    disc = Discretisation(h=plan.criticality_h)
+    cells = [{**paper.fem_axon(rho).parameters(), **bifurcation_point(paper.fem_axon(rho), "critical", disc, normal_form=True)}
+             for rho in paper.FIGURE_RHOS]
+    progress()
+    axon = paper.fem_axon(0.9)
+    tri = tricritical_tension(axon, np.linspace(*plan.criticality_gammas[:2], int(plan.criticality_gammas[2])), disc=disc)
+    progress()
+    sides = []
+    if tri["gamma_t"] is not None:
+        g_t, g_end = tri["gamma_t"], tri["gamma_end"]
+        for gamma in (g_t - 3.0, g_t + 0.5 * ((g_end if g_end is not None else g_t + 2.0) - g_t)):
+            s = fixed_amplitude_states(axon.replace(gamma=gamma), "critical", disc, [0.01, 0.02])
+            sides.append({"gamma": gamma, "b": s["b"], "mu_c": s["mu_c"], "predicted": s["predicted"],
+                          "extrapolated": s["extrapolated"], "mu": [r["mu"] for r in s["rows"]]})
+    progress()
+    return {"h": plan.criticality_h, "cells": cells, "lambda_a": axon.lambda_theta, "rho": axon.rho,
+            "gamma_t": tri["gamma_t"], "mu_t": tri["mu_t"], "k_t": tri["k_t"], "gamma_end": tri["gamma_end"],
+            "scan": [{"gamma": r["gamma"], "b": r["coefficient"], "mu_c": r["mu_c"]} for r in tri["rows"]], "sides": sides}
+
+
 def step_discretisation(plan: Plan, out: Path, progress) -> dict:
     """The discretisation error of the FEM numbers: the onset and Delta r at ``plan.error_mus`` of the axon
     ``(plan.error_rho, LAMBDA_FEM)`` on every mesh of ``plan.error_hs``, with every formulation of
@@ -319,7 +347,7 @@ def _steps(plan):
     steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5)]
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("discretisation", step_discretisation, len(plan.error_hs) * len(plan.error_augmentations)),
-              ("pitchfork", step_pitchfork, 1), ("figures", step_figures, 1)]
+              ("pitchfork", step_pitchfork, 1), ("criticality", step_criticality, 3), ("figures", step_figures, 1)]
     return steps
 
 

@@ -1,8 +1,8 @@
 """Parameter sweeps on Dask's distributed scheduler: one task = one run folder of a single-run workflow.
 
 A sweep is the Cartesian product of parameter lists (``expand``) for one task kind (``TASKS``:
-``critical``, ``postbuckle``, ``damage``).  Each task runs the existing workflow
-(``critical_point``, ``run_postbuckle``, ``run_damage``) in its own folder with that workflow's
+``critical``, ``postbuckle``, ``bloch``, ``criticality``, ``damage``).  Each task runs the existing workflow
+(``critical_point``, ``run_postbuckle``, ``analyse_branch``, ``bifurcation_point``, ``run_damage``) in its own folder with that workflow's
 layout and resume, on one MPI rank (``COMM_SELF``) and one thread, inside a Dask worker.
 
 Sweep folder ``out/``::
@@ -72,7 +72,7 @@ class TaskKind:
 
 
 REQUIRED = "required"
-FEM_TASKS = ("postbuckle", "damage", "bloch")  # one per process: PETSc is not thread-safe
+FEM_TASKS = ("postbuckle", "damage", "bloch", "criticality")  # one per process: PETSc is not thread-safe
 _STRAIN = {"rho": REQUIRED, "lambda_a": None, "lambda_theta": None, "lambda_z": None}
 
 
@@ -172,6 +172,20 @@ def _run_bloch(params, folder: Path, resume: bool, spec) -> dict:
     return _reported(numbers, res["error"], "the branch stopped")
 
 
+def _run_criticality(params, folder: Path, resume: bool, spec) -> dict:
+    """The FEM onset of one cell (k, default k_cr) and the normal form there (``onset.bifurcation_point``): no
+    continuation, so nothing to resume."""
+    comm = _fem_on_this_rank()
+
+    from ..fem.forms import Discretisation
+    from .onset import bifurcation_point
+
+    numbers = bifurcation_point(_axon(params), "critical" if params["k"] is None else params["k"], Discretisation(h=params["h"]),
+                                comm, normal_form=True)
+    write_json(folder / "summary.json", {**params, **numbers})
+    return {key: numbers[key] for key in TASKS["criticality"].columns}
+
+
 def _run_damage(params, folder: Path, resume: bool, spec) -> dict:
     comm = _fem_on_this_rank()
 
@@ -220,6 +234,11 @@ TASKS = {
                        "stable_at_1000", "stable_at_2000"), _run_bloch,
                       "one wave number of the stability balloon: the beaded branch and the Bloch stability of its states",
                       _check_axon),
+    "criticality": TaskKind("criticality", {**_STRAIN, **_defaults("gamma", "k", h=0.2)},
+                            ("k", "mu_c", "linear_mu", "relative_difference", "coefficient", "amplitude_coefficient",
+                             "criticality"), _run_criticality,
+                            "the FEM onset of one cell (k, default k_cr) and its normal form: supercritical or subcritical",
+                            _check_axon),
     "damage": TaskKind("damage", {**_STRAIN, **_defaults("profile", "front", "centre", "width", "end", "length", "continue",
                                                          "front_stop", "h", mu_healthy=REQUIRED, mu_damaged=REQUIRED, ds=0.1)},
                        ("onset", "onset_position", "linear_onset", "envelope_onset", "n_beads", "mean_spacing", "spacing_ratio",

@@ -62,14 +62,23 @@ def test_linear_onset_of_a_tethered_axon_is_its_longest_wave():
     assert n == 1 and 6.0 < g < 6.1
 
 
-def test_capillary_run_localises_into_the_maxwell_phases(tmp_path):
-    """FEM (h = 0.3, L = 20): the straight axon loses stability at the linear onset of its longest wave, the branch is
-    subcritical (a fold below the onset: hysteresis), and at Gamma = 7 it has separated into a neck and a bulge whose
-    radii are the Maxwell construction's (h = 0.2, L = 30: 2e-6 and 4e-4 off, measured)."""
+@pytest.fixture(scope="module")
+def cylinder_run(tmp_path_factory):
+    """The tethered cylinder (L = 20, h = 0.3) continued in Gamma to 7, its fold then continued in mu to 1.5."""
     pytest.importorskip("dolfinx_solver")
     from axonbeading.workflows.capillary import run_capillary
 
-    s = run_capillary(CYLINDER, tmp_path, 20.0, 7.0, h=0.3)
+    out = tmp_path_factory.mktemp("capillary")
+    return out, run_capillary(CYLINDER, out, 20.0, 7.0, h=0.3, fold_mus=(1.5,))
+
+
+def test_capillary_run_localises_into_the_maxwell_phases(cylinder_run):
+    """FEM (h = 0.3, L = 20): the straight axon loses stability at the linear onset of its longest wave, the branch is
+    subcritical (a fold below the onset: hysteresis), and at Gamma = 7 it has separated into a neck and a bulge whose
+    radii are the Maxwell construction's (h = 0.2, L = 30: 2e-6 and 4e-4 off, measured)."""
+    from axonbeading.workflows.capillary import run_capillary
+
+    tmp_path, s = cylinder_run
     assert s["error"] is None and s["linear_mode_n"] == 1
     assert abs(s["relative_difference"]) < 1e-4
     assert s["fold_gamma"] < s["onset_gamma"]
@@ -79,3 +88,21 @@ def test_capillary_run_localises_into_the_maxwell_phases(tmp_path):
     for kwargs, word in ((dict(h=0.25), "h"), (dict(h=0.3, ds=0.04), "ds")):
         with pytest.raises(ValueError, match=rf"different from the run in .*: {word} \("):
             run_capillary(CYLINDER, tmp_path, 20.0, 7.0, resume=True, **kwargs)
+
+
+def test_the_capillary_fold_continued_in_mu_is_the_fold_of_each_run(cylinder_run, tmp_path):
+    """The fold of the localised bulge (L = 20, h = 0.3) continued in mu from 1 to 1.5 by the minimally augmented system
+    (``FoldCurve``) equals the fold located by the one-parameter engine on a run at mu = 1.5 to 1e-9; at each mu it lies
+    between the Maxwell tension (the binodal through the straight state, where a long axon's first-order transition
+    sits) and the linear onset of the tethered axon, and all three rise with the cortex's stiffness."""
+    from axonbeading.stretch import coexistence, maxwell_tension
+    from axonbeading.workflows.capillary import run_capillary
+
+    _, s = cylinder_run
+    (mu0, f0, lin0, m0), (mu1, f1, lin1, m1) = s["fold_curve"]
+    assert (mu0, mu1) == (1.0, 1.5) and f0 == pytest.approx(s["fold_gamma"], rel=1e-6)
+    other = run_capillary(CYLINDER.replace(mu=1.5), tmp_path / "mu1.5", 20.0, 9.0, h=0.3)
+    assert f1 == pytest.approx(other["fold_gamma"], rel=1e-9)
+    assert m0 < f0 < lin0 and m1 < f1 < lin1 and m0 < m1 and f0 < f1 and lin0 < lin1
+    c = coexistence(CYLINDER, maxwell_tension(CYLINDER))
+    assert min(abs(c.lambda_thick - 1), abs(c.lambda_thin - 1)) < 1e-12  # the straight axon is one of the two phases

@@ -209,6 +209,8 @@ def _capillary_options(p):
     option(p, "gamma_start", help="start of the continuation (default 0.9 x the linear onset of the tethered axon)")
     option(p, "h", default=0.2)
     option(p, "ds", default=0.05)
+    option(p, "mu", grids=True, flag="--fold-mu", dest="fold_mu", default=None,
+           help="the fold continued to these stiffness ratios (fold_curve: mu, fold Gamma, linear onset, Maxwell tension)")
     _out(p)
 
 
@@ -575,10 +577,11 @@ def cmd_capillary(a):
     if a.gamma:
         raise ParameterError("capillary continues in gamma: give --gamma-start / --gamma-max, not --gamma")
     summary = run_capillary(_axon(a, a.mu), a.out, a.length, a.gamma_max, a.gamma_start, a.h, a.ds, a.resume,
-                            _point_printer(a, "gamma"), figures=True)
+                            _point_printer(a, "gamma"), figures=True, fold_mus=a.fold_mu or ())
     if _rank0():
         _print_summary(a, summary, ("onset_gamma", "linear_onset_gamma", "fold_gamma", "convexity_threshold", "gamma_reached",
-                                    "radius_bulge", "radius_neck", "radius_bulge_error", "radius_neck_error", "branch_csv"))
+                                    "radius_bulge", "radius_neck", "radius_bulge_error", "radius_neck_error", "branch_csv")
+                       + (("fold_curve",) if a.fold_mu else ()))
 
 
 def cmd_damage(a):

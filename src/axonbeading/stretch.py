@@ -31,7 +31,8 @@ from scipy.optimize import brentq, minimize_scalar
 from .constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, Jet, active_metric, strain_energy
 from .model import Axon
 
-__all__ = ["stretch_energy", "stretch_tension", "stretch_stiffness", "convexity_threshold", "Coexistence", "coexistence"]
+__all__ = ["stretch_energy", "stretch_tension", "stretch_stiffness", "convexity_threshold", "Coexistence", "coexistence",
+           "maxwell_tension"]
 
 
 def _energy(axon: Axon, lam, gamma: float) -> Jet:
@@ -116,3 +117,21 @@ def coexistence(axon: Axon, gamma: float | None = None) -> Coexistence | None:
     a, b = outer_roots(T)
     f = (b - 1.0) / (b - a)
     return Coexistence(gamma, a, b, T, a**-0.5, b**-0.5, f if 0.0 < f < 1.0 else None)
+
+
+def maxwell_tension(axon: Axon) -> float:
+    """The tension ``Gamma_M`` at which the straight axon (``lambda = 1``) becomes one of the two phases of the Maxwell
+    construction (its binodal): ``(lambda_thick - 1)(lambda_thin - 1)`` changes sign there (Brent, from the convexity
+    threshold up).  Below it no two-phase state of mean stretch 1 exists; above it a long tethered axon can lower its
+    energy by separating into a bulge and a neck: in the Maxwell picture the first-order transition of an infinitely long
+    axon, the limit of the fold of its localised bulge as the length grows."""
+    g_c, _ = convexity_threshold(axon)
+
+    def inside(gamma):
+        c = coexistence(axon, gamma)
+        return (c.lambda_thick - 1.0) * (c.lambda_thin - 1.0)
+
+    lo, hi = g_c * (1.0 + 1e-9), g_c * 1.01
+    while inside(hi) > 0:
+        lo, hi = hi, hi * 1.1
+    return float(brentq(inside, lo, hi, xtol=1e-13 * hi, rtol=1e-14))

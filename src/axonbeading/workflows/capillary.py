@@ -19,7 +19,8 @@ __all__ = ["run_capillary"]
 
 
 def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start: float | None = None, h: float = 0.2,
-                  ds: float = 0.05, resume: bool = False, progress=None, comm=None, figures: bool = False) -> dict:
+                  ds: float = 0.05, resume: bool = False, progress=None, comm=None, figures: bool = False,
+                  fold_mus=()) -> dict:
     """Continue a tethered axon of ``length`` in ``Gamma`` up to ``gamma_stop`` (the axon's ``mu`` fixed).
 
     Parameters
@@ -37,6 +38,10 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
         The mesh size (Ro) and the largest arclength step.
     figures : bool
         Also ``capillary.png`` and ``.pdf`` in the folder (their paths under ``figures``).
+    fold_mus : sequence of float
+        Stiffness ratios at which to give the fold: the located fold continued in ``mu`` from the axon's by the minimally
+        augmented system (``continuation.fold.FoldCurve``, folder ``fold_curve/``), each beside the linear onset of the
+        tethered axon and the Maxwell tension (``stretch.maxwell_tension``), which bound it (``fold_curve`` in the summary).
 
     Returns
     -------
@@ -72,12 +77,15 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
               "gamma_start": gamma_start, "gamma_max": gamma_stop}
     if resume:
         folder.check_resume(params, {"cortex_cells": 2})
-    problem = AxonProblem(axon.replace(gamma=gamma_start), Domain.tethered(length), disc, comm=comm, parameter="gamma")
+    problem = AxonProblem(axon.replace(gamma=gamma_start), Domain.tethered(length), disc, comm=comm, parameter="gamma",
+                          second="mu")
     folder.write_parameters(params, problem.dofs)
     Correctors(problem, problem.parameter, NewtonSettings()).natural(gamma_start)
     settings = Settings(start=gamma_start, stop=gamma_stop, ds=ds, ds_max=2 * ds, method="arclength", switch_amplitude=0.05,
                         max_points=1000)
-    branch, error = folder.follow(problem, settings, resume, progress)
+    states = []  # (gamma, state) of this run's points: the fold curve starts from the one next to the fold
+    keep = (lambda row: states.append((row["gamma"], problem.get_state()))) if fold_mus else None
+    branch, error = folder.follow(problem, settings, resume, progress, extra=keep)
     rows = branch.points
     folds = [e.value for e in branch.events if e.kind == "fold" and e.located]
     final = problem.curve("outer") if rows else None
@@ -100,10 +108,47 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
         summary["radius_neck_error"] = radii[1] / phases.radius_neck - 1
     if rows:
         problem.write_xdmf(out / "final_state.xdmf", g_last)
+    if fold_mus and folds:
+        summary["fold_curve"] = _fold_curve(problem, axon, length, folds[0], states, fold_mus, out / "fold_curve")
     folder.write_summary(summary)
     if figures and rows and comm.rank == 0:
         summary["figures"] = [str(f) for f in capillary_figure(out, out / "capillary")]
     return summary
+
+
+def _fold_curve(problem, axon: Axon, length: float, fold: float, states, mus, out) -> list:
+    """The fold at ``fold`` (this run's, at the axon's mu) continued in mu to each of ``mus`` by ``FoldCurve`` from the
+    stored state next to it (a resumed run's states before the resume are not in memory: the nearest one it has);
+    rows ``[mu, fold Gamma, linear onset Gamma, Maxwell Gamma]``, the axon's mu among them (the fold system's own
+    solution there, not the engine's location on the branch)."""
+    from ..continuation import FoldCurve, Settings, continuation
+    from ..continuation.newton import Correctors, NewtonSettings
+    from ..linear.critical import tethered_threshold
+    from ..stretch import maxwell_tension
+
+    if not states:
+        return []
+    gamma, x = min(states, key=lambda s: abs(s[0] - fold))
+    mu0 = float(axon.mu)
+    below = sorted((float(m) for m in mus if m < mu0), reverse=True)
+    above = sorted(float(m) for m in mus if m > mu0)
+    found = {}
+    for side, name in ((below, "down"), (above, "up")):  # each side one continuation from the fold at mu0, landing on its values
+        if side:
+            problem.set_state(x)
+            branch = continuation(FoldCurve(problem, gamma, mu0), Settings(start=mu0, stop=side[-1], ds=0.05, ds_max=0.2,
+                                  method="arclength", land_on=tuple(side)), out / name, rank=problem.comm.rank)
+            found.update({m: r["gamma"] for r in branch.points for m in (mu0, *side) if abs(r["mu"] - m) <= 1e-12 * m})
+    if mu0 not in found:  # no value but mu0: the fold system solved there
+        problem.set_state(x)
+        curve = FoldCurve(problem, gamma, mu0)
+        Correctors(curve, curve.parameter, NewtonSettings()).natural(mu0)
+        found[mu0] = curve.lam
+    rows = []
+    for mu in sorted(found):
+        at = axon.replace(mu=mu, gamma=0.0)
+        rows.append([mu, found[mu], tethered_threshold(at, length, "gamma")[0], maxwell_tension(at)])
+    return rows
 
 
 def capillary_figure(run_dir, stem) -> list:

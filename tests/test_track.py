@@ -151,3 +151,18 @@ def test_the_onset_turns_abrupt_at_a_tricritical_tension(tmp_path):
         states = fixed_amplitude_states(Axon(0.9, 0.5, gamma=gamma), 0.6587, disc, [0.01, 0.02])
         assert all(sign * (r["mu"] - states["mu_c"]) > 0 for r in states["rows"])
         assert states["extrapolated"] == pytest.approx(states["predicted"], rel=2e-3)
+
+
+def test_the_onset_in_the_tension_at_the_onset_stiffness_is_the_same_point():
+    """A bifurcation point crossed in mu (at Gamma = 130) and in Gamma (at that mu_c) is one point of the (mu, Gamma)
+    plane: the onset in the tension at fixed mu returns Gamma = 130 to 1e-9 (h = 0.3, k = 0.6587), with the same cubic
+    coefficient (it does not depend on the parameter crossing the point: 2.4e-4 measured, the difference steps' error)."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.workflows.onset import bifurcation_point
+
+    disc = Discretisation(h=0.3)
+    in_mu = bifurcation_point(Axon(0.9, 0.5, gamma=130.0), 0.6587, disc, normal_form=True)
+    in_gamma = bifurcation_point(Axon(0.9, 0.5, mu=in_mu["mu_c"]), 0.6587, disc, normal_form=True, solve_for="gamma")
+    assert in_gamma["gamma_c"] == pytest.approx(130.0, rel=1e-9) and abs(in_gamma["relative_difference"]) < 2e-3
+    assert in_gamma["coefficient"] == pytest.approx(in_mu["coefficient"], rel=1e-3) and in_gamma["criticality"] == "supercritical"

@@ -121,56 +121,74 @@ def criticality(axon: Axon, mode: Mode, disc: Discretisation, out, comm=None) ->
             "c": nf.c, "criticality": nf.criticality, "amplitude_coefficient": nf.coefficient("delta_r")}
 
 
-def _onset_point(axon: Axon, mode: Mode, disc: Discretisation, second: str, linear: float, comm=None, normal_form=False):
-    """The FEM cell's straight state at the linear threshold ``linear``, and the ``BranchPointCurve`` of its bifurcation
-    there (started from the eigenvector of the smallest eigenvalue), the second parameter ``second``."""
-    problem = AxonProblem(axon, Domain.cell(mode), dataclasses.replace(disc, imperfection=0.0), comm, second=second)
+def _onset_point(axon: Axon, mode: Mode, disc: Discretisation, second: str, linear: float, comm=None, normal_form=False,
+                 parameter: str = "mu"):
+    """The FEM cell's straight state at the linear threshold ``linear`` of ``parameter`` (``mu``, or ``gamma`` at the
+    axon's mu), and the ``BranchPointCurve`` of its bifurcation there (started from the eigenvector of the smallest
+    eigenvalue), the second parameter ``second``."""
+    problem = AxonProblem(axon, Domain.cell(mode), dataclasses.replace(disc, imperfection=0.0), comm, parameter=parameter,
+                          second=second)
     problem.factorize(linear)
     problem.stability()
     value = getattr(axon, second) if second != "lambda_a" else axon.lambda_theta
     return problem, BranchPointCurve(problem, linear, value, problem.eigenvector, normal_form=normal_form)
 
 
-def _row(axon: Axon, mode: Mode, linear: float, observed: dict, normal_form: bool) -> dict:
-    row = {"k": float(mode.k), "mu_c": observed["mu"], "linear_mu": linear, "relative_difference": observed["mu"] / linear - 1}
+def _row(axon: Axon, mode: Mode, linear: float, observed: dict, normal_form: bool, name: str = "mu") -> dict:
+    row = {"k": float(mode.k), f"{name}_c": observed[name], f"linear_{name}": linear,
+           "relative_difference": observed[name] / linear - 1}
     if normal_form:
         row.update({"coefficient": observed["nf_b"], "amplitude_coefficient": observed["C_delta_r"],
                     "criticality": "supercritical" if observed["nf_b"] > 0 else "subcritical"})
     return row
 
 
-def _threshold(axon: Axon, k) -> tuple:
-    """``(mode, linear mu(k))`` of the cell: ``k`` a number, or ``"critical"`` (``k_cr`` of the linear analysis);
-    ``ParameterError`` naming the axon where the cell has no finite threshold above mu = 1."""
+def _threshold(axon: Axon, k, solve_for: str = "mu") -> tuple:
+    """``(mode, linear threshold)`` of the cell in ``solve_for`` (``mu``; or ``gamma`` at the axon's mu): ``k`` a
+    number, or ``"critical"`` (``k_cr`` of the linear analysis); ``ParameterError`` naming the axon where the cell has no
+    finite threshold (above mu = 1)."""
+    from ..linear import marginal_curve
     from ..linear.critical import BelowMuMinError
 
+    if solve_for == "gamma" and axon.mu is None:
+        raise ParameterError("the onset in the tension is at a fixed stiffness ratio: give mu (--mu)")
     if k == "critical":
         try:
-            cp = critical_point(axon)
+            cp = critical_point(axon, solve_for=solve_for)
         except BelowMuMinError as exc:
             raise ParameterError(f"{axon.label()}: no onset of a cell (the capillary band is unstable already: {exc})") from None
         if cp.k_cr is None or cp.k_cr == 0:
             raise ParameterError(f"{axon.label()}: no finite critical wave number (stable, or a long-wave onset): give --k")
         k = cp.k_cr
     mode = Mode(k)
-    linear = float(marginal_mu(axon, mode))
+    if solve_for == "mu":
+        linear = float(marginal_mu(axon, mode))
+    else:
+        linear = float(np.ravel(marginal_curve(axon.replace(gamma=0.0), mode, solve_for="gamma").values)[0])
     if not math.isfinite(linear):
-        raise ParameterError(f"{axon.label()}: the cell of k = {mode.k:.6g} has no linear threshold above mu = 1 (stable for every "
-                             f"mu, or unstable at every mu): give a range where it has one")
+        raise ParameterError(f"{axon.label()}: the cell of k = {mode.k:.6g} has no linear threshold in {solve_for}"
+                             + (" above mu = 1" if solve_for == "mu" else "")
+                             + f" (stable for every {solve_for}, or unstable at every one): give a range where it has one")
     return mode, linear
 
 
 def bifurcation_point(axon: Axon, k="critical", disc: Discretisation = Discretisation(), comm=None,
-                      normal_form: bool = False) -> dict:
-    """The FEM onset of one perfect cell of wave number ``k`` (or ``"critical"``: ``k_cr``) as the solution of the
-    minimally augmented system of ``continuation.branchpoint``, by Newton from the linear threshold on the straight
-    state (no continuation); with ``normal_form``, the reduced equation there.  Returns ``k``, ``mu_c``, ``linear_mu``,
-    ``relative_difference`` (and ``coefficient`` b, ``amplitude_coefficient`` C, ``criticality``), ``dofs``."""
-    mode, linear = _threshold(axon, k)
-    problem, curve = _onset_point(axon, mode, disc, "gamma", linear, comm, normal_form)
-    Correctors(curve, curve.parameter, NewtonSettings()).natural(axon.gamma)
-    curve.factorize(axon.gamma)
-    return {**_row(axon, mode, linear, curve.observables(), normal_form), "dofs": problem.dofs}
+                      normal_form: bool = False, solve_for: str = "mu") -> dict:
+    """The FEM onset of one perfect cell of wave number ``k`` (or ``"critical"``: ``k_cr``) in ``solve_for`` (``mu``,
+    or ``gamma`` at the axon's mu: a tension raised on a given axon) as the solution of the minimally augmented system
+    of ``continuation.branchpoint``, by Newton from the linear threshold on the straight state (no continuation); with
+    ``normal_form``, the reduced equation there (``b`` does not depend on the parameter that crosses the point; ``a``
+    and ``C`` do: ``Delta r ~ C sqrt(log(mu/mu_c))``, or ``C sqrt(Gamma - Gamma_c)``).  Returns ``k``, ``mu_c`` and
+    ``linear_mu`` (or ``gamma_c``, ``linear_gamma``), ``relative_difference`` (and ``coefficient`` b,
+    ``amplitude_coefficient`` C, ``criticality``), ``dofs``."""
+    if solve_for not in ("mu", "gamma"):
+        raise ParameterError(f"solve_for must be mu or gamma, got {solve_for!r}")
+    mode, linear = _threshold(axon, k, solve_for)
+    second = "gamma" if solve_for == "mu" else "mu"
+    problem, curve = _onset_point(axon.replace(**{solve_for: linear}), mode, disc, second, linear, comm, normal_form, solve_for)
+    Correctors(curve, curve.parameter, NewtonSettings()).natural(getattr(axon, second))
+    curve.factorize(getattr(axon, second))
+    return {**_row(axon, mode, linear, curve.observables(), normal_form, solve_for), "dofs": problem.dofs}
 
 
 def onset_curve(axon: Axon, parameter: str, values, out, k=None, disc: Discretisation = Discretisation(),

@@ -180,10 +180,16 @@ def _run_criticality(params, folder: Path, resume: bool, spec) -> dict:
     from ..fem.forms import Discretisation
     from .onset import bifurcation_point
 
-    numbers = bifurcation_point(_axon(params), "critical" if params["k"] is None else params["k"], Discretisation(h=params["h"]),
-                                comm, normal_form=True)
+    numbers = bifurcation_point(_axon(params, params["mu"]), "critical" if params["k"] is None else params["k"],
+                                Discretisation(h=params["h"]), comm, normal_form=True, solve_for=params["solve_for"])
     write_json(folder / "summary.json", {**params, **numbers})
-    return {key: numbers[key] for key in TASKS["criticality"].columns}
+    return {key: numbers.get(key) for key in TASKS["criticality"].columns}
+
+
+def _check_criticality(params) -> None:
+    _check_axon(params)
+    if params["solve_for"] == "gamma" and params["mu"] is None:
+        raise ParameterError("the onset in the tension (--solve-for gamma) is at a fixed stiffness ratio: give --mu")
 
 
 def _run_damage(params, folder: Path, resume: bool, spec) -> dict:
@@ -234,11 +240,11 @@ TASKS = {
                        "stable_at_1000", "stable_at_2000"), _run_bloch,
                       "one wave number of the stability balloon: the beaded branch and the Bloch stability of its states",
                       _check_axon),
-    "criticality": TaskKind("criticality", {**_STRAIN, **_defaults("gamma", "k", h=0.2)},
-                            ("k", "mu_c", "linear_mu", "relative_difference", "coefficient", "amplitude_coefficient",
-                             "criticality"), _run_criticality,
-                            "the FEM onset of one cell (k, default k_cr) and its normal form: supercritical or subcritical",
-                            _check_axon),
+    "criticality": TaskKind("criticality", {**_STRAIN, **_defaults("gamma", "k", "solve_for", h=0.2, mu=None)},
+                            ("k", "mu_c", "linear_mu", "gamma_c", "linear_gamma", "relative_difference", "coefficient",
+                             "amplitude_coefficient", "criticality"), _run_criticality,
+                            "the FEM onset of one cell (k, default k_cr) in mu, or in gamma at --mu (--solve-for gamma), and its "
+                            "normal form: supercritical or subcritical", _check_criticality),
     "damage": TaskKind("damage", {**_STRAIN, **_defaults("profile", "front", "centre", "width", "end", "length", "continue",
                                                          "front_stop", "h", mu_healthy=REQUIRED, mu_damaged=REQUIRED, ds=0.1)},
                        ("onset", "onset_position", "linear_onset", "envelope_onset", "n_beads", "mean_spacing", "spacing_ratio",

@@ -38,6 +38,9 @@ EXPECTED = {
                         lambda curve, a, b, mu0, b25, exact: (curve < 1e-9 and a < 1e-8 and b < 1e-8 and abs(mu0) < 1e-8
                                                               and b25 == pytest.approx(exact, rel=1e-8)
                                                               and exact == pytest.approx(-1.5 * 0.995**2 * 9.8694014672 / 4, rel=1e-9))),
+    # deflation at lambda = 2 of the Bratu problem: two solutions, against the closed form u(1/2) = 2 log cosh(theta/4)
+    "bratu_deflation": (r"finds (\d+) solutions at lambda = 2 .*\n.*largest relative difference (\S+)",
+                        lambda n, diff: n == 2 and diff < 1e-10),
 }
 
 

@@ -1,0 +1,66 @@
+"""Deflation on the generic protocol (``continuation.deflation``): the rescaled step is Newton's step on the deflated
+residual; on the 1-D Bratu problem at lambda = 2 it finds the two solutions and no third (docs/examples/bratu_deflation.py
+checks them against the closed form)."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from axonbeading.continuation import ConvergenceError
+from axonbeading.continuation.deflation import Deflation, deflated_newton, find_solutions
+
+
+def _bratu():
+    spec = importlib.util.spec_from_file_location("bratu_fold", Path(__file__).parents[1] / "docs" / "examples" / "bratu_fold.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.Bratu
+
+
+def test_the_deflated_step_is_newtons_step_on_the_deflated_residual():
+    """``Deflation.step`` (Sherman-Morrison on the undeflated step) against ``G'^-1 G`` with ``G = M F`` and ``G'`` by
+    central differences of ``G`` itself, two known solutions deflated, power 2 and 3, shifts 1 and 0.1."""
+    bratu = _bratu()(30)
+    rng = np.random.default_rng(7)
+    known = [rng.standard_normal(29), rng.standard_normal(29)]
+    u = 0.3 * rng.standard_normal(29)
+    for power, shift in ((2.0, 1.0), (3.0, 0.1)):
+        d = Deflation(bratu, known, power, shift)
+
+        def G(x):
+            bratu.set_state(x)
+            return d.factor(x) * bratu.residual(2.0)
+
+        jac = np.column_stack([(G(u + 1e-6 * e) - G(u - 1e-6 * e)) / 2e-6 for e in np.eye(29)])
+        expected = np.linalg.solve(jac, G(u))
+        bratu.set_state(u)
+        bratu.factorize(2.0)
+        got = d.step(u, bratu.solve(bratu.residual(2.0)))
+        assert np.linalg.norm(got - expected) < 1e-7 * np.linalg.norm(expected)
+
+
+def test_deflation_finds_the_two_bratu_solutions_and_no_third():
+    """From the zero guess and from a large one, at lambda = 2 (N = 200): exactly two solutions, the lower (u(1/2) =
+    0.3290) and the upper (2.8955); with both deflated, Newton from anywhere fails; undeflated from the upper one's
+    neighbourhood it returns there (so the refusal is deflation's doing)."""
+    Bratu = _bratu()
+    p = Bratu(200)
+    found = find_solutions(p, 2.0, [np.zeros(199), 3.0 * np.sin(np.pi * np.arange(1, 200) / 200)])
+    mids = sorted(float(u[99]) for u in found)
+    assert len(found) == 2 and mids == [pytest.approx(0.32895, abs=2e-4), pytest.approx(2.8955, abs=2e-3)]
+    for u in found:
+        p.set_state(u)
+        assert p.norm(p.residual(2.0)) < 1e-9
+    both = Deflation(p, found)
+    for guess in (np.zeros(199), np.full(199, 1.5), 5.0 * np.sin(np.pi * np.arange(1, 200) / 200)):
+        p.set_state(guess)
+        with pytest.raises(ConvergenceError):
+            deflated_newton(p, 2.0, both, max_iterations=60)
+    upper = max(found, key=lambda u: u[99])
+    p.set_state(1.05 * upper)
+    deflated_newton(p, 2.0, Deflation(p, []))
+    assert np.abs(p.get_state() - upper).max() < 1e-8
+    with pytest.raises(ValueError, match="power >= 1"):
+        Deflation(p, [], power=0.5)

@@ -64,3 +64,50 @@ def test_deflation_finds_the_two_bratu_solutions_and_no_third():
     assert np.abs(p.get_state() - upper).max() < 1e-8
     with pytest.raises(ValueError, match="power >= 1"):
         Deflation(p, [], power=0.5)
+
+
+def _gelfand():
+    spec = importlib.util.spec_from_file_location("gelfand_cusp", Path(__file__).parents[1] / "docs" / "examples" / "gelfand_cusp.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+class _Interrupt(Exception):
+    pass
+
+
+def test_deflated_continuation_finds_the_branches_not_connected_to_the_start(tmp_path):
+    """The Gelfand problem at eps = 0.2 (N = 100) over lambda = 1 ... 5: from the one solution at lambda = 1, deflated
+    continuation finds the S-curve's three parts: one solution below its lower fold (3.5099, by the quadrature of the
+    first integral), three between the folds (the middle one with one unstable direction, found by the search from the
+    lower branch: not connected to it by a continuation in lambda), one above the upper fold (4.6479).  Killed after 30
+    values (among the three solutions) and resumed, the run gives the same rows."""
+    from axonbeading.continuation.defcon import deflated_continuation
+
+    gel = _gelfand()
+    (_, upper_fold), (_, lower_fold) = gel.quadrature_folds(0.2)
+    values = np.round(np.arange(1.0, 5.01, 0.1), 10)
+    res = deflated_continuation(gel.Gelfand(100, 0.2), values, [np.zeros(99)], out=tmp_path / "full")
+    for v in values:
+        expected = 3 if lower_fold < v < upper_fold else 1
+        assert res.count(v) == expected, v
+        assert sorted(r["n_unstable"] for r in res.rows if r["lambda"] == v) == ([0, 0, 1] if expected == 3 else [0])
+    assert res.branches == 3 and (tmp_path / "full" / "branches.csv").exists()
+
+    def stop_after(k):
+        seen = []
+
+        def progress(v, rows):
+            seen.append(v)
+            if len(seen) == k:
+                raise _Interrupt
+
+        return progress
+
+    with pytest.raises(_Interrupt):
+        deflated_continuation(gel.Gelfand(100, 0.2), values, [np.zeros(99)], out=tmp_path / "killed", progress=stop_after(30))
+    again = deflated_continuation(gel.Gelfand(100, 0.2), values, [np.zeros(99)], out=tmp_path / "killed", resume=True)
+    assert again.rows == res.rows
+    with pytest.raises(ValueError, match="other parameter values"):
+        deflated_continuation(gel.Gelfand(100, 0.2), values[:-1], [np.zeros(99)], out=tmp_path / "killed", resume=True)

@@ -1,0 +1,134 @@
+"""Deflated continuation: every branch of solutions over a list of parameter values, those not connected to the start
+included (Farrell, Beentjes and Birkisson, arXiv:1603.00809, 2016; the ``defcon`` algorithm), on the engine's protocol.
+
+At each value ``v_j`` of the list:
+
+1. **continuation**: each branch alive at ``v_{j-1}`` is continued by Newton from its last state (a secant predictor
+   from its last two), deflated against the solutions already found at ``v_j``, so that two branches cannot converge
+   onto one solution; a branch whose Newton fails ends there (typically at a fold);
+2. **search**: from every solution at ``v_{j-1}``, deflated Newton (``deflation.deflated_newton``) again and again with
+   every solution found at ``v_j`` deflated; each new solution starts a new branch at ``v_j``.
+
+Each solution gets the problem's observables and its number of unstable directions (``stability()`` at its
+factorisation).  ``deflated_continuation`` writes ``branches.csv`` (one row per solution: branch, parameter,
+observables, ``n_unstable``) after every value, atomically, and a checkpoint of the states at the last value
+(``defcon.npz``): ``resume=True`` continues an interrupted run from it and gives the same branches.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..io import save_npz, write_csv
+from .deflation import Deflation, deflated_newton
+from .newton import Correctors, NewtonSettings
+from .protocol import ConvergenceError
+
+__all__ = ["DeflatedBranches", "deflated_continuation"]
+
+CSV, CHECKPOINT = "branches.csv", "defcon.npz"
+
+
+@dataclass
+class DeflatedBranches:
+    """The result: ``rows`` (dicts: ``branch``, the parameter, the observables, ``n_unstable``), per parameter value
+    in order, and the parameter's name; ``count(value)``: the solutions at a value; ``branch(i)``: one branch's rows."""
+
+    parameter: str
+    rows: list = field(default_factory=list)
+
+    def count(self, value: float) -> int:
+        return sum(1 for r in self.rows if r[self.parameter] == value)
+
+    def branch(self, index: int) -> list:
+        return [r for r in self.rows if r["branch"] == index]
+
+    @property
+    def branches(self) -> int:
+        return 1 + max((r["branch"] for r in self.rows), default=-1)
+
+
+def _point(problem, value: float, branch: int, name: str) -> dict:
+    problem.factorize(value)
+    stab = problem.stability()
+    n = stab.n_unstable if stab.n_unstable is not None else int(np.sum(np.asarray(stab.eigenvalues) < 0))
+    obs = {k: v for k, v in problem.observables().items() if isinstance(v, (int, float, np.integer, np.floating))}
+    return {"branch": branch, name: float(value), **{k: float(v) for k, v in obs.items()}, "n_unstable": int(n)}
+
+
+def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0, shift: float = 1.0,
+                          settings: NewtonSettings = NewtonSettings(), max_iterations: int = 100, resume: bool = False,
+                          progress=None) -> DeflatedBranches:
+    """Every branch over ``values`` (module docstring) from the solutions that deflated Newton finds from ``guesses``
+    (states) at the first value.  ``out``: a folder for ``branches.csv`` and the checkpoint (None: in memory only);
+    ``progress(value, rows_at_value)`` after each value."""
+    name = problem.parameter.name
+    values = [float(v) for v in values]
+    result = DeflatedBranches(name)
+    alive = {}  # branch -> (state at the last value, state at the one before or None)
+    start = 0
+    out = None if out is None else Path(out)
+    if resume and out is not None and (out / CHECKPOINT).exists():
+        data = np.load(out / CHECKPOINT)
+        saved = json.loads(str(data["meta"]))
+        if saved["values"] != values:
+            raise ValueError(f"--resume with other parameter values than the run in {out}")
+        result.rows = saved["rows"]
+        start = saved["done"]
+        for b, prev_ok in zip(saved["alive"], saved["has_previous"]):
+            alive[b] = (data[f"x{b}"], data[f"p{b}"] if prev_ok else None)
+    correct = Correctors(problem, problem.parameter, settings)
+    for j in range(start, len(values)):
+        v = values[j]
+        here = []  # (branch, state) at v
+        deflation = Deflation(problem, [], power, shift)
+        if j == 0:
+            sources = [np.array(g, dtype=float) for g in guesses]
+        else:
+            for b, (x, x_prev) in sorted(alive.items()):
+                guess = x if x_prev is None else x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2]))
+                problem.set_state(guess)
+                try:
+                    if deflation.known:
+                        deflated_newton(problem, v, deflation, settings, max_iterations)
+                    else:
+                        correct.natural(v)
+                except ConvergenceError:
+                    continue  # the branch ends (a fold, or it ran into another)
+                here.append((b, problem.get_state()))
+                deflation.known.append(here[-1][1])
+            sources = [x for x, _ in alive.values()]
+        continued = {b for b, _ in here}
+        next_branch = result.branches
+        for source in sources:  # the search for new branches
+            while True:
+                problem.set_state(source)
+                try:
+                    with np.errstate(over="ignore", invalid="ignore"):  # a diverging search is a failed one
+                        deflated_newton(problem, v, deflation, settings, max_iterations)
+                except ConvergenceError:
+                    break
+                here.append((next_branch, problem.get_state()))
+                deflation.known.append(here[-1][1])
+                next_branch += 1
+        rows = []
+        for b, x in here:
+            problem.set_state(x)
+            rows.append(_point(problem, v, b, name))
+        result.rows += rows
+        alive = {b: (x, alive[b][0] if b in continued else None) for b, x in here}
+        if out is not None:
+            columns = list(dict.fromkeys(k for r in result.rows for k in r))
+            write_csv(out / CSV, result.rows, columns)
+            meta = {"values": values, "done": j + 1, "rows": result.rows, "alive": sorted(alive),
+                    "has_previous": [alive[b][1] is not None for b in sorted(alive)]}
+            arrays = {f"x{b}": x for b, (x, _) in alive.items()}
+            arrays.update({f"p{b}": p for b, (_, p) in alive.items() if p is not None})
+            save_npz(out / CHECKPOINT, meta=np.array(json.dumps(meta)), **arrays)
+        if progress is not None:
+            progress(v, rows)
+    return result

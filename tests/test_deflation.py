@@ -111,3 +111,30 @@ def test_deflated_continuation_finds_the_branches_not_connected_to_the_start(tmp
     assert again.rows == res.rows
     with pytest.raises(ValueError, match="other parameter values"):
         deflated_continuation(gel.Gelfand(100, 0.2), values[:-1], [np.zeros(99)], out=tmp_path / "killed", resume=True)
+
+
+def test_every_state_of_a_short_tethered_axon_bifurcating_below_mu_is_found(tmp_path, capsys):
+    """rho 0.9, lambda_a 0.5, L = 19, mu = 800, h = 0.4 (``axonbeading states``): the linear thresholds below mu are
+    n = 4 (594.6) and n = 3 (725.3); deflated continuation finds the straight axon with those two unstable directions
+    and the four states bifurcating from it (each mode's two halves), with the modes' spacings L/2 and 2L/3; the
+    lowest in energy are the stable n = 4 pair.  Bad input: one line."""
+    pytest.importorskip("dolfinx_solver")
+    import json
+
+    from axonbeading.cli import main
+
+    assert main(["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "800", "--length", "19", "--h", "0.4", "--steps", "10",
+                 "--out", str(tmp_path / "s"), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert [n for n, _ in s["thresholds"]] == [3, 4] and s["expected_bifurcating"] == s["bifurcating_found"] == 4
+    states = s["states"]
+    straight = [st for st in states if st["n_beads"] == 0]
+    assert len(states) == 5 and len(straight) == 1 and straight[0]["n_unstable"] == 2
+    spacings = sorted(round(st["mean_spacing"] / 19.0, 2) for st in states if st["n_beads"])
+    assert spacings == [0.5, 0.5, 0.66, 0.66]
+    assert [st["stable"] for st in states[:2]] == [True, True] and all(st["n_unstable"] == 1 for st in states[2:4])
+    assert states[-1]["n_beads"] == 0  # the straight axon has the highest energy
+    assert (tmp_path / "s" / "states.png").exists() and (tmp_path / "s" / "branches.csv").exists()
+    assert main(["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "500", "--length", "19", "--out", str(tmp_path / "t")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "mu must exceed" in err

@@ -201,6 +201,15 @@ def _tricritical_options(p):
     _out(p, resume=False)
 
 
+def _states_options(p):
+    _axon_options(p)
+    option(p, "mu", required=True, help="stiffness ratio mu_o/mu_i at which every state is sought")
+    option(p, "length", required=True)
+    option(p, "h", default=0.2)
+    p.add_argument("--steps", type=int, default=16, help="values of mu (geometric) from below the first threshold (default 16)")
+    _out(p)
+
+
 def _capillary_options(p):
     _axon_options(p)
     option(p, "mu", required=True, help="stiffness ratio mu_o/mu_i (fixed)")
@@ -549,6 +558,32 @@ def cmd_tricritical(a):
         print(json.dumps(summary) if a.json else f"figures = {', '.join(summary.get('figures', []))}")
 
 
+def cmd_states(a):
+    from .workflows.states import find_states
+
+    if a.gamma:
+        raise ParameterError("states: surface tension is not supported here yet (omit --gamma)")
+    if a.steps < 2:
+        raise ParameterError(f"--steps must be an integer >= 2, got {a.steps}")
+
+    def progress(v, rows):
+        if not a.json and _rank0():
+            print(f"mu = {v:.6g}: {len(rows)} states, unstable directions {[r['n_unstable'] for r in rows]}", flush=True)
+
+    summary = find_states(_axon(a, a.mu), a.length, a.out, h=a.h, steps=a.steps, resume=a.resume, progress=progress)
+    if not _rank0():
+        return
+    if a.json:
+        print(json.dumps(summary))
+        return
+    print(f"linear thresholds below mu: {', '.join(f'n = {n}: {m:.6g}' for n, m in summary['thresholds'])} "
+          f"(expect {summary['expected_bifurcating']} states bifurcating from the straight axon; found {summary['bifurcating_found']})")
+    for st in summary["states"]:
+        spacing = "" if st["mean_spacing"] is None else f"  mean_spacing = {st['mean_spacing']:.6g}"
+        print(f"n_beads = {st['n_beads']}{spacing}  energy = {st['energy']:.10g}  n_unstable = {st['n_unstable']}  "
+              f"stable = {st['stable']}  delta_r = {st['delta_r']:.6g}")
+
+
 def _point_printer(a, name):
     """A progress callback printing one line per branch point on rank 0 (silent with --json)."""
     rank0 = _rank0()
@@ -770,6 +805,8 @@ COMMANDS = {
                     "and C of Delta r ~ C sqrt(mu/mu_c - 1)", _criticality_options, cmd_criticality),
     "track": ("the FEM onset of one cell along a second parameter (lambda_a, rho, gamma or k as a range), against the linear "
               "threshold; --normal-form: its criticality along it", _track_options, cmd_track),
+    "states": ("every state of a tethered axon at a given mu (deflated continuation, FEM): beads, energy, stability",
+               _states_options, cmd_states),
     "tricritical": ("where the onset of beading turns abrupt: the tricritical tension Gamma_t(lambda_a) of the cell's normal "
                     "form (FEM), with the phase diagram", _tricritical_options, cmd_tricritical),
     "capillary": ("the capillary regime: a long tethered axon continued in the surface tension Gamma", _capillary_options,

@@ -4,10 +4,15 @@ included (Farrell, Beentjes and Birkisson, arXiv:1603.00809, 2016; the ``defcon`
 At each value ``v_j`` of the list:
 
 1. **continuation**: each branch alive at ``v_{j-1}`` is continued by Newton from its last state (a secant predictor
-   from its last two), deflated against the solutions already found at ``v_j``, so that two branches cannot converge
-   onto one solution; a branch whose Newton fails ends there (typically at a fold);
+   from its last two, then the last state itself); a result that another branch already holds at ``v_j`` is refused
+   and Newton is run again deflated against the solutions found there, so that two branches cannot merge; a branch
+   whose Newton fails ends there (typically at a fold);
 2. **search**: from every solution at ``v_{j-1}``, deflated Newton (``deflation.deflated_newton``) again and again with
-   every solution found at ``v_j`` deflated; each new solution starts a new branch at ``v_j``.
+   every solution found at ``v_j`` deflated; each new solution starts a new branch at ``v_j``.  A solution with
+   unstable directions is also a source displaced by ``+- seed`` along each of them (the problem's optional
+   ``unstable_modes(n)``, else its critical mode ``Stability.mode``; scaled to unit arclength norm): a branch that
+   bifurcates from it leaves along one of them, and a solution that is the same at every value (a trivial branch)
+   would otherwise be the start of every search, where ``M`` is infinite.
 
 Each solution gets the problem's observables and its number of unstable directions (``stability()`` at its
 factorisation).  ``deflated_continuation`` writes ``branches.csv`` (one row per solution: branch, parameter,
@@ -26,7 +31,7 @@ import numpy as np
 from ..io import save_npz, write_csv
 from .deflation import Deflation, deflated_newton
 from .newton import Correctors, NewtonSettings
-from .protocol import ConvergenceError
+from .protocol import ConvergenceError, weighted_dot
 
 __all__ = ["DeflatedBranches", "deflated_continuation"]
 
@@ -52,24 +57,32 @@ class DeflatedBranches:
         return 1 + max((r["branch"] for r in self.rows), default=-1)
 
 
-def _point(problem, value: float, branch: int, name: str) -> dict:
+def _point(problem, value: float, branch: int, name: str) -> tuple:
+    """The row of the current state at ``value`` and its critical mode (None where it is stable)."""
     problem.factorize(value)
     stab = problem.stability()
     n = stab.n_unstable if stab.n_unstable is not None else int(np.sum(np.asarray(stab.eigenvalues) < 0))
     obs = {k: v for k, v in problem.observables().items() if isinstance(v, (int, float, np.integer, np.floating))}
-    return {"branch": branch, name: float(value), **{k: float(v) for k, v in obs.items()}, "n_unstable": int(n)}
+    row = {"branch": branch, name: float(value), **{k: float(v) for k, v in obs.items()}, "n_unstable": int(n)}
+    if n == 0:
+        return row, []
+    if hasattr(problem, "unstable_modes"):  # optional: every unstable direction
+        return row, [np.asarray(m, dtype=float) for m in problem.unstable_modes(n)]
+    return row, [] if stab.mode is None else [np.asarray(stab.mode, dtype=float)]
 
 
 def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0, shift: float = 1.0,
                           settings: NewtonSettings = NewtonSettings(), max_iterations: int = 100, resume: bool = False,
-                          progress=None) -> DeflatedBranches:
+                          progress=None, seed: float = 0.05, distinct: float = 1e-6) -> DeflatedBranches:
     """Every branch over ``values`` (module docstring) from the solutions that deflated Newton finds from ``guesses``
-    (states) at the first value.  ``out``: a folder for ``branches.csv`` and the checkpoint (None: in memory only);
+    (states) at the first value; ``seed``: the displacement of the sources along the critical modes; ``distinct``: two
+    states closer than this (relative, in the norm) are one.  ``out``: a folder for ``branches.csv`` and the checkpoint (None: in memory only);
     ``progress(value, rows_at_value)`` after each value."""
     name = problem.parameter.name
     values = [float(v) for v in values]
     result = DeflatedBranches(name)
     alive = {}  # branch -> (state at the last value, state at the one before or None)
+    modes = {}  # branch -> its unstable modes at the last value
     start = 0
     out = None if out is None else Path(out)
     if resume and out is not None and (out / CHECKPOINT).exists():
@@ -81,6 +94,8 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
         start = saved["done"]
         for b, prev_ok in zip(saved["alive"], saved["has_previous"]):
             alive[b] = (data[f"x{b}"], data[f"p{b}"] if prev_ok else None)
+            modes[b] = [data[key] for key in sorted((k for k in data.files if k.startswith(f"m{b}_")),
+                                                    key=lambda k: int(k.split("_")[1]))]
     correct = Correctors(problem, problem.parameter, settings)
     for j in range(start, len(values)):
         v = values[j]
@@ -90,18 +105,32 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             sources = [np.array(g, dtype=float) for g in guesses]
         else:
             for b, (x, x_prev) in sorted(alive.items()):
-                guess = x if x_prev is None else x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2]))
-                problem.set_state(guess)
-                try:
-                    if deflation.known:
-                        deflated_newton(problem, v, deflation, settings, max_iterations)
-                    else:
-                        correct.natural(v)
-                except ConvergenceError:
-                    continue  # the branch ends (a fold, or it ran into another)
-                here.append((b, problem.get_state()))
-                deflation.known.append(here[-1][1])
-            sources = [x for x, _ in alive.values()]
+                guesses_b = [x] if x_prev is None else [x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2])), x]
+                found = None
+                for guess in guesses_b:  # the secant predictor, then the last state; plain Newton, then deflated
+                    for deflated in (False, True):
+                        problem.set_state(guess)
+                        try:
+                            if deflated:
+                                deflated_newton(problem, v, deflation, settings, max_iterations)
+                            else:
+                                correct.natural(v)
+                        except ConvergenceError:
+                            continue
+                        if deflation.distance(problem.get_state()) > distinct:  # not a solution another branch holds
+                            found = problem.get_state()
+                            break
+                    if found is not None:
+                        break
+                if found is not None:  # (else the branch ends: a fold, or it ran into another)
+                    here.append((b, found))
+                    deflation.known.append(found)
+            sources = []
+            for b, (x, _) in sorted(alive.items()):
+                sources.append(x)
+                for m in modes.get(b, []):
+                    m = m / np.sqrt(weighted_dot(problem, m, m))
+                    sources += [x + seed * m, x - seed * m]
         continued = {b for b, _ in here}
         next_branch = result.branches
         for source in sources:  # the search for new branches
@@ -115,10 +144,11 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                 here.append((next_branch, problem.get_state()))
                 deflation.known.append(here[-1][1])
                 next_branch += 1
-        rows = []
+        rows, modes = [], {}
         for b, x in here:
             problem.set_state(x)
-            rows.append(_point(problem, v, b, name))
+            row, modes[b] = _point(problem, v, b, name)
+            rows.append(row)
         result.rows += rows
         alive = {b: (x, alive[b][0] if b in continued else None) for b, x in here}
         if out is not None:
@@ -128,6 +158,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                     "has_previous": [alive[b][1] is not None for b in sorted(alive)]}
             arrays = {f"x{b}": x for b, (x, _) in alive.items()}
             arrays.update({f"p{b}": p for b, (_, p) in alive.items() if p is not None})
+            arrays.update({f"m{b}_{i}": m for b, ms in modes.items() for i, m in enumerate(ms)})
             save_npz(out / CHECKPOINT, meta=np.array(json.dumps(meta)), **arrays)
         if progress is not None:
             progress(v, rows)

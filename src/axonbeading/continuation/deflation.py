@@ -81,6 +81,8 @@ def deflated_newton(problem, value: float, deflation: Deflation, settings: Newto
     ``|F|``; returns the iterations before the polish.  ``ConvergenceError``
     when it does not converge in ``max_iterations``, when the line search fails, or when it converges to within
     ``distinct`` of a known solution."""
+    if deflation.distance(problem.get_state()) == 0.0:
+        raise ConvergenceError("deflated Newton cannot start at a known solution (M is infinite there)")
     scale = getattr(problem, "residual_scale", lambda v: 1.0)(value)
     r = problem.residual(value)
     rn = r0 = problem.norm(r)

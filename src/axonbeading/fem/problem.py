@@ -256,6 +256,20 @@ class AxonProblem:
             mode[self.disp.all_dofs] = self.mode_sign * sign * v[self.disp.all_dofs] / peak
         return Stability(vals, n_neg, mode)
 
+    def unstable_modes(self, count: int) -> list:
+        """The eigenvectors (state layout, pressure too) of the ``count`` smallest eigenvalues of the last
+        factorisation's Hessian, ascending (the optional protocol method ``continuation.defcon`` seeds its searches
+        with: a branch bifurcating from an unstable state leaves along one of them).  One process."""
+        _, vecs = nearest_eigenvalues(self.solver, self.M, self.comm, n=count, ncv=max(8, 3 * count + 2), vectors=True)
+        out = []
+        for vec in vecs or []:
+            r = self.red.vector()
+            r.setArray(vec)
+            self.red.expand(r, self._dx)
+            with self._dx.localForm() as loc:
+                out.append(loc.array.copy())
+        return out
+
     # -- measurements -------------------------------------------------------------------------
     def curve(self, name: str = "outer") -> np.ndarray:
         """Current ``(z, r)`` of the vertices of the outer surface or the interface (gathered, sorted by Z)."""

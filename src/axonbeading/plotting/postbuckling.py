@@ -13,7 +13,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "draw_revolved", "animation", "figures"]
+__all__ = ["plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "draw_revolved", "animation", "figures",
+           "plot_states"]
 
 AXOPLASM, CORTEX = "#4caf50", "#2f6fb0"
 
@@ -151,3 +152,20 @@ def figures(runs) -> dict:
     """Figs. 5-8: ``{file stem: figure}`` of the runs (Fig. 8 of the last)."""
     return {"fig5_amplitude": plot_amplitude(runs), "fig6_energy": plot_energy(runs), "fig7_deformed": plot_deformed(runs),
             "fig8_revolved": plot_revolved(runs[-1])}
+
+
+def plot_states(states, mu: float):
+    """The outer surface ``r(z)`` of every state of a tethered axon at ``mu`` (``workflows.states``: ``curve``,
+    ``n_beads``, ``energy``, ``n_unstable``), lowest energy first, stable ones solid."""
+    fig, ax = plt.subplots(figsize=(8, 1.0 + 0.45 * max(1, len(states))))
+    for i, s in enumerate(states):
+        z, r = s["curve"][:, 0], s["curve"][:, 1]
+        off = -1.2 * i * max(0.05, float(np.ptp(r)) if len(r) else 0.05)
+        ax.plot(z, r + off, "-" if s["n_unstable"] == 0 else "--", lw=1.2)
+        ax.text(z.max(), off + 1.0, f"  {s['n_beads']} beads, E = {s['energy']:.6g}, unstable {s['n_unstable']}", fontsize=7,
+                va="center")
+    ax.set_xlabel("z / Ro")
+    ax.set_yticks([])
+    ax.set_title(f"every state found at mu = {mu:g} (solid: stable; offset for legibility)", fontsize=9)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,94 @@
+"""Every state of a tethered axon at a given stiffness ratio: deflated continuation on the finite elements (issue 22).
+
+``find_states`` follows a tethered axon (sliding ends, length ``L``) in ``mu`` from below its first linear threshold
+``min_n mu(n pi / L)`` to ``mu`` with ``continuation.defcon.deflated_continuation``: at each value the known states
+are continued and new ones searched by deflated Newton from every state, displaced along each of its unstable
+directions (``AxonProblem.unstable_modes``), so that every branch bifurcating from the straight axon below ``mu`` is
+met just past its threshold, where it is close to the straight state.  At ``mu`` each state gets its bead count and
+mean spacing (``damage.find_beads``), energy, and number of unstable directions; the linear thresholds below ``mu``
+(the modes ``n`` with ``mu(n pi / L) < mu``) say how many bifurcating pairs to expect.
+
+Run folder: ``params.json``, ``branches.csv`` and the checkpoint (``--resume``), ``states.csv``, ``summary.json``,
+``states.png`` / ``.pdf`` (the outer surface of every state).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..model import Axon, Mode, ParameterError
+
+__all__ = ["find_states"]
+
+
+def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12, resume: bool = False, comm=None,
+                progress=None) -> dict:
+    """Every state found on a tethered axon of ``length`` at the axon's ``mu`` (module docstring), with ``steps``
+    values of mu (geometric) from 0.95 x the first linear threshold.  Returns the summary (also ``summary.json``):
+    ``states`` (``n_beads``, ``mean_spacing``, ``energy``, ``n_unstable``, ``stable``, ``delta_r``, ``branch``),
+    ``thresholds`` (``[[n, mu_n], ...]`` below mu), ``expected_bifurcating`` (two per mode: bead and neck at an end),
+    ``bifurcating_found`` (states found whose branch started from the straight axon: all but the straight one, here),
+    ``dofs``, ``figures``."""
+    from mpi4py import MPI
+
+    from ..continuation import NewtonSettings
+    from ..continuation.defcon import deflated_continuation
+    from ..continuation.newton import Correctors
+    from ..damage import find_beads
+    from ..fem.forms import Discretisation
+    from ..fem.geometry import Domain
+    from ..fem.problem import AxonProblem
+    from ..io import write_csv
+    from ..linear import marginal_mu
+    from ..runfolder import RunFolder
+
+    if axon.mu is None:
+        raise ParameterError("states are found at a stiffness ratio: give mu (--mu)")
+    if not (length > 0 and steps >= 2):
+        raise ParameterError(f"need length > 0 and steps >= 2, got {length!r}, {steps!r}")
+    comm = MPI.COMM_WORLD if comm is None else comm
+    n = np.arange(1, max(2, int(math.ceil(3.0 * length / math.pi))) + 1)
+    mus = np.asarray(marginal_mu(axon.replace(mu=None), Mode(n * math.pi / length)), dtype=float)
+    if not np.isfinite(mus).any():
+        raise ParameterError(f"no wave of a tethered axon of length {length:g} destabilises {axon.label()}: nothing bifurcates")
+    first = float(np.nanmin(mus))
+    below = [[int(a), float(b)] for a, b in zip(n, mus) if np.isfinite(b) and b < axon.mu]
+    start = 0.95 * first
+    if not axon.mu > start:
+        raise ParameterError(f"mu must exceed 0.95 x the first threshold of this axon, {start:.6g}, got {axon.mu:g}")
+    out, folder = Path(out), RunFolder(out, comm)
+    params = {**axon.parameters(include_mu=True), "length": length, "h": h, "steps": steps}
+    if resume:
+        folder.check_resume(params)
+    problem = AxonProblem(axon.replace(mu=start), Domain.tethered(length), Discretisation(h=h, imperfection=0.0), comm)
+    folder.write_parameters(params, problem.dofs)
+    Correctors(problem, problem.parameter, NewtonSettings()).natural(start)
+    values = np.geomspace(start, axon.mu, steps)
+    res = deflated_continuation(problem, values, [problem.get_state()], out=out, resume=resume, progress=progress)
+    # the states at mu: their beads, from the checkpoint's states
+    data = np.load(out / "defcon.npz")
+    rows = []
+    for r in (r for r in res.rows if r["mu"] == values[-1]):
+        problem.set_state(data[f"x{r['branch']}"])
+        curve = problem.curve("outer")
+        beads = find_beads(curve[:, 0], curve[:, 1])
+        straight = r["delta_r"] < 1e-6
+        rows.append({"branch": r["branch"], "n_beads": 0 if straight else beads.count,
+                     "mean_spacing": None if straight or not len(beads.spacings) else float(np.mean(beads.spacings)),
+                     "energy": problem.energy(), "n_unstable": r["n_unstable"], "stable": r["n_unstable"] == 0,
+                     "delta_r": r["delta_r"], "curve": curve})
+    rows.sort(key=lambda s: s["energy"])
+    summary = {**params, "dofs": problem.dofs, "thresholds": below, "expected_bifurcating": 2 * len(below),
+               "bifurcating_found": sum(1 for s in rows if s["n_beads"] > 0),
+               "states": [{k: v for k, v in s.items() if k != "curve"} for s in rows]}
+    if folder.rank == 0:
+        write_csv(out / "states.csv", summary["states"], list(summary["states"][0]))
+        from ..plotting.postbuckling import plot_states
+        from .figures import _save
+
+        summary["figures"] = [str(f) for f in _save({"states": plot_states(rows, axon.mu)}, out)]
+    folder.write_summary(summary)
+    return summary

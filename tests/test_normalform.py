@@ -67,11 +67,11 @@ def test_the_amplitude_coefficient_is_that_of_the_fem_branch(capsys, tmp_path):
     c2, _ = np.linalg.lstsq(np.c_[fit[:, 0], fit[:, 0] ** 2], fit[:, 1] ** 2, rcond=None)[0]
     assert np.sqrt(c2) == pytest.approx(nf["amplitude_coefficient"], rel=5e-3)
     # the sweep's criticality task: the same cell's onset by the augmented system's Newton (no continuation), its normal form
-    from axonbeading.workflows.sweep import SweepSpec, run_task
+    from axonbeading.workflows.sweep import SweepSpec, expand, run_task
 
     spec = SweepSpec("criticality", {"rho": [0.8], "lambda_a": [0.5], "h": [0.3]})
-    record = run_task(spec.to_dict(), {"rho": 0.8, "lambda_a": 0.5, "lambda_theta": None, "lambda_z": None, "gamma": 0.0,
-                                       "k": None, "h": 0.3}, str(tmp_path / "task"))
+    ((_, params),) = expand(spec)
+    record = run_task(spec.to_dict(), params, str(tmp_path / "task"))
     assert record["status"] == "ok"
     record = record["numbers"]
     assert record["criticality"] == "supercritical"

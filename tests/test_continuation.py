@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from _examples import example
 
 from axonbeading.continuation import (ContinuationError, ConvergenceError, NewtonSettings, Parameter, Settings, Stability,
                                       continuation, read_rows)
@@ -88,13 +89,7 @@ def test_bifurcation_located_at_the_exact_point(method, rule, tmp_path):
 
 
 def _bratu():
-    import importlib.util
-    from pathlib import Path
-
-    spec = importlib.util.spec_from_file_location("bratu_fold", Path(__file__).parents[1] / "docs" / "examples" / "bratu_fold.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return example("bratu_fold")
 
 
 @pytest.mark.parametrize("method", ["natural", "arclength"])
@@ -460,13 +455,7 @@ def test_a_resumed_run_is_the_uninterrupted_one_point_for_point(tmp_path):
 
 
 def _gelfand():
-    import importlib.util
-    from pathlib import Path
-
-    spec = importlib.util.spec_from_file_location("gelfand_cusp", Path(__file__).parents[1] / "docs" / "examples" / "gelfand_cusp.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return example("gelfand_cusp")
 
 
 def test_the_fold_curve_solve_inverts_the_jacobian_of_the_augmented_system(tmp_path):

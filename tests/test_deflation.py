@@ -2,21 +2,16 @@
 residual; on the 1-D Bratu problem at lambda = 2 it finds the two solutions and no third (docs/examples/bratu_deflation.py
 checks them against the closed form)."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from _examples import example
 
 from axonbeading.continuation import ConvergenceError
 from axonbeading.continuation.deflation import Deflation, deflated_newton, find_solutions
 
 
 def _bratu():
-    spec = importlib.util.spec_from_file_location("bratu_fold", Path(__file__).parents[1] / "docs" / "examples" / "bratu_fold.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.Bratu
+    return example("bratu_fold").Bratu
 
 
 def test_the_deflated_step_is_newtons_step_on_the_deflated_residual():
@@ -67,10 +62,7 @@ def test_deflation_finds_the_two_bratu_solutions_and_no_third():
 
 
 def _gelfand():
-    spec = importlib.util.spec_from_file_location("gelfand_cusp", Path(__file__).parents[1] / "docs" / "examples" / "gelfand_cusp.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return example("gelfand_cusp")
 
 
 class _Interrupt(Exception):

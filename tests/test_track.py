@@ -2,13 +2,12 @@
 docs/examples/pitchfork_curve.py) and the FEM onset of a cell along a second parameter (``workflows.onset.onset_curve``,
 ``axonbeading track``) against the engine's located onsets, the normal form at them, and the linear thresholds."""
 
-import importlib.util
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from _examples import example
 
 from axonbeading.continuation import BranchPointCurve
 from axonbeading.model import Axon, Mode
@@ -16,10 +15,7 @@ from axonbeading.parameters import ParameterError
 
 
 def _example():
-    spec = importlib.util.spec_from_file_location("pitchfork_curve", Path(__file__).parents[1] / "docs" / "examples" / "pitchfork_curve.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return example("pitchfork_curve")
 
 
 def test_the_branch_point_solve_inverts_the_jacobian_of_the_unfolded_system():

@@ -127,6 +127,8 @@ def test_every_state_of_a_short_tethered_axon_bifurcating_below_mu_is_found(tmp_
     assert [st["stable"] for st in states[:2]] == [True, True] and all(st["n_unstable"] == 1 for st in states[2:4])
     assert states[-1]["n_beads"] == 0  # the straight axon has the highest energy
     assert (tmp_path / "s" / "states.png").exists() and (tmp_path / "s" / "branches.csv").exists()
+    assert (tmp_path / "s" / "bifurcation_diagram.png").exists() and s["branches"] == 5
+    assert s["ground_state"][0][1] == 0 and s["ground_state"][-1][1] in {st["branch"] for st in states[:2]}
     assert main(["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "500", "--length", "19", "--out", str(tmp_path / "t")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "mu must exceed" in err

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 __all__ = ["plot_amplitude", "plot_energy", "plot_deformed", "plot_revolved", "draw_revolved", "animation", "figures",
-           "plot_states"]
+           "plot_states", "plot_bifurcation_diagram"]
 
 AXOPLASM, CORTEX = "#4caf50", "#2f6fb0"
 
@@ -158,14 +158,43 @@ def plot_states(states, mu: float):
     """The outer surface ``r(z)`` of every state of a tethered axon at ``mu`` (``workflows.states``: ``curve``,
     ``n_beads``, ``energy``, ``n_unstable``), lowest energy first, stable ones solid."""
     fig, ax = plt.subplots(figsize=(8, 1.0 + 0.45 * max(1, len(states))))
+    gap = 1.2 * max([0.05] + [float(np.ptp(s["curve"][:, 1])) for s in states])
     for i, s in enumerate(states):
         z, r = s["curve"][:, 0], s["curve"][:, 1]
-        off = -1.2 * i * max(0.05, float(np.ptp(r)) if len(r) else 0.05)
+        off = -i * gap
         ax.plot(z, r + off, "-" if s["n_unstable"] == 0 else "--", lw=1.2)
         ax.text(z.max(), off + 1.0, f"  {s['n_beads']} beads, E = {s['energy']:.6g}, unstable {s['n_unstable']}", fontsize=7,
                 va="center")
     ax.set_xlabel("z / Ro")
     ax.set_yticks([])
     ax.set_title(f"every state found at mu = {mu:g} (solid: stable; offset for legibility)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_bifurcation_diagram(rows, parameter: str = "mu", column: str = "delta_r"):
+    """Every branch of a deflated continuation (``continuation.defcon`` rows: ``branch``, the parameter, ``column``,
+    ``n_unstable``): ``column`` against the parameter, stable stretches solid, unstable dashed, and at each value the
+    branch of lowest energy marked (``energy_ratio`` or ``energy``, if the rows have it)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    colours = plt.get_cmap("tab10")
+    for b in sorted({r["branch"] for r in rows}):
+        pts = sorted((r for r in rows if r["branch"] == b), key=lambda r: r[parameter])
+        x = np.array([r[parameter] for r in pts])
+        y = np.array([r[column] for r in pts])
+        stable = np.array([r["n_unstable"] == 0 for r in pts])
+        c = colours(b % 10)
+        ax.plot(x, np.where(stable, y, np.nan), "-o", color=c, ms=3, label=f"branch {b}")
+        ax.plot(x, np.where(~stable, y, np.nan), "--o", color=c, ms=3, mfc="white")
+    key = "energy_ratio" if rows and "energy_ratio" in rows[0] else ("energy" if rows and "energy" in rows[0] else None)
+    if key is not None:
+        for v in sorted({r[parameter] for r in rows}):
+            ground = min((r for r in rows if r[parameter] == v), key=lambda r: r[key])
+            ax.plot([v], [ground[column]], "k*", ms=8)
+    ax.set_xlabel(parameter)
+    ax.set_ylabel(column.replace("_", " "))
+    ax.set_title("every branch found (solid: stable, dashed: unstable; *: lowest energy)", fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig

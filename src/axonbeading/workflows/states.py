@@ -9,7 +9,8 @@ mean spacing (``damage.find_beads``), energy, and number of unstable directions;
 (the modes ``n`` with ``mu(n pi / L) < mu``) say how many bifurcating pairs to expect.
 
 Run folder: ``params.json``, ``branches.csv`` and the checkpoint (``--resume``), ``states.csv``, ``summary.json``,
-``states.png`` / ``.pdf`` (the outer surface of every state).
+``states.png`` / ``.pdf`` (the outer surface of every state), ``bifurcation_diagram.png`` / ``.pdf`` (every branch's
+delta r against mu, stability marked, the lowest energy starred).
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
     ``states`` (``n_beads``, ``mean_spacing``, ``energy``, ``n_unstable``, ``stable``, ``delta_r``, ``branch``),
     ``thresholds`` (``[[n, mu_n], ...]`` below mu), ``expected_bifurcating`` (two per mode: bead and neck at an end),
     ``bifurcating_found`` (states found whose branch started from the straight axon: all but the straight one, here),
-    ``dofs``, ``figures``."""
+    ``branches`` (over all the values), ``ground_state`` (``[[mu, branch, delta_r, n_unstable], ...]``: the lowest
+    energy at each value), ``dofs``, ``figures`` (``states``, ``bifurcation_diagram``: every branch against mu)."""
     from mpi4py import MPI
 
     from ..continuation import NewtonSettings
@@ -81,14 +83,21 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
                      "energy": problem.energy(), "n_unstable": r["n_unstable"], "stable": r["n_unstable"] == 0,
                      "delta_r": r["delta_r"], "curve": curve})
     rows.sort(key=lambda s: s["energy"])
+    ground = []  # the branch of lowest energy at each value of mu (energy_ratio: the same reference at one mu)
+    for v in values:
+        at = [r for r in res.rows if r["mu"] == v]
+        best = min(at, key=lambda r: r["energy_ratio"])
+        ground.append([float(v), best["branch"], best["delta_r"], best["n_unstable"]])
     summary = {**params, "dofs": problem.dofs, "thresholds": below, "expected_bifurcating": 2 * len(below),
                "bifurcating_found": sum(1 for s in rows if s["n_beads"] > 0),
-               "states": [{k: v for k, v in s.items() if k != "curve"} for s in rows]}
+               "states": [{k: v for k, v in s.items() if k != "curve"} for s in rows],
+               "branches": res.branches, "ground_state": ground}
     if folder.rank == 0:
         write_csv(out / "states.csv", summary["states"], list(summary["states"][0]))
-        from ..plotting.postbuckling import plot_states
+        from ..plotting.postbuckling import plot_bifurcation_diagram, plot_states
         from .figures import _save
 
-        summary["figures"] = [str(f) for f in _save({"states": plot_states(rows, axon.mu)}, out)]
+        figures = {"states": plot_states(rows, axon.mu), "bifurcation_diagram": plot_bifurcation_diagram(res.rows)}
+        summary["figures"] = [str(f) for f in _save(figures, out)]
     folder.write_summary(summary)
     return summary

@@ -58,7 +58,8 @@ class DeflatedBranches:
 
 
 def _point(problem, value: float, branch: int, name: str) -> tuple:
-    """The row of the current state at ``value`` and its critical mode (None where it is stable)."""
+    """The row of the current state at ``value`` and its unstable modes (``unstable_modes`` or ``Stability.mode``;
+    none where it is stable)."""
     problem.factorize(value)
     stab = problem.stability()
     n = stab.n_unstable if stab.n_unstable is not None else int(np.sum(np.asarray(stab.eigenvalues) < 0))
@@ -75,9 +76,9 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                           settings: NewtonSettings = NewtonSettings(), max_iterations: int = 100, resume: bool = False,
                           progress=None, seed: float = 0.05, distinct: float = 1e-6) -> DeflatedBranches:
     """Every branch over ``values`` (module docstring) from the solutions that deflated Newton finds from ``guesses``
-    (states) at the first value; ``seed``: the displacement of the sources along the critical modes; ``distinct``: two
-    states closer than this (relative, in the norm) are one.  ``out``: a folder for ``branches.csv`` and the checkpoint (None: in memory only);
-    ``progress(value, rows_at_value)`` after each value."""
+    (states) at the first value; ``seed``: the displacement of the sources along the unstable modes; ``distinct``: two
+    states closer than this (relative, in the norm) are one.  ``out``: a folder for ``branches.csv`` and the checkpoint
+    (None: in memory only); ``progress(value, rows_at_value)`` after each value."""
     name = problem.parameter.name
     values = [float(v) for v in values]
     result = DeflatedBranches(name)
@@ -105,7 +106,8 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             sources = [np.array(g, dtype=float) for g in guesses]
         else:
             for b, (x, x_prev) in sorted(alive.items()):
-                guesses_b = [x] if x_prev is None else [x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2])), x]
+                secant = None if x_prev is None else x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2]))
+                guesses_b = [x] if secant is None else [secant, x]
                 found = None
                 for guess in guesses_b:  # the secant predictor, then the last state; plain Newton, then deflated
                     for deflated in (False, True):

@@ -32,7 +32,7 @@ def main():
         return original(self, value)
 
     fem_problem.AxonProblem.factorize = counted
-    print("| L | h | dofs | values of mu | wall (s) | factorisations | states | bifurcating found / expected | target |")
+    print("| L | h | dofs | values of mu | wall (s) | factorisations | states | with beads / expected bifurcating | target |")
     print("|---|---|---|---|---|---|---|---|---|")
     for h in a.h:
         count["n"] = 0
@@ -41,7 +41,7 @@ def main():
             s = find_states(Axon(0.9, 0.5, mu=a.mu), a.length, d, h=h, steps=a.steps)
         wall = time.perf_counter() - t
         print(f"| {a.length:g} | {h:g} | {s['dofs']} | {a.steps} | {wall:.0f} | {count['n']} | {len(s['states'])} | "
-              f"{s['bifurcating_found']} / {s['expected_bifurcating']} | {'10 min' if h == 0.1 else ''} |", flush=True)
+              f"{s['beaded_found']} / {s['expected_bifurcating']} | {'10 min' if h == 0.1 else ''} |", flush=True)
 
 
 if __name__ == "__main__":

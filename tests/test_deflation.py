@@ -118,7 +118,7 @@ def test_every_state_of_a_short_tethered_axon_bifurcating_below_mu_is_found(tmp_
     assert main(["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "800", "--length", "19", "--h", "0.4", "--steps", "10",
                  "--out", str(tmp_path / "s"), "--json"]) == 0
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert [n for n, _ in s["thresholds"]] == [3, 4] and s["expected_bifurcating"] == s["bifurcating_found"] == 4
+    assert [n for n, _ in s["thresholds"]] == [3, 4] and s["expected_bifurcating"] == s["beaded_found"] == 4
     states = s["states"]
     straight = [st for st in states if st["n_beads"] == 0]
     assert len(states) == 5 and len(straight) == 1 and straight[0]["n_unstable"] == 2

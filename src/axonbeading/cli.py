@@ -577,7 +577,7 @@ def cmd_states(a):
         print(json.dumps(summary))
         return
     print(f"linear thresholds below mu: {', '.join(f'n = {n}: {m:.6g}' for n, m in summary['thresholds'])} "
-          f"(expect {summary['expected_bifurcating']} states bifurcating from the straight axon; found {summary['bifurcating_found']})")
+          f"(expect {summary['expected_bifurcating']} states bifurcating from the straight axon; found {summary['beaded_found']} with beads)")
     for st in summary["states"]:
         spacing = "" if st["mean_spacing"] is None else f"  mean_spacing = {st['mean_spacing']:.6g}"
         print(f"n_beads = {st['n_beads']}{spacing}  energy = {st['energy']:.10g}  n_unstable = {st['n_unstable']}  "

@@ -31,9 +31,10 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
     values of mu (geometric) from 0.95 x the first linear threshold.  Returns the summary (also ``summary.json``):
     ``states`` (``n_beads``, ``mean_spacing``, ``energy``, ``n_unstable``, ``stable``, ``delta_r``, ``branch``),
     ``thresholds`` (``[[n, mu_n], ...]`` below mu), ``expected_bifurcating`` (two per mode: bead and neck at an end),
-    ``bifurcating_found`` (states found whose branch started from the straight axon: all but the straight one, here),
-    ``branches`` (over all the values), ``ground_state`` (``[[mu, branch, delta_r, n_unstable], ...]``: the lowest
-    energy at each value), ``dofs``, ``figures`` (``states``, ``bifurcation_diagram``: every branch against mu)."""
+    ``beaded_found`` (the states with beads: those bifurcating from the straight axon, and any that a secondary
+    bifurcation leads to, so it may exceed the expected count), ``branches`` (over all the values), ``ground_state``
+    (``[[mu, branch, delta_r, n_unstable], ...]``: the lowest energy at each value), ``dofs``, ``figures`` (``states``,
+    ``bifurcation_diagram``: every branch against mu)."""
     from mpi4py import MPI
 
     from ..continuation import NewtonSettings
@@ -89,7 +90,7 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
         best = min(at, key=lambda r: r["energy_ratio"])
         ground.append([float(v), best["branch"], best["delta_r"], best["n_unstable"]])
     summary = {**params, "dofs": problem.dofs, "thresholds": below, "expected_bifurcating": 2 * len(below),
-               "bifurcating_found": sum(1 for s in rows if s["n_beads"] > 0),
+               "beaded_found": sum(1 for s in rows if s["n_beads"] > 0),
                "states": [{k: v for k, v in s.items() if k != "curve"} for s in rows],
                "branches": res.branches, "ground_state": ground}
     if folder.rank == 0:

@@ -74,11 +74,15 @@ def _point(problem, value: float, branch: int, name: str) -> tuple:
 
 def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0, shift: float = 1.0,
                           settings: NewtonSettings = NewtonSettings(), max_iterations: int = 100, resume: bool = False,
-                          progress=None, seed: float = 0.05, distinct: float = 1e-6) -> DeflatedBranches:
+                          progress=None, seed: float = 0.05, distinct: float = 1e-6, stagnation: int = 0) -> DeflatedBranches:
     """Every branch over ``values`` (module docstring) from the solutions that deflated Newton finds from ``guesses``
     (states) at the first value; ``seed``: the displacement of the sources along the unstable modes; ``distinct``: two
-    states closer than this (relative, in the norm) are one.  ``out``: a folder for ``branches.csv`` and the checkpoint
-    (None: in memory only); ``progress(value, rows_at_value)`` after each value."""
+    states closer than this (relative, in the norm) are one; ``stagnation``: a search gives up after this many damped
+    steps without halving the deflated merit (``deflated_newton``; 0, the default: never; the continuation of a branch
+    never does).  Measured on the FEM tethered axon (rho 0.9, lambda_a 0.5, mu = 800): 3 halves the factorisations at
+    L = 19, h = 0.4 with the same 4 of 4 states, but at L = 30, h = 0.2 it finds 4 of the 6 (0 finds 5).
+    ``out``: a folder for ``branches.csv`` and the checkpoint (None: in memory only); ``progress(value, rows_at_value)``
+    after each value."""
     name = problem.parameter.name
     values = [float(v) for v in values]
     result = DeflatedBranches(name)
@@ -140,7 +144,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                 problem.set_state(source)
                 try:
                     with np.errstate(over="ignore", invalid="ignore"):  # a diverging search is a failed one
-                        deflated_newton(problem, v, deflation, settings, max_iterations)
+                        deflated_newton(problem, v, deflation, settings, max_iterations, stagnation=stagnation)
                 except ConvergenceError:
                     break
                 here.append((next_branch, problem.get_state()))

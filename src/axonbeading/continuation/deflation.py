@@ -75,18 +75,20 @@ class Deflation:
 
 
 def deflated_newton(problem, value: float, deflation: Deflation, settings: NewtonSettings = NewtonSettings(),
-                    max_iterations: int = 100, distinct: float = 1e-6, polish: int = 2) -> int:
+                    max_iterations: int = 100, distinct: float = 1e-6, polish: int = 2, stagnation: int = 0) -> int:
     """Newton on the deflated residual at the parameter ``value`` from the problem's current state (module docstring),
     with a backtracking line search on the deflated merit ``M |F|``, then up to ``polish`` full steps while they lower
     ``|F|``; returns the iterations before the polish.  ``ConvergenceError``
-    when it does not converge in ``max_iterations``, when the line search fails, or when it converges to within
-    ``distinct`` of a known solution."""
+    when it does not converge in ``max_iterations``, when the line search fails, when it converges to within
+    ``distinct`` of a known solution, or (``stagnation = k > 0``) when ``k`` iterations in a row have neither taken a
+    full step nor halved the deflated merit since ``k`` iterations before (a search wandering between deflated roots)."""
     if deflation.distance(problem.get_state()) == 0.0:
         raise ConvergenceError("deflated Newton cannot start at a known solution (M is infinite there)")
     scale = getattr(problem, "residual_scale", lambda v: 1.0)(value)
     r = problem.residual(value)
     rn = r0 = problem.norm(r)
     tol = max(settings.atol * scale, settings.rtol * r0)
+    history, damped = [], 0  # the deflated merit before each iteration; damped steps in a row
     for it in range(max_iterations + 1):
         if rn <= tol:
             x = problem.get_state()
@@ -108,6 +110,9 @@ def deflated_newton(problem, value: float, deflation: Deflation, settings: Newto
         problem.factorize(value)
         dx = deflation.step(x, problem.solve(r))
         merit = deflation.factor(x) * rn
+        history.append(merit)
+        if stagnation and damped >= stagnation and merit > 0.5 * history[-1 - stagnation]:
+            raise ConvergenceError(f"deflated Newton stagnated ({stagnation} damped steps, residual {rn:.3e})")
         step = 1.0
         for _ in range(settings.line_search_steps):
             trial = x - step * dx
@@ -120,6 +125,7 @@ def deflated_newton(problem, value: float, deflation: Deflation, settings: Newto
         else:
             problem.set_state(x)
             raise ConvergenceError(f"deflated Newton: the line search failed (residual {rn:.3e})")
+        damped = 0 if step == 1.0 else damped + 1
     raise ConvergenceError(f"deflated Newton did not converge in {max_iterations} iterations (residual {rn:.3e})")
 
 

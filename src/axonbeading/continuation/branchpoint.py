@@ -147,6 +147,11 @@ class BranchPointCurve(FoldCurve):
         f, gm = super().parameter_derivative(value)
         return (f, gm, 0.0)
 
+    @property
+    def null_vector(self) -> np.ndarray:
+        """``v = y / (c . y)`` at the last factorised point: the critical mode, ``c . v = 1``."""
+        return self._fact["v"]
+
     def normal_form(self):
         """The reduced equation at the current point (``normalform.normal_form`` with the null vector ``v`` there; the
         point is factorised first if the last factorisation was elsewhere, e.g. at the corrector's previous iterate),

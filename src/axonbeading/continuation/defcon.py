@@ -41,10 +41,11 @@ CSV, CHECKPOINT = "branches.csv", "defcon.npz"
 @dataclass
 class DeflatedBranches:
     """The result: ``rows`` (dicts: ``branch``, the parameter, the observables, ``n_unstable``), per parameter value
-    in order, and the parameter's name; ``count(value)``: the solutions at a value; ``branch(i)``: one branch's rows."""
+    in order, the parameter's name, and ``final_states`` (each branch's state at the last value reached); ``count(value)``: the solutions at a value; ``branch(i)``: one branch's rows."""
 
     parameter: str
     rows: list = field(default_factory=list)
+    final_states: dict = field(default_factory=dict)  # branch -> its state at the last value reached
 
     def count(self, value: float) -> int:
         return sum(1 for r in self.rows if r[self.parameter] == value)
@@ -168,4 +169,5 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             save_npz(out / CHECKPOINT, meta=np.array(json.dumps(meta)), **arrays)
         if progress is not None:
             progress(v, rows)
+    result.final_states = {b: x for b, (x, _) in alive.items()}
     return result

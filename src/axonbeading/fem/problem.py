@@ -194,12 +194,16 @@ class AxonProblem:
             PETSc.garbage_cleanup(self.comm)
         self.solver.factorize(self.jacobian(value))
 
-    def solve(self, r) -> np.ndarray:
-        x_r = self.red.vector()
-        self.solver.solve(r, x_r)
+    def _state(self, x_r) -> np.ndarray:
+        """A reduced vector ``x_r`` as a state-space array (``P x_r``: the local part, ghosts included)."""
         self.red.expand(x_r, self._dx)
         with self._dx.localForm() as loc:
             return loc.array.copy()
+
+    def solve(self, r) -> np.ndarray:
+        x_r = self.red.vector()
+        self.solver.solve(r, x_r)
+        return self._state(x_r)
 
     def parameter_derivative(self, value: float):
         self.value.value = value
@@ -240,9 +244,7 @@ class AxonProblem:
         vals, vec = nearest_eigenvalues(self.solver, self.M, self.comm)
         mode = self.eigenvector = None
         if vec is not None:
-            self.red.expand(vec, self._dx)
-            with self._dx.localForm() as loc:
-                v = loc.array.copy()
+            v = self._state(vec)
             self.eigenvector = v  # the whole eigenvector (pressure too), state layout: the null vector at a bifurcation
             top, bottom = (self.comm.allreduce(float(np.max(sgn * v[self.disp.dofs[1]], initial=-np.inf)), op=MPI.MAX)
                            for sgn in (1.0, -1.0))
@@ -265,9 +267,7 @@ class AxonProblem:
         for vec in vecs or []:
             r = self.red.vector()
             r.setArray(vec)
-            self.red.expand(r, self._dx)
-            with self._dx.localForm() as loc:
-                out.append(loc.array.copy())
+            out.append(self._state(r))
         return out
 
     # -- measurements -------------------------------------------------------------------------

@@ -11,6 +11,7 @@ biased by the imperfection), and the start of the pitchfork fit.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -259,6 +260,7 @@ def onset_curve(axon: Axon, parameter: str, values, out, k=None, disc: Discretis
             raise ContinuationError(f"the onset curve reached {len(rows)} of {len(values)} values of {parameter}",
                                     Branch(parameter, [], []))
     else:
+        @functools.lru_cache(maxsize=None)  # Brent's last evaluation is the root's: not computed twice
         def point(v, kv):
             return bifurcation_point(at(v), kv, disc, comm, normal_form)
 
@@ -300,7 +302,7 @@ def fixed_amplitude_states(axon: Axon, k, disc: Discretisation, amplitudes, comm
     curve.factorize(axon.gamma)
     nf = curve.normal_form()
     x_c, mu_c = problem.get_state(), curve.lam
-    phi = curve._fact["v"]
+    phi = curve.null_vector
     phi = phi / math.sqrt(weighted_dot(problem, phi, phi))
     par = problem.parameter
     s_c = par.to_s(mu_c)
@@ -353,6 +355,7 @@ def tricritical_tension(axon: Axon, gammas, k="critical", disc: Discretisation =
             break
         scan.append(g)
 
+    @functools.lru_cache(maxsize=None)  # Brent's last evaluation is the root's: not computed twice
     def b_at(g):
         return bifurcation_point(axon.replace(gamma=g), k, disc, comm, normal_form=True)
 

@@ -71,11 +71,9 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
     Correctors(problem, problem.parameter, NewtonSettings()).natural(start)
     values = np.geomspace(start, axon.mu, steps)
     res = deflated_continuation(problem, values, [problem.get_state()], out=out, resume=resume, progress=progress)
-    # the states at mu: their beads, from the checkpoint's states
-    data = np.load(out / "defcon.npz")
-    rows = []
+    rows = []  # the states at mu: their beads
     for r in (r for r in res.rows if r["mu"] == values[-1]):
-        problem.set_state(data[f"x{r['branch']}"])
+        problem.set_state(res.final_states[r["branch"]])
         curve = problem.curve("outer")
         beads = find_beads(curve[:, 0], curve[:, 1])
         straight = r["delta_r"] < 1e-6

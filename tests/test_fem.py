@@ -126,12 +126,21 @@ def test_onset_on_coarse_mesh_near_linear_threshold(perfect, k_cr, tmp_path):
     assert len(text) == len(branch.points) + 1 and text[0].startswith("mu,delta_r,energy_ratio")
 
 
+def perfect_reduction_is_product(problem) -> bool:
+    """``Reduction.reduce_matrix`` of the Jacobian against the explicit product ``P^T J P``, entry for entry."""
+    A = problem.jacobian(300.0)
+    B = problem.J.PtAP(problem.red.P)
+    return all(np.array_equal(a, b) for a, b in zip(A.getValuesCSR(), B.getValuesCSR()))
+
+
 def test_tethered_axon_onset_is_the_linear_threshold_of_its_admissible_waves(k_cr, tmp_path):
     """A straight axon with sliding ends admits u_R ~ cos(n pi Z/L): its FEM onset is min_n mu(n pi/L) of the
     linear engine (here L = 2 wavelengths, so n = 4 is k_cr itself), and it is exact below onset."""
     L = 2 * 2 * math.pi / k_cr
     problem = AxonProblem(AXON, Domain.tethered(L), Discretisation(h=0.2, imperfection=0.0))
     solve(problem, 300.0)
+    # without periodic copies the reduction is a submatrix: the same entries as P^T J P, bit for bit
+    assert problem.red._free is not None and perfect_reduction_is_product(problem)
     # up to the quadrature error of the base pressure, which near the ends is not uniform in Z
     assert abs(problem.energy() / problem.reference_energy() - 1.0) < 1e-9 and problem.delta_r() < 1e-7
     n = np.arange(1, 9)

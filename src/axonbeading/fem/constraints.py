@@ -151,6 +151,10 @@ class Reduction:
         self.P = P
         self.is_slave, self.is_dirichlet = is_slave, is_dir
         self._PtAP = {}
+        # without periodic copies P selects the free dofs (in order): P^T A P is the submatrix on them, the same entries,
+        # extracted in half the time of the product (issue 20: 0.06 s against 0.10 s a Jacobian at 282k unknowns)
+        periodic = comm.allreduce(int(is_slave.any()), op=MPI.MAX)  # collective: every process takes the same path
+        self._free = None if periodic else PETSc.IS().createGeneral((glob[0] + rows).astype(PETSc.IntType), comm=comm)
 
     def vector(self):
         """A reduced vector."""
@@ -163,13 +167,15 @@ class Reduction:
         return out
 
     def reduce_matrix(self, A, key="J"):
-        """``P^T A P``; the symbolic product is kept per ``key`` and reused."""
+        """``P^T A P``; the symbolic product (or the submatrix's structure) is kept per ``key`` and reused."""
         prev = self._PtAP.get(key)
-        if prev is None:
+        if self._free is not None:
+            prev = A.createSubMatrix(self._free, self._free, submat=prev)
+        elif prev is None:
             prev = A.PtAP(self.P)
-            self._PtAP[key] = prev
         else:
             A.PtAP(self.P, result=prev)
+        self._PtAP[key] = prev
         return prev
 
     def expand(self, x_r, out):

@@ -105,19 +105,40 @@ def test_deflated_continuation_finds_the_branches_not_connected_to_the_start(tmp
         deflated_continuation(gel.Gelfand(100, 0.2), values[:-1], [np.zeros(99)], out=tmp_path / "killed", resume=True)
 
 
+#: the energies (per radian, ascending) of the five states of the run below, uninterrupted (``axonbeading states ...``)
+UNINTERRUPTED_ENERGIES = (3651.970861856, 3651.973083809, 3653.995372203, 3654.015576141, 3655.125000015)
+
+
 def test_every_state_of_a_short_tethered_axon_bifurcating_below_mu_is_found(tmp_path, capsys):
     """rho 0.9, lambda_a 0.5, L = 19, mu = 800, h = 0.4 (``axonbeading states``): the linear thresholds below mu are
     n = 4 (594.6) and n = 3 (725.3); deflated continuation finds the straight axon with those two unstable directions
     and the four states bifurcating from it (each mode's two halves), with the modes' spacings L/2 and 2L/3; the
-    lowest in energy are the stable n = 4 pair.  Bad input: one line."""
+    lowest in energy are the stable n = 4 pair.  The run is killed (SIGKILL) once four values are in its checkpoint and
+    resumed: these are the states of an uninterrupted run (its energies to 1e-9 relative).  Bad input: one line."""
     pytest.importorskip("dolfinx_solver")
     import json
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
 
     from axonbeading.cli import main
 
-    assert main(["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "800", "--length", "19", "--h", "0.4", "--steps", "10",
-                 "--out", str(tmp_path / "s"), "--json"]) == 0
+    args = ["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "800", "--length", "19", "--h", "0.4", "--steps", "10",
+            "--out", str(tmp_path / "s"), "--json"]
+    proc = subprocess.Popen([str(Path(sys.executable).with_name("axonbeading")), *args], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    table, t0 = tmp_path / "s" / "branches.csv", time.time()
+    while time.time() - t0 < 120 and proc.poll() is None and (not table.exists() or
+                                                               len({line.split(",")[1] for line in table.read_text().splitlines()[1:]}) < 4):
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert main([*args, "--resume"]) == 0
     s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert [round(st["energy"] / e - 1, 9) for st, e in zip(s["states"], UNINTERRUPTED_ENERGIES)] == [0.0] * 5
     assert [n for n, _ in s["thresholds"]] == [3, 4] and s["expected_bifurcating"] == s["beaded_found"] == 4
     states = s["states"]
     straight = [st for st in states if st["n_beads"] == 0]
@@ -132,3 +153,30 @@ def test_every_state_of_a_short_tethered_axon_bifurcating_below_mu_is_found(tmp_
     assert main(["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "500", "--length", "19", "--out", str(tmp_path / "t")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "mu must exceed" in err
+
+
+def test_deflated_continuation_on_teams_does_not_depend_on_the_number_of_workers():
+    """The Gelfand run of the test above with ``Teams``: on one worker (the builtin map, here) and on a Dask cluster of two
+    workers the rows are the same, bit for bit, and they are the S-curve's (1, 3, 1 solutions, the middle one unstable);
+    on this problem they are also the rows of the run without teams."""
+    distributed = pytest.importorskip("distributed")
+    from functools import partial
+
+    from axonbeading.continuation.defcon import Teams, deflated_continuation
+
+    gel = _gelfand()
+    (_, upper_fold), (_, lower_fold) = gel.quadrature_folds(0.2)
+    values = np.round(np.arange(3.0, 5.01, 0.1), 10)
+    factory = partial(gel.Gelfand, 100, 0.2)
+    one = deflated_continuation(factory(), values, [np.zeros(99)], teams=Teams(lambda f, args: [f(*a) for a in args],
+                                                                                factory, "gelfand"))
+    with distributed.Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=None) as client:
+        two = deflated_continuation(factory(), values, [np.zeros(99)],
+                                    teams=Teams(lambda f, args: client.gather(client.map(f, *map(list, zip(*args)), pure=False)),
+                                                factory, "gelfand"))
+    assert one.rows == two.rows
+    for v in values:
+        assert one.count(v) == (3 if lower_fold < v < upper_fold else 1), v
+    assert sorted(r["n_unstable"] for r in one.rows if r["lambda"] == 4.0) == [0, 0, 1] and one.branches == 3
+    plain = deflated_continuation(factory(), values, [np.zeros(99)])  # here the teams find what the one process finds
+    assert one.rows == plain.rows

@@ -207,6 +207,9 @@ def _states_options(p):
     option(p, "length", required=True)
     option(p, "h", default=0.2)
     p.add_argument("--steps", type=int, default=16, help="values of mu (geometric) from below the first threshold (default 16)")
+    option(p, "workers", default=None, help="run the continuations and searches on a local Dask cluster of this many worker "
+                                            "processes (default: in this process)")
+    p.add_argument("--scheduler", help="address (or scheduler file) of a running Dask cluster to run them on")
     _out(p)
 
 
@@ -570,7 +573,8 @@ def cmd_states(a):
         if not a.json and _rank0():
             print(f"mu = {v:.6g}: {len(rows)} states, unstable directions {[r['n_unstable'] for r in rows]}", flush=True)
 
-    summary = find_states(_axon(a, a.mu), a.length, a.out, h=a.h, steps=a.steps, resume=a.resume, progress=progress)
+    summary = find_states(_axon(a, a.mu), a.length, a.out, h=a.h, steps=a.steps, resume=a.resume, progress=progress,
+                          workers=a.workers, scheduler=a.scheduler)
     if not _rank0():
         return
     if a.json:

@@ -14,6 +14,13 @@ At each value ``v_j`` of the list:
    bifurcates from it leaves along one of them, and a solution that is the same at every value (a trivial branch)
    would otherwise be the start of every search, where ``M`` is infinite.
 
+With ``teams`` (a ``Teams``: a map onto workers, each with its own copy of the problem), the continuations of step 1 and
+the searches of step 2 run in parallel, one task per branch and per source.  A team's searches deflate the solutions
+known at the start of the search and its own finds; the finds are then merged in the order of the sources, a find that
+an earlier one (or a continued branch) holds being dropped.  So the branches found do not depend on the number of
+workers (one gives the same as two), though they may differ from a run without teams, whose searches deflate every
+earlier find.
+
 Each solution gets the problem's observables and its number of unstable directions (``stability()`` at its
 factorisation).  ``deflated_continuation`` writes ``branches.csv`` (one row per solution: branch, parameter,
 observables, ``n_unstable``) after every value, atomically, and a checkpoint of the states at the last value
@@ -23,6 +30,7 @@ observables, ``n_unstable``) after every value, atomically, and a checkpoint of 
 from __future__ import annotations
 
 import json
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,7 +41,7 @@ from .deflation import Deflation, deflated_newton
 from .newton import Correctors, NewtonSettings
 from .protocol import ConvergenceError, weighted_dot
 
-__all__ = ["DeflatedBranches", "deflated_continuation"]
+__all__ = ["DeflatedBranches", "Teams", "deflated_continuation"]
 
 CSV, CHECKPOINT = "branches.csv", "defcon.npz"
 
@@ -58,6 +66,68 @@ class DeflatedBranches:
         return 1 + max((r["branch"] for r in self.rows), default=-1)
 
 
+@dataclass(frozen=True)
+class Teams:
+    """Where the tasks of a deflated continuation run: ``map(function, argument_tuples) -> results`` in order (e.g. on
+    Dask workers: ``lambda f, args: client.gather(client.map(f, *map(list, zip(*args)), pure=False))``; the builtin map runs them
+    here), and ``factory``, a picklable callable that builds the problem on a worker (once per worker process: kept
+    under ``key``, which names the problem)."""
+
+    map: object
+    factory: object
+    key: str
+
+    def run(self, function, arguments: list) -> list:
+        """``function(key, factory, *a)`` for each tuple ``a`` of ``arguments``, on the workers (none: no call)."""
+        return list(self.map(function, [(self.key, self.factory, *a) for a in arguments])) if arguments else []
+
+
+_WORKER = threading.local()  # the problem this worker (process or thread) built, and its key
+
+
+def _worker_problem(key: str, factory):
+    if getattr(_WORKER, "key", None) != key:
+        _WORKER.problem, _WORKER.key = factory(), key
+    return _WORKER.problem
+
+
+def _continue(problem, correct, v, guesses):
+    """``(i, x)``: the first of ``guesses``, ``i``, from which Newton converges at ``v`` (plain, undeflated), and its
+    solution; ``(len(guesses), None)`` if none."""
+    for i, guess in enumerate(guesses):
+        problem.set_state(guess)
+        try:
+            correct.natural(v)
+        except ConvergenceError:
+            continue
+        return i, problem.get_state()
+    return len(guesses), None
+
+
+def _search(problem, v, source, deflation, settings, max_iterations, stagnation) -> list:
+    """Deflated Newton from ``source`` again and again, each find deflated (appended to ``deflation.known``); the finds."""
+    found = []
+    while True:
+        problem.set_state(source)
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):  # a diverging search is a failed one
+                deflated_newton(problem, v, deflation, settings, max_iterations, stagnation=stagnation)
+        except ConvergenceError:
+            return found
+        found.append(problem.get_state())
+        deflation.known.append(found[-1])
+
+
+def _team_continue(key, factory, v, guesses, settings):
+    problem = _worker_problem(key, factory)
+    return _continue(problem, Correctors(problem, problem.parameter, settings), v, guesses)
+
+
+def _team_search(key, factory, v, source, known, power, shift, settings, max_iterations, stagnation):
+    problem = _worker_problem(key, factory)
+    return _search(problem, v, source, Deflation(problem, list(known), power, shift), settings, max_iterations, stagnation)
+
+
 def _point(problem, value: float, branch: int, name: str) -> tuple:
     """The row of the current state at ``value`` and its unstable modes (``unstable_modes`` or ``Stability.mode``;
     none where it is stable)."""
@@ -75,7 +145,8 @@ def _point(problem, value: float, branch: int, name: str) -> tuple:
 
 def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0, shift: float = 1.0,
                           settings: NewtonSettings = NewtonSettings(), max_iterations: int = 100, resume: bool = False,
-                          progress=None, seed: float = 0.05, distinct: float = 1e-6, stagnation: int = 0) -> DeflatedBranches:
+                          progress=None, seed: float = 0.05, distinct: float = 1e-6, stagnation: int = 0,
+                          teams: Teams | None = None) -> DeflatedBranches:
     """Every branch over ``values`` (module docstring) from the solutions that deflated Newton finds from ``guesses``
     (states) at the first value; ``seed``: the displacement of the sources along the unstable modes; ``distinct``: two
     states closer than this (relative, in the norm) are one; ``stagnation``: a search gives up after this many damped
@@ -83,7 +154,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
     never does).  Measured on the FEM tethered axon (rho 0.9, lambda_a 0.5, mu = 800): 3 halves the factorisations at
     L = 19, h = 0.4 with the same 4 of 4 states, but at L = 30, h = 0.2 it finds 4 of the 6 (0 finds 5).
     ``out``: a folder for ``branches.csv`` and the checkpoint (None: in memory only); ``progress(value, rows_at_value)``
-    after each value."""
+    after each value; ``teams``: run the continuations and the searches on workers (module docstring)."""
     name = problem.parameter.name
     values = [float(v) for v in values]
     result = DeflatedBranches(name)
@@ -110,20 +181,32 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
         if j == 0:
             sources = [np.array(g, dtype=float) for g in guesses]
         else:
-            for b, (x, x_prev) in sorted(alive.items()):
+            order = sorted(alive)
+            guesses = {}  # the secant predictor, then the last state
+            for b in order:
+                x, x_prev = alive[b]
                 secant = None if x_prev is None else x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2]))
-                guesses_b = [x] if secant is None else [secant, x]
+                guesses[b] = [x] if secant is None else [secant, x]
+            plain = {}  # b -> (i, x): the first guess from which a worker's plain Newton converged, and its solution
+            if teams is not None:  # every branch's plain Newton on the workers; a merge is then undone here, in order
+                plain = dict(zip(order, teams.run(_team_continue, [(v, guesses[b], settings) for b in order])))
+            for b in order:
                 found = None
-                for guess in guesses_b:  # the secant predictor, then the last state; plain Newton, then deflated
+                for i, guess in enumerate(guesses[b]):  # plain Newton, then deflated: as without teams
                     for deflated in (False, True):
-                        problem.set_state(guess)
-                        try:
-                            if deflated:
-                                deflated_newton(problem, v, deflation, settings, max_iterations)
-                            else:
-                                correct.natural(v)
-                        except ConvergenceError:
-                            continue
+                        if not deflated and b in plain and plain[b][0] >= i:  # a worker ran this plain Newton
+                            if plain[b][0] > i:
+                                continue  # it failed from this guess
+                            problem.set_state(plain[b][1])
+                        else:
+                            problem.set_state(guess)
+                            try:
+                                if deflated:
+                                    deflated_newton(problem, v, deflation, settings, max_iterations)
+                                else:
+                                    correct.natural(v)
+                            except ConvergenceError:
+                                continue
                         if deflation.distance(problem.get_state()) > distinct:  # not a solution another branch holds
                             found = problem.get_state()
                             break
@@ -140,17 +223,20 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                     sources += [x + seed * m, x - seed * m]
         continued = {b for b, _ in here}
         next_branch = result.branches
-        for source in sources:  # the search for new branches
-            while True:
-                problem.set_state(source)
-                try:
-                    with np.errstate(over="ignore", invalid="ignore"):  # a diverging search is a failed one
-                        deflated_newton(problem, v, deflation, settings, max_iterations, stagnation=stagnation)
-                except ConvergenceError:
-                    break
-                here.append((next_branch, problem.get_state()))
-                deflation.known.append(here[-1][1])
-                next_branch += 1
+        if teams is None:  # the search for new branches, each deflating every earlier find
+            for source in sources:
+                for x in _search(problem, v, source, deflation, settings, max_iterations, stagnation):
+                    here.append((next_branch, x))
+                    next_branch += 1
+        else:  # one team per source, deflating what was known before the search; merged in the sources' order
+            known = list(deflation.known)
+            finds = teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
+                                             for source in sources])
+            for x in (x for team in finds for x in team):
+                if deflation.distance(x) > distinct:
+                    here.append((next_branch, x))
+                    deflation.known.append(x)
+                    next_branch += 1
         rows, modes = [], {}
         for b, x in here:
             problem.set_state(x)

@@ -25,8 +25,18 @@ from ..model import Axon, Mode, ParameterError
 __all__ = ["find_states"]
 
 
+def _tethered_problem(axon: Axon, length: float, h: float):
+    """The tethered axon of ``find_states`` on this process alone (a Dask worker's copy: ``continuation.defcon.Teams``)."""
+    from ..fem.forms import Discretisation
+    from ..fem.geometry import Domain
+    from ..fem.problem import AxonProblem
+    from .sweep import _fem_on_this_rank
+
+    return AxonProblem(axon, Domain.tethered(length), Discretisation(h=h, imperfection=0.0), _fem_on_this_rank())
+
+
 def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12, resume: bool = False, comm=None,
-                progress=None) -> dict:
+                progress=None, workers: int | None = None, scheduler: str | None = None) -> dict:
     """Every state found on a tethered axon of ``length`` at the axon's ``mu`` (module docstring), with ``steps``
     values of mu (geometric) from 0.95 x the first linear threshold.  Returns the summary (also ``summary.json``):
     ``states`` (``n_beads``, ``mean_spacing``, ``energy``, ``n_unstable``, ``stable``, ``delta_r``, ``branch``),
@@ -34,7 +44,12 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
     ``beaded_found`` (the states with beads: those bifurcating from the straight axon, and any that a secondary
     bifurcation leads to, so it may exceed the expected count), ``branches`` (over all the values), ``ground_state``
     (``[[mu, branch, delta_r, n_unstable], ...]``: the lowest energy at each value), ``dofs``, ``figures`` (``states``,
-    ``bifurcation_diagram``: every branch against mu)."""
+    ``bifurcation_diagram``: every branch against mu).
+
+    ``workers`` (a local Dask cluster of that many processes) or ``scheduler`` (a running cluster's address or scheduler
+    file): the continuations and searches run there, one copy of the axon per worker (``defcon.Teams``: the states do
+    not depend on the number of workers; they may differ from those of a run without workers, whose searches deflate
+    every earlier find)."""
     from mpi4py import MPI
 
     from ..continuation import NewtonSettings
@@ -62,15 +77,37 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
     start = 0.95 * first
     if not axon.mu > start:
         raise ParameterError(f"mu must exceed 0.95 x the first threshold of this axon, {start:.6g}, got {axon.mu:g}")
+    teams = workers is not None or scheduler is not None
+    if teams and comm.size > 1:
+        raise ParameterError("states: --workers or --scheduler runs one process per worker, not under mpirun")
     out, folder = Path(out), RunFolder(out, comm)
-    params = {**axon.parameters(include_mu=True), "length": length, "h": h, "steps": steps}
+    params = {**axon.parameters(include_mu=True), "length": length, "h": h, "steps": steps, "teams": teams}
     if resume:
-        folder.check_resume(params)
+        folder.check_resume(params, {"teams": False})
     problem = AxonProblem(axon.replace(mu=start), Domain.tethered(length), Discretisation(h=h, imperfection=0.0), comm)
     folder.write_parameters(params, problem.dofs)
     Correctors(problem, problem.parameter, NewtonSettings()).natural(start)
     values = np.geomspace(start, axon.mu, steps)
-    res = deflated_continuation(problem, values, [problem.get_state()], out=out, resume=resume, progress=progress)
+    client = None
+    try:
+        if teams:
+            import functools
+            import json
+
+            from ..continuation.defcon import Teams
+            from .sweep import _client
+
+            client = _client(scheduler, workers or 2, 1, 10.0)
+            factory = functools.partial(_tethered_problem, axon.replace(mu=start), length, h)
+            teams = Teams(lambda f, args: client.gather(client.map(f, *map(list, zip(*args)), pure=False)), factory,
+                          json.dumps(params, sort_keys=True))
+        res = deflated_continuation(problem, values, [problem.get_state()], out=out, resume=resume, progress=progress,
+                                    teams=teams or None)
+    finally:
+        if client is not None:
+            from .sweep import _close
+
+            _close(client)
     rows = []  # the states at mu: their beads
     for r in (r for r in res.rows if r["mu"] == values[-1]):
         problem.set_state(res.final_states[r["branch"]])

@@ -150,9 +150,22 @@ def test_every_state_of_a_short_tethered_axon_bifurcating_below_mu_is_found(tmp_
     assert (tmp_path / "s" / "states.png").exists() and (tmp_path / "s" / "branches.csv").exists()
     assert (tmp_path / "s" / "bifurcation_diagram.png").exists() and s["branches"] == 5
     assert s["ground_state"][0][1] == 0 and s["ground_state"][-1][1] in {st["branch"] for st in states[:2]}
+    # the reproduction's section and statement on this run (``reproduce``'s states step, whose tiny plan skips it)
+    from axonbeading.workflows.report import _states_check, _states_section
+
+    st = {**s, "run_dir": "s", "files": ["s/bifurcation_diagram.png", "s/states.png"]}
+    statement = _states_check(st)
+    assert statement.holds is True and "found 4 with beads, and the straight axon with 2 unstable directions" in statement.computed
+    md = "\n".join(_states_section(st))
+    assert "n = 3: 725.3" in md and "![bifurcation diagram](s/bifurcation_diagram.png)" in md and md.count("\n| ") == 6
     assert main(["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "500", "--length", "19", "--out", str(tmp_path / "t")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "mu must exceed" in err
+    # with a tension the states are continued in it at the fixed mu, from below its first threshold (7.3138 at L = 30)
+    assert main(["states", "--rho", "0.9", "--lambda-a", "0.9", "--mu", "2", "--gamma", "6", "--length", "30",
+                 "--out", str(tmp_path / "g")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "gamma must exceed 0.95 x the first threshold of this axon, 6.9481" in err
 
 
 def test_deflated_continuation_on_teams_does_not_depend_on_the_number_of_workers():

@@ -19,7 +19,7 @@ pytestmark = pytest.mark.xdist_group("reproduce")  # one worker: the module shar
 TINY = replace(QUICK, name="tiny", h=0.2, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3), map_lambda_a=(0.4, 0.6, 3), curve_points=40,
                tension_lambda_a=(0.3, 1.0, 3), tension_mus=(2.0, 300.0), strain_grid=(0.3, 1.0, 4), capillary_h=0.4,
                azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.2, 0.3), error_mus=(1000.0,), frames=6,
-               criticality_h=0.3, criticality_gammas=(120.0, 140.0, 2))
+               criticality_h=0.3, criticality_gammas=(120.0, 140.0, 2), states_steps=0)  # states: test_deflation
 
 
 @pytest.fixture(scope="module")

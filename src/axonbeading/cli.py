@@ -203,13 +203,16 @@ def _tricritical_options(p):
 
 def _states_options(p):
     _axon_options(p)
-    option(p, "mu", required=True, help="stiffness ratio mu_o/mu_i at which every state is sought")
+    option(p, "mu", required=True, help="stiffness ratio mu_o/mu_i at which every state is sought (with --gamma: the fixed one, "
+                                        "the states being sought at the tension --gamma, continued in it)")
     option(p, "length", required=True)
     option(p, "h", default=0.2)
-    p.add_argument("--steps", type=int, default=16, help="values of mu (geometric) from below the first threshold (default 16)")
+    p.add_argument("--steps", type=int, default=16, help="values of mu (or of Gamma, with --gamma; geometric) from below the "
+                                                         "first threshold (default 16)")
     option(p, "workers", default=None, help="run the continuations and searches on a local Dask cluster of this many worker "
                                             "processes (default: in this process)")
     p.add_argument("--scheduler", help="address (or scheduler file) of a running Dask cluster to run them on")
+    option(p, "seed")
     _out(p)
 
 
@@ -564,23 +567,22 @@ def cmd_tricritical(a):
 def cmd_states(a):
     from .workflows.states import find_states
 
-    if a.gamma:
-        raise ParameterError("states: surface tension is not supported here yet (omit --gamma)")
     if a.steps < 2:
         raise ParameterError(f"--steps must be an integer >= 2, got {a.steps}")
 
     def progress(v, rows):
         if not a.json and _rank0():
-            print(f"mu = {v:.6g}: {len(rows)} states, unstable directions {[r['n_unstable'] for r in rows]}", flush=True)
+            print(f"{parameter} = {v:.6g}: {len(rows)} states, unstable directions {[r['n_unstable'] for r in rows]}", flush=True)
 
+    parameter = "gamma" if a.gamma else "mu"  # with a tension: continued in it at the fixed mu (the capillary regime)
     summary = find_states(_axon(a, a.mu), a.length, a.out, h=a.h, steps=a.steps, resume=a.resume, progress=progress,
-                          workers=a.workers, scheduler=a.scheduler)
+                          workers=a.workers, scheduler=a.scheduler, parameter=parameter, seed=a.seed)
     if not _rank0():
         return
     if a.json:
         print(json.dumps(summary))
         return
-    print(f"linear thresholds below mu: {', '.join(f'n = {n}: {m:.6g}' for n, m in summary['thresholds'])} "
+    print(f"linear thresholds below {parameter}: {', '.join(f'n = {n}: {m:.6g}' for n, m in summary['thresholds'])} "
           f"(expect {summary['expected_bifurcating']} states bifurcating from the straight axon; found {summary['beaded_found']} with beads)")
     for st in summary["states"]:
         spacing = "" if st["mean_spacing"] is None else f"  mean_spacing = {st['mean_spacing']:.6g}"

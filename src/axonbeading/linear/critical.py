@@ -389,16 +389,21 @@ def _scan_minimum(axon: Axon, m: int, solve_for: str, mu_min: float, k_floor: fl
             return kg, v, i, None
 
 
-def tethered_threshold(axon: Axon, length: float, solve_for: str = "mu", mu_min: float = 1.0, k_max: float = 3.0) -> tuple:
-    """``(value, n)``: the linear threshold of a homogeneous axon of ``length`` with sliding ends, ``min_n v(n pi / L)``
-    (they admit ``u_R ~ cos(n pi Z / L)``), in ``mu`` (fast or general path) or in ``gamma`` (at the axon's ``mu``);
-    ``(None, None)`` if no admissible wave destabilises."""
+def tethered_thresholds(axon: Axon, length: float, solve_for: str = "mu", mu_min: float = 1.0, k_max: float = 3.0) -> tuple:
+    """``(n, v)``: the waves ``u_R ~ cos(n pi Z / L)`` that a homogeneous axon of ``length`` with sliding ends admits,
+    ``n pi / L <= k_max``, and their linear thresholds ``v(n pi / L)`` in ``mu`` (fast or general path) or in ``gamma``
+    (at the axon's ``mu``; its own ``gamma`` is ignored), nan where the wave is stable."""
     n = np.arange(1, max(2, int(math.ceil(k_max * length / math.pi))) + 1)
     mode = Mode(n * math.pi / length)
     if solve_for == "mu":
-        v = np.asarray(marginal_mu(axon.replace(mu=None), mode, mu_min))
-    else:
-        v = marginal_values(axon, mode, solve_for, mu_min)
+        return n, np.asarray(marginal_mu(axon.replace(mu=None), mode, mu_min), dtype=float)
+    return n, np.asarray(marginal_values(axon.replace(gamma=0.0), mode, solve_for, mu_min), dtype=float)
+
+
+def tethered_threshold(axon: Axon, length: float, solve_for: str = "mu", mu_min: float = 1.0, k_max: float = 3.0) -> tuple:
+    """``(value, n)``: the linear threshold of a homogeneous axon of ``length`` with sliding ends, ``min_n v(n pi / L)``
+    of ``tethered_thresholds``; ``(None, None)`` if no admissible wave destabilises."""
+    n, v = tethered_thresholds(axon, length, solve_for, mu_min, k_max)
     if not np.isfinite(v).any():
         return None, None
     i = int(np.nanargmin(v))

@@ -154,8 +154,8 @@ def figures(runs) -> dict:
             "fig8_revolved": plot_revolved(runs[-1])}
 
 
-def plot_states(states, mu: float):
-    """The outer surface ``r(z)`` of every state of a tethered axon at ``mu`` (``workflows.states``: ``curve``,
+def plot_states(states, value: float, parameter: str = "mu"):
+    """The outer surface ``r(z)`` of every state of a tethered axon at ``parameter = value`` (``workflows.states``: ``curve``,
     ``n_beads``, ``energy``, ``n_unstable``), lowest energy first, stable ones solid."""
     fig, ax = plt.subplots(figsize=(8, 1.0 + 0.45 * max(1, len(states))))
     gap = 1.2 * max([0.05] + [float(np.ptp(s["curve"][:, 1])) for s in states])
@@ -167,7 +167,7 @@ def plot_states(states, mu: float):
                 va="center")
     ax.set_xlabel("z / Ro")
     ax.set_yticks([])
-    ax.set_title(f"every state found at mu = {mu:g} (solid: stable; offset for legibility)", fontsize=9)
+    ax.set_title(f"every state found at {parameter} = {value:g} (solid: stable; offset for legibility)", fontsize=9)
     fig.tight_layout()
     return fig
 

@@ -134,7 +134,46 @@ def checks(results: dict) -> list[Check]:
                          f"{cr['mu_t']:.5g}), the cell's threshold ends at {_f(cr['gamma_end'], '.5g')}; FEM states at fixed amplitude: "
                          + ("above mu_c below Gamma_t, below mu_c above it" if confirmed else "not confirmed"),
                          cr["gamma_t"] is not None and confirmed))
+    if results.get("states"):
+        out.append(_states_check(results["states"]))
     return out
+
+
+def _states_check(st: dict) -> Check:
+    """The statement of the states step: every state bifurcating below mu found (against the linear thresholds), the
+    straight axon with one unstable direction per threshold below mu, a stable beaded ground state."""
+    straight = [x for x in st["states"] if x["n_beads"] == 0]
+    ground = st["states"][0]
+    spacing = "" if ground["mean_spacing"] is None else f", spacing {ground['mean_spacing']:.4g}"
+    return Check("every state that bifurcates from the straight axon below mu is found (deflated continuation, beyond the "
+                 "paper)", "(beyond the paper)",
+                 f"tethered axon L = {st['length']:g}, mu = {st['mu']:g} (h = {st['h']:g}): linear thresholds below mu "
+                 f"n = {', '.join(str(n) for n, _ in st['thresholds'])}, so {st['expected_bifurcating']} bifurcating "
+                 f"states; found {st['beaded_found']} with beads, and the straight axon with "
+                 f"{straight[0]['n_unstable'] if straight else '?'} unstable directions; ground state: "
+                 f"{ground['n_beads']} beads{spacing}, {'stable' if ground['stable'] else 'unstable'}",
+                 st["beaded_found"] >= st["expected_bifurcating"] and len(straight) == 1
+                 and straight[0]["n_unstable"] == len(st["thresholds"]) and ground["stable"] and ground["n_beads"] > 0)
+
+
+def _states_section(st: dict) -> list:
+    """Every state of a tethered axon at one mu (beyond the paper): the table, the bifurcation diagram, the ground state."""
+    changes = [g for i, g in enumerate(st["ground_state"]) if i == 0 or g[1] != st["ground_state"][i - 1][1]]
+    return ["## Every state of a tethered axon at one stiffness (deflated continuation, beyond the paper)", "",
+            f"rho = {st['rho']:g}, lambda_a = {st['lambda_a']:g}, a tethered axon of length L = {st['length']:g} (sliding ends; "
+            f"h = {st['h']:g}, {st['dofs']} unknowns) continued in mu over {st['steps']} values up to mu = {st['mu']:g}; at each "
+            "value every known state is continued and new ones are sought by deflated Newton from each state, displaced along "
+            "its unstable directions (`continuation.defcon`, Farrell, Beentjes and Birkisson 2016). Linear thresholds "
+            "mu(n pi / L) below mu: " + ", ".join(f"n = {n}: {m:.6g}" for n, m in st["thresholds"])
+            + f" ({st['expected_bifurcating']} states bifurcate from the straight axon, two halves per mode). The states at "
+            f"mu = {st['mu']:g}, by energy ({st['branches']} branches over the run):", "",
+            markdown_table([(x["branch"], x["n_beads"], _f(x["mean_spacing"], ".5g"), f"{x['energy']:.10g}", x["n_unstable"],
+                             "yes" if x["stable"] else "no", f"{x['delta_r']:.5f}") for x in st["states"]],
+                           ["branch", "beads", "mean spacing (Ro)", "energy", "unstable directions", "stable", "Delta r"]), "",
+            "The lowest energy against mu (the ground state found): " + "; ".join(
+                f"from mu = {g[0]:.5g}, branch {g[1]} (Delta r {g[2]:.3g}, {g[3]} unstable)" for g in changes) + ".", "",
+            f"![bifurcation diagram]({st['files'][0]})", "", f"![states]({st['files'][1]})", "",
+            f"Run folder: `{st['run_dir']}` (`branches.csv`: every branch at every value).", ""]
 
 
 def _criticality_section(cr: dict) -> list:
@@ -231,6 +270,8 @@ def _markdown(plan, results, timings, versions) -> str:
         md += _discretisation_section(results["discretisation"], plan)
     if results.get("criticality"):
         md += _criticality_section(results["criticality"])
+    if results.get("states"):
+        md += _states_section(results["states"])
     pr = lin["printed_a12"]
     md += ["## Errors in the printed formulas, and what was used instead", "",
            "* **Eq. (A12)** (with A11): the printed bifurcation condition det(Sigma - Z Omega) = 0 drops a factor rho. With the "

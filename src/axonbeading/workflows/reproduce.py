@@ -56,6 +56,10 @@ class Plan:
     error_mus: tuple = (700.0, 2000.0)  # ... and where it reads Delta r
     criticality_h: float = 0.2  # the mesh of the normal forms and the tricritical tension (issue 21)
     criticality_gammas: tuple = (0.0, 200.0, 11)  # (start, stop, count): the tensions scanned for it (rho 0.9)
+    states_length: float = 19.0  # every state of a tethered axon (issue 22): its length (rho 0.9, lambda_a = LAMBDA_FEM) ...
+    states_mu: float = 800.0  # ... the stiffness ratio ...
+    states_h: float = 0.3  # ... the mesh ...
+    states_steps: int = 12  # ... and the values of mu of the deflated continuation (0: no such step)
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
@@ -66,7 +70,7 @@ QUICK = Plan("quick", h=DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map
 FULL = Plan("full", h=paper.PAPER_H, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
             capillary_length=40.0, capillary_h=0.2, error_hs=(0.1, 0.05, 0.0354, 0.025), error_augmentations=(1.0, 0.0),
-            criticality_h=0.1, expected_minutes=50)
+            criticality_h=0.1, states_length=40.0, states_h=0.2, states_steps=16, expected_minutes=60)
 
 #: The axon of the capillary FEM run (weak activity) and the end of its continuation in Gamma.
 CAPILLARY_AXON, CAPILLARY_GAMMA = Axon(0.9, 0.9, mu=2.0), 8.0
@@ -235,6 +239,28 @@ def step_criticality(plan: Plan, out: Path, progress) -> dict:
             "scan": [{"gamma": r["gamma"], "b": r["coefficient"], "mu_c": r["mu_c"]} for r in tri["rows"]], "sides": sides}
 
 
+def step_states(plan: Plan, out: Path, progress) -> dict:
+    """Beyond the paper (issue 22): every state of a tethered axon at ``plan.states_mu`` by deflated continuation
+    (``workflows.states.find_states``), with its bifurcation diagram; resumed from its checkpoint if interrupted."""
+    import shutil
+
+    from .states import find_states
+
+    run_dir = out / "runs" / "states"
+    summary = find_states(paper.fem_axon(0.9).replace(mu=plan.states_mu), plan.states_length, run_dir, h=plan.states_h,
+                          steps=plan.states_steps, resume=True)
+    files = []
+    for stem in ("bifurcation_diagram", "states"):
+        target = out / "figures" / f"states_{stem}.png"
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(run_dir / f"{stem}.png", target)
+        files.append(str(target.relative_to(out)))
+    progress()
+    return {**{k: summary[k] for k in ("rho", "lambda_a", "mu", "length", "h", "steps", "dofs", "thresholds",
+                                       "expected_bifurcating", "beaded_found", "states", "branches", "ground_state")},
+            "run_dir": str(run_dir.relative_to(out)), "files": files}
+
+
 def step_discretisation(plan: Plan, out: Path, progress) -> dict:
     """The discretisation error of the FEM numbers: the onset and Delta r at ``plan.error_mus`` of the axon
     ``(plan.error_rho, LAMBDA_FEM)`` on every mesh of ``plan.error_hs``, with every formulation of
@@ -347,7 +373,9 @@ def _steps(plan):
     steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5)]
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("discretisation", step_discretisation, len(plan.error_hs) * len(plan.error_augmentations)),
-              ("pitchfork", step_pitchfork, 1), ("criticality", step_criticality, 3), ("figures", step_figures, 1)]
+              ("pitchfork", step_pitchfork, 1), ("criticality", step_criticality, 3)]
+    steps += [("states", step_states, 1)] if plan.states_steps else []
+    steps += [("figures", step_figures, 1)]
     return steps
 
 

@@ -99,6 +99,52 @@ def test_m1_rigid_transverse_translation_is_an_exact_zero_mode(beaded):
     assert spec.constraints == ("rigid translation",) and np.abs(spec.eigenvalues).min() > 1e-3
 
 
+@pytest.fixture(scope="module")
+def necked(tmp_path_factory):
+    """A strongly beaded cell at mu = 2000, k = 0.6, on h = 0.2: on the axis at the neck the axoplasm is stretched
+    ~9 times (F_RR ~ 0.33) under a pressure ~800 mu_i."""
+    return cell_state(AXON, 2000.0, tmp_path_factory.mktemp("necked"), k=0.6, disc=Discretisation(h=0.2))
+
+
+def _below(bp, sigma):
+    """The number of eigenvalues below ``sigma`` at theta = 0 (Sylvester: the inertia of the bordered ``A - sigma B``
+    less one per pressure unknown and per border)."""
+    import scipy.sparse as sp
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from axonbeading.fem.bloch import _petsc
+    from axonbeading.fem.solver import LDLSolver
+
+    Pr, _ = bp.prolongation(0.0)
+    A, B = Pr.T @ bp.K @ Pr, Pr.T @ bp.M @ Pr
+    C = sp.csr_matrix((B @ bp.rigid[bp.free])[:, None])
+    K = _petsc(sp.bmat([[A - sigma * B, C], [C.T, None]], format="csr"))
+    K.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+    solver = LDLSolver(MPI.COMM_SELF, "test_below_")
+    solver.factorize(K)
+    return solver.inertia()[0] - bp.pressure.size - 1
+
+
+def test_m1_axis_layer_removes_the_spurious_axis_modes(necked):
+    """Issue 24: with U_Theta = -U_R on the axis nodes alone, U_R + U_Theta = O(R) (a smooth field: O(R^2)) on the
+    cells at the axis, and the neck's axis nodes carry negative directions below -1e4 (-3.0e4 at h = 0.2, -8.6e4 at
+    h = 0.05); tied on every node of those cells (the default), none is below -5e3 (the rest, off the axis, goes
+    with refinement: none at h = 0.0707).  The tie holds on those nodes, the rigid translation stays exact."""
+    plain, layer = BlochProblem(necked, 1, axis_layer=False).assemble(), BlochProblem(necked, 1).assemble()
+    assert _below(plain, -1e4) >= 3 and _below(layer, -5e3) == 0
+    u = layer.prolongation(0.0)[0] @ np.random.default_rng(0).standard_normal(layer.free.size)
+    (dr, xr), (dt, xt) = layer.components[1], layer.components[2]
+    ir, it = layer._axis_cell_dofs(layer.spaces[1]), layer._axis_cell_dofs(layer.spaces[2])
+    ir, it = ir[np.lexsort(xr[ir].T)], it[np.lexsort(xt[it].T)]
+    np.testing.assert_allclose(xt[it], xr[ir])
+    assert (xr[ir, 1] > 0).sum() > np.isclose(xr[:, 1], 0.0).sum()  # more than the axis nodes
+    np.testing.assert_array_equal(u[dt[it]], -u[dr[ir]])
+    t = layer.rigid
+    np.testing.assert_array_equal(layer.prolongation(0.0)[0] @ t[layer.free], t)
+    assert np.abs(layer.K @ t).max() < 1e-11 * np.abs(layer.K).max()
+
+
 def test_straight_axon_bloch_neutral_mu_is_the_linear_min_over_n():
     """The straight axon on a cell of k = 0.6 at the default mesh: the Bloch neutral mu at theta equals the linear
     engine's min_n mu(|k (n + theta/2 pi)|) within 1e-4 (theta = pi: the subharmonic q = k/2)."""

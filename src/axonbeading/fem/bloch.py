@@ -19,7 +19,11 @@ exactly the perturbations of a supercell of ``N`` cells.
   axisymmetric ``F_0`` (the reflection ``Theta -> -Theta``).  The surface tension acts on
   the current area ``|cof(F) N|``.  Regularity on the axis: ``U_R = 0`` (m = 0; ``U_Theta``
   is absent), ``U_Z = 0`` and ``U_Theta = -U_R`` (m = 1: a rigid transverse translation is
-  ``U_R = 1, U_Theta = -1``), all zero (m >= 2).
+  ``U_R = 1, U_Theta = -1``), all zero (m >= 2).  For m = 1 a smooth field has
+  ``U_R + U_Theta = O(R^2)``, which P2 with the tie on the axis nodes alone does not give
+  (``U_R + U_Theta = O(R)``, so ``(U_R + U_Theta)/R = O(1)`` on the axis): ``axis_layer`` (the default for
+  m = 1) ties ``U_Theta = -U_R`` on every node of the cells touching the axis (issue 24: without
+  it, the beaded state at mu = 2000 has spurious negative directions on the axis nodes at the neck).
 
 The Bloch condition ties the dofs on ``Z = L`` to those on ``Z = 0`` with the factor
 ``exp(i theta)``: a complex prolongation ``P``.  The DOLFINx build is real, so the Hermitian
@@ -116,10 +120,11 @@ class BlochProblem:
     solves one Bloch phase.  ``three_d=True`` with ``m = 0`` uses the 3-component route (a check of it against the
     axisymmetric forms).  For the m >= 1 forms only: ``penalty`` adds ``penalty mu (dJ)^2`` (zero on the continuum's
     isochoric perturbations: a discrete stabilisation, off by default), ``quadrature_degree`` replaces the
-    problem's."""
+    problem's.  ``axis_layer`` (m = 1; default on): ``U_Theta = -U_R`` on every node of the cells touching the axis,
+    not only on the axis (``U_R + U_Theta = O(R^2)``); off: the tie on the axis nodes alone."""
 
     def __init__(self, problem, m: int = 0, three_d: bool = False, prefix: str = "bloch_", penalty: float = 0.0,
-                 quadrature_degree: int | None = None):
+                 quadrature_degree: int | None = None, axis_layer: bool = True):
         if problem.comm.size > 1:
             raise ValueError("the Bloch analysis runs on one process (run it without mpirun)")
         if not problem.domain.periodic:
@@ -127,6 +132,7 @@ class BlochProblem:
         if int(m) != m or m < 0:
             raise ValueError(f"m must be an integer >= 0, got {m!r}")
         self.problem, self.m = problem, int(m)
+        self.axis_layer = bool(axis_layer) and self.m == 1
         self.L = problem.domain.length
         forms = problem.forms
         msh = problem.mesh
@@ -188,11 +194,15 @@ class BlochProblem:
                 fixed[comps[2][0]] = True  # u_Theta = U sin(0) = 0
         elif m == 1:
             fixed[comps[0][0][axis[0]]] = True
-            theta_dofs, r_dofs = comps[2][0][axis[2]], comps[1][0][axis[1]]
-            order_t = np.argsort(comps[2][1][axis[2], 0])
-            order_r = np.argsort(comps[1][1][axis[1], 0])
-            if not np.allclose(comps[2][1][axis[2], 0][order_t], comps[1][1][axis[1], 0][order_r]):
-                raise RuntimeError("the axis nodes of U_R and U_Theta differ")
+            tied = [a.copy() for a in axis]  # the nodes where U_Theta = -U_R
+            if self.axis_layer:
+                for c in (1, 2):
+                    tied[c][self._axis_cell_dofs(self.spaces[c])] = True
+            theta_dofs, r_dofs = comps[2][0][tied[2]], comps[1][0][tied[1]]
+            order_t = np.lexsort(comps[2][1][tied[2]].T)
+            order_r = np.lexsort(comps[1][1][tied[1]].T)
+            if not np.allclose(comps[2][1][tied[2]][order_t], comps[1][1][tied[1]][order_r]):
+                raise RuntimeError("the tied nodes of U_R and U_Theta differ")
             tie[theta_dofs[order_t]] = r_dofs[order_r]
         else:
             for c in range(3):
@@ -231,6 +241,14 @@ class BlochProblem:
             if c >= 0:
                 rows.append([d]), cols.append([c]), coef.append([f]), bloch.append([True])
         self._P = tuple(np.concatenate(a) for a in (rows, cols, coef, bloch))
+
+    @staticmethod
+    def _axis_cell_dofs(V) -> np.ndarray:
+        """The dofs of the collapsed scalar space ``V`` on the cells with a vertex on the axis ``R = 0``."""
+        msh = V.mesh
+        nodes, x = msh.geometry.dofmaps[0], msh.geometry.x  # the geometry nodes of each cell (affine: its vertices)
+        cells = np.flatnonzero(np.isclose(x[nodes, 1], 0.0).any(axis=1)[:msh.topology.index_map(2).size_local])
+        return np.unique(np.concatenate([V.dofmap.cell_dofs(int(c)) for c in cells])) if cells.size else np.zeros(0, dtype=np.int32)
 
     def prolongation(self, theta: float):
         """``(Pr, Pi)``: the real and imaginary parts of the Bloch prolongation (full x free), sparse."""

@@ -68,10 +68,10 @@ class DeflatedBranches:
 
 @dataclass(frozen=True)
 class Teams:
-    """Where the tasks of a deflated continuation run: ``map(function, argument_tuples) -> results`` in order (e.g. on
-    Dask workers: ``lambda f, args: client.gather(client.map(f, *map(list, zip(*args)), pure=False))``; the builtin map runs them
-    here), and ``factory``, a picklable callable that builds the problem on a worker (once per worker process: kept
-    under ``key``, which names the problem)."""
+    """Where the tasks of a deflated continuation run: ``map(function, argument_tuples) -> results`` in order (on Dask
+    workers ``lambda f, args: client.gather(client.map(f, *map(list, zip(*args)), pure=False))``; a map of calls runs
+    them here), and ``factory``, a picklable callable that builds the problem on a worker (once per worker process or
+    thread, kept under ``key``, which names the problem)."""
 
     map: object
     factory: object

@@ -182,17 +182,17 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             sources = [np.array(g, dtype=float) for g in guesses]
         else:
             order = sorted(alive)
-            guesses = {}  # the secant predictor, then the last state
+            tries = {}  # the secant predictor, then the last state
             for b in order:
                 x, x_prev = alive[b]
                 secant = None if x_prev is None else x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2]))
-                guesses[b] = [x] if secant is None else [secant, x]
+                tries[b] = [x] if secant is None else [secant, x]
             plain = {}  # b -> (i, x): the first guess from which a worker's plain Newton converged, and its solution
             if teams is not None:  # every branch's plain Newton on the workers; a merge is then undone here, in order
-                plain = dict(zip(order, teams.run(_team_continue, [(v, guesses[b], settings) for b in order])))
+                plain = dict(zip(order, teams.run(_team_continue, [(v, tries[b], settings) for b in order])))
             for b in order:
                 found = None
-                for i, guess in enumerate(guesses[b]):  # plain Newton, then deflated: as without teams
+                for i, guess in enumerate(tries[b]):  # plain Newton, then deflated: as without teams
                     for deflated in (False, True):
                         if not deflated and b in plain and plain[b][0] >= i:  # a worker ran this plain Newton
                             if plain[b][0] > i:

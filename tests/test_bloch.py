@@ -127,6 +127,8 @@ def _below(bp, sigma):
 
 
 def test_m1_axis_layer_removes_the_spurious_axis_modes(necked):
+    from axonbeading.fem.bloch import _petsc
+
     """Issue 24: with U_Theta = -U_R on the axis nodes alone, U_R + U_Theta = O(R) (a smooth field: O(R^2)) on the
     cells at the axis, and the neck's axis nodes carry negative directions below -1e4 (-3.0e4 at h = 0.2, -8.6e4 at
     h = 0.05); tied on every node of those cells (the default), none is below -5e3 (the rest, off the axis, goes
@@ -143,6 +145,19 @@ def test_m1_axis_layer_removes_the_spurious_axis_modes(necked):
     t = layer.rigid
     np.testing.assert_array_equal(layer.prolongation(0.0)[0] @ t[layer.free], t)
     assert np.abs(layer.K @ t).max() < 1e-11 * np.abs(layer.K).max()
+    # the lowest eigenvalues, far below 0 (``spectrum``'s shift-and-invert at 0 finds the nearest, positive ones): from
+    # a shift below the spectrum, each bracketed by the inertia of K - sigma M (the full spectrum at this state, all
+    # 79 negative ones, takes 35 s: measured once, not repeated here)
+    import scipy.sparse as sp
+
+    Pr, _ = layer.prolongation(0.0)
+    A, B = Pr.T @ layer.K @ Pr, Pr.T @ layer.M @ Pr
+    C = sp.csr_matrix((B @ layer.rigid[layer.free])[:, None])
+    A, B = sp.bmat([[A, C], [C.T, None]], format="csr"), sp.bmat([[B, None], [None, sp.csr_matrix((1, 1))]], format="csr")
+    Bp = _petsc(B)
+    low, _ = layer._lowest(A, B, Bp, layer.pressure.size + 1, 3, 1e-10, -1.0, False)
+    assert len(low) == 3 and low[0] < -1e3 and np.all(np.diff(low) > 0)
+    assert [_below(layer, v * (1 + 1e-7)) for v in low] == [0, 1, 2] and _below(layer, low[2] * (1 - 1e-7)) == 3
 
 
 def test_straight_axon_bloch_neutral_mu_is_the_linear_min_over_n():

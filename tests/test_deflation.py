@@ -186,7 +186,7 @@ def test_deflated_continuation_on_teams_does_not_depend_on_the_number_of_workers
     with distributed.Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=None) as client:
         two = deflated_continuation(factory(), values, [np.zeros(99)],
                                     teams=Teams(lambda f, args: client.gather(client.map(f, *map(list, zip(*args)), pure=False)),
-                                                factory, "gelfand"))
+                                                factory, "gelfand", share=lambda v: client.scatter([v], broadcast=True)[0]))
     assert one.rows == two.rows
     for v in values:
         assert one.count(v) == (3 if lower_fold < v < upper_fold else 1), v

@@ -76,6 +76,7 @@ class Teams:
     map: object
     factory: object
     key: str
+    share: object = None  # share(value) -> what the tasks receive for a value common to many of them (Dask: scattered once)
 
     def run(self, function, arguments: list) -> list:
         """``function(key, factory, *a)`` for each tuple ``a`` of ``arguments``, on the workers (none: no call)."""
@@ -229,7 +230,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                     here.append((next_branch, x))
                     next_branch += 1
         else:  # one team per source, deflating what was known before the search; merged in the sources' order
-            known = list(deflation.known)
+            known = list(deflation.known) if teams.share is None else teams.share(list(deflation.known))
             finds = teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
                                              for source in sources])
             for x in (x for team in finds for x in team):

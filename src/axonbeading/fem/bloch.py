@@ -42,9 +42,11 @@ Counting: the LDL^T inertia of the reduced saddle-point matrix has one negative 
 pressure unknown and per bordered constraint more than the Hessian on the constrained
 incompressible subspace (Sylvester), so ``negative_directions`` is exact, and the smallest
 eigenvalues (SLEPc shift-and-invert at 0 on the same factorisation) are computed, doubling their
-number up to ``4 (negative + n + 2)``, until every negative one is found (``BlochSpectrum.complete``
-says whether they were: if not, ``min_eigenvalue`` is the smallest found, not the smallest).  One
-process (the matrices are gathered as SciPy matrices).
+number up to ``4 (negative + n + 2)``, until every negative one is found; if some are still missing
+(far below 0: the nearest to 0 are positive), the smallest ``negative + n`` are computed by
+shift-and-invert at a shift below them all, found by the inertia of ``A - sigma B``
+(``BlochSpectrum.complete`` says whether every negative one was found: if not, ``min_eigenvalue`` is
+the smallest found, not the smallest).  One process (the matrices are gathered as SciPy matrices).
 """
 
 from __future__ import annotations
@@ -334,6 +336,12 @@ class BlochProblem:
             if complete or want >= 4 * (negative + n + 2) * copies or len(vals) < want:
                 break
             want *= 2
+        if not complete:  # negative ones far below 0 (shift-and-invert at 0 finds the nearest): from below the spectrum
+            low = self._lowest(A, B, Bp, n_pressure, copies * (negative + n + (phase_vec is not None)), tol,
+                               min(vals.min(initial=-1.0), -1.0), phase_vec is not None)
+            if low is not None:
+                vals, vecs = low
+                complete = (vals < 0).sum() >= copies * negative
         phase_value = overlap = None
         if phase_vec is not None and len(vals):
             Bs = B @ phase_vec
@@ -349,6 +357,27 @@ class BlochProblem:
         Ap.destroy(), Bp.destroy()
         return BlochSpectrum(theta, self.m, np.asarray(vals), int(negative), phase_value, tuple(name for name, _ in constraints),
                              overlap, bool(complete))
+
+    def _lowest(self, A, B, Bp, offset: int, count: int, tol: float, start: float, vectors: bool):
+        """The ``count`` smallest eigenvalues of the pencil ``(A, B)`` (and their vectors if ``vectors``): shift-and-invert
+        at a shift ``sigma`` below them all, found by the inertia of ``A - sigma B`` (no negative pivot beyond the
+        ``offset`` of the pressure and the constraints), ``sigma`` from ``2 start`` by factors of 10; None if none is found
+        within 1e12."""
+        sigma = 2.0 * start
+        solver = LDLSolver(MPI.COMM_SELF, self.prefix + "low_")
+        while abs(sigma) < 1e12:
+            S = _petsc((A - sigma * B).tocsr())
+            S.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+            solver.factorize(S)
+            if solver.inertia()[0] - offset == 0:
+                Ap = _petsc(A)
+                out = nearest_eigenvalues(solver, Bp, MPI.COMM_SELF, n=count, tol=tol, ncv=max(2 * count + 1, 16),
+                                          vectors=vectors, shift=sigma, operator=Ap)
+                Ap.destroy(), S.destroy()
+                return out
+            S.destroy()
+            sigma *= 10.0
+        return None
 
 
 def _scipy(form):

@@ -34,23 +34,25 @@ def unstable_directions(solver, n_pressure: int) -> int:
     return solver.inertia()[0] - n_pressure
 
 
-def nearest_eigenvalues(solver, M, comm, n: int = 2, tol: float = 1e-8, ncv: int = 8, vectors: bool = False):
-    """``(eigenvalues, eigenvector)``: the ``n`` eigenvalues nearest 0 (sorted ascending) and the eigenvector of the
-    smallest of them (a reduced PETSc vector; None if none converged); ``vectors=True``: all the eigenvectors, in the
-    same order, as numpy arrays (one process)."""
+def nearest_eigenvalues(solver, M, comm, n: int = 2, tol: float = 1e-8, ncv: int = 8, vectors: bool = False,
+                        shift: float = 0.0, operator=None):
+    """``(eigenvalues, eigenvector)``: the ``n`` eigenvalues nearest ``shift`` (0; sorted ascending) and the eigenvector
+    of the smallest of them (a reduced PETSc vector; None if none converged); ``vectors=True``: all the eigenvectors, in
+    the same order, as numpy arrays (one process).  The pencil is ``(operator, M)``, ``operator`` by default the solver's
+    own; ``solver`` holds the factorisation of ``operator - shift M``."""
     from slepc4py import SLEPc
 
-    A = solver.operator
+    A = solver.operator if operator is None else operator
     eps = SLEPc.EPS().create(comm)
     eps.setOperators(A, M)
     eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
     eps.setPurify(True)
     eps.setDimensions(n, ncv)
-    eps.setTarget(0.0)
+    eps.setTarget(shift)
     eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
-    st.setShift(0.0)
+    st.setShift(shift)
     st.setMatMode(SLEPc.ST.MatMode.SHELL)
     ksp = PETSc.KSP().create(comm)
     ksp.setType("preonly")

@@ -154,8 +154,7 @@ def test_m1_axis_layer_removes_the_spurious_axis_modes(necked):
     A, B = Pr.T @ layer.K @ Pr, Pr.T @ layer.M @ Pr
     C = sp.csr_matrix((B @ layer.rigid[layer.free])[:, None])
     A, B = sp.bmat([[A, C], [C.T, None]], format="csr"), sp.bmat([[B, None], [None, sp.csr_matrix((1, 1))]], format="csr")
-    Bp = _petsc(B)
-    low, _ = layer._lowest(A, B, Bp, layer.pressure.size + 1, 3, 1e-10, -1.0, False)
+    low, _ = layer._lowest(A, B, _petsc(A), _petsc(B), layer.pressure.size + 1, 3, 1e-10, -1.0, False)
     assert len(low) == 3 and low[0] < -1e3 and np.all(np.diff(low) > 0)
     assert [_below(layer, v * (1 + 1e-7)) for v in low] == [0, 1, 2] and _below(layer, low[2] * (1 - 1e-7)) == 3
 

@@ -337,7 +337,7 @@ class BlochProblem:
                 break
             want *= 2
         if not complete:  # negative ones far below 0 (shift-and-invert at 0 finds the nearest): from below the spectrum
-            low = self._lowest(A, B, Bp, n_pressure, copies * (negative + n + (phase_vec is not None)), tol,
+            low = self._lowest(A, B, Ap, Bp, n_pressure, copies * (negative + n + (phase_vec is not None)), tol,
                                min(vals.min(initial=-1.0), -1.0), phase_vec is not None)
             if low is not None:
                 vals, vecs = low
@@ -358,8 +358,9 @@ class BlochProblem:
         return BlochSpectrum(theta, self.m, np.asarray(vals), int(negative), phase_value, tuple(name for name, _ in constraints),
                              overlap, bool(complete))
 
-    def _lowest(self, A, B, Bp, offset: int, count: int, tol: float, start: float, vectors: bool):
-        """The ``count`` smallest eigenvalues of the pencil ``(A, B)`` (and their vectors if ``vectors``): shift-and-invert
+    def _lowest(self, A, B, Ap, Bp, offset: int, count: int, tol: float, start: float, vectors: bool):
+        """The ``count`` smallest eigenvalues of the pencil ``(A, B)`` (SciPy; ``Ap``, ``Bp`` the same as PETSc
+        matrices) (and their vectors if ``vectors``): shift-and-invert
         at a shift ``sigma`` below them all, found by the inertia of ``A - sigma B`` (no negative pivot beyond the
         ``offset`` of the pressure and the constraints), ``sigma`` from ``2 start`` by factors of 10; None if none is found
         within 1e12."""
@@ -370,10 +371,9 @@ class BlochProblem:
             S.setOption(PETSc.Mat.Option.SYMMETRIC, True)
             solver.factorize(S)
             if solver.inertia()[0] - offset == 0:
-                Ap = _petsc(A)
                 out = nearest_eigenvalues(solver, Bp, MPI.COMM_SELF, n=count, tol=tol, ncv=max(2 * count + 1, 16),
                                           vectors=vectors, shift=sigma, operator=Ap)
-                Ap.destroy(), S.destroy()
+                S.destroy()
                 return out
             S.destroy()
             sigma *= 10.0

@@ -39,7 +39,7 @@ from ..constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, str
 from ..model import Axon
 from ..parameters import DEFAULT_H
 
-__all__ = ["Discretisation", "AxonForms", "UFL", "modulus_field", "mass_form", "parameter_derivative"]
+__all__ = ["Discretisation", "Density", "AxonForms", "UFL", "modulus_field", "mass_form", "parameter_derivative"]
 
 
 @dataclass(frozen=True)
@@ -135,6 +135,33 @@ def surface_area(u, msh, ds):
     return (ufl.SpatialCoordinate(msh)[1] + u[1]) * ufl.sqrt(ufl.inner(Ft, Ft)) * ds
 
 
+class Density:
+    """The Lagrangian per unit reference volume of the two-layer axon (paper eqs. 2, 8-9, Sec. IV)::
+
+        L(F, q) = W(F) + (c mu/2)(J - 1)^2 - (p_base(R) + q)(J - 1),
+
+    for any ``F`` (3x3 in the cylindrical basis: rows current R, Theta, Z, columns reference R, Theta, Z) with
+    ``J = det F``; ``W`` is ``constitutive.strain_energy`` with the layers blended by the cortex indicator ``chi``
+    (modulus ``mu_i + chi (mu - mu_i)``, metric ``1 + chi (B_a - 1)``), ``p_base`` the exact base pressure
+    (``BaseState``: ``C1`` in the axoplasm, ``mu (A log R + B_RR) + Gamma`` in the cortex), ``c`` the augmentation.
+    ``R`` is the reference radius as a UFL expression: the axisymmetric forms (``AxonForms``), their
+    non-axisymmetric second variation (``fem.bloch``) and the 3-D cell (``fem.solid3d``) share this one density."""
+
+    def __init__(self, rho, metric, chi, R, mu, gamma, mu_i=AXOPLASM_MODULUS, augmentation: float = 1.0):
+        base = BaseState(rho, tuple(metric), mu, gamma)
+        self.base_pressure = (1 - chi) * base.axoplasm_pressure(mu_i) + chi * base.cortex_pressure(R, log=ufl.ln)
+        self.metric = tuple(a + chi * (b - a) for a, b in zip(AXOPLASM_METRIC, metric))
+        self.modulus = mu_i + chi * (mu - mu_i)
+        self.augmentation = augmentation * mu
+
+    def elastic(self, F):
+        """``W(F)`` of the blended layers."""
+        return strain_energy(F, self.metric, self.modulus)
+
+    def __call__(self, F, J, q):
+        return self.elastic(F) + 0.5 * self.augmentation * (J - 1) ** 2 - (self.base_pressure + q) * (J - 1)
+
+
 class AxonForms:
     """The compiled forms of one axon on the mixed space ``W`` (P2 x P0) with cortex indicator ``chi``.
 
@@ -171,13 +198,10 @@ class AxonForms:
         if variable_strain:  # the cortex metric as constants that set_strain changes (numbers otherwise: 2.3x faster kernels)
             self.metric = tuple(fem.Constant(msh, PETSc.ScalarType(b)) for b in metric)
             metric = self.metric
-        blended = tuple(a + chi * (b - a) for a, b in zip(AXOPLASM_METRIC, metric))
-        base = BaseState(axon.rho, metric, mu, gamma)
         # the axoplasm modulus: 1 (the unit), or a field mu_i(Z) (a UFL expression of the coordinates; ``damage``)
         field_vars = {name: variables[name] for name in (field_parameters or {})}
         mu_i = AXOPLASM_MODULUS if axoplasm_modulus is None else axoplasm_modulus(ufl.SpatialCoordinate(msh), field_vars, msh)
-        self.base_pressure = (1 - chi) * base.axoplasm_pressure(mu_i) + chi * base.cortex_pressure(R, log=ufl.ln)
-        self._layers = (blended, mu_i + chi * (mu - mu_i), augmentation * mu)
+        self.density = Density(axon.rho, metric, chi, R, mu, gamma, mu_i, augmentation)
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)
         fdim = msh.topology.dim - 1
@@ -185,7 +209,7 @@ class AxonForms:
         tags = dolfinx.mesh.meshtags(msh, fdim, facets, np.ones(facets.size, dtype=np.int32))
         ds_outer = ufl.Measure("ds", domain=msh, subdomain_data=tags, metadata=meta)(1)
         self.dx, self.ds_outer, self.gamma = dx, ds_outer, gamma
-        elastic = strain_energy(F, *self._layers[:2]) * R * dx
+        elastic = self.density.elastic(F) * R * dx
         area = surface_area(u, msh, ds_outer)
         Pi = self.density(F, J, q) * R * dx + gamma * area
         v, dw = ufl.TestFunction(W), ufl.TrialFunction(W)
@@ -202,10 +226,3 @@ class AxonForms:
         """The active strain of the cortex (``variable_strain`` forms only): its metric ``B`` (eq. 8)."""
         for c, b in zip(self.metric, active_metric(lambda_theta, lambda_z)):
             c.value = b
-
-    def density(self, F, J, q):
-        """The Lagrangian per unit reference volume, ``W(F) + (c mu/2)(J - 1)^2 - (p_base + q)(J - 1)``, for any
-        ``F`` (3x3, basis R, Theta, Z) with ``J = det F``: the axisymmetric forms above and the second variation
-        of the non-axisymmetric perturbations (``fem.bloch``) share it."""
-        metric, modulus, c = self._layers
-        return strain_energy(F, metric, modulus) + 0.5 * c * (J - 1) ** 2 - (self.base_pressure + q) * (J - 1)

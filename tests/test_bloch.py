@@ -113,13 +113,13 @@ def _below(bp, sigma):
     from mpi4py import MPI
     from petsc4py import PETSc
 
-    from axonbeading.fem.bloch import _petsc
+    from axonbeading.fem.bloch import to_petsc
     from axonbeading.fem.solver import LDLSolver
 
     Pr, _ = bp.prolongation(0.0)
     A, B = Pr.T @ bp.K @ Pr, Pr.T @ bp.M @ Pr
     C = sp.csr_matrix((B @ bp.rigid[bp.free])[:, None])
-    K = _petsc(sp.bmat([[A - sigma * B, C], [C.T, None]], format="csr"))
+    K = to_petsc(sp.bmat([[A - sigma * B, C], [C.T, None]], format="csr"))
     K.setOption(PETSc.Mat.Option.SYMMETRIC, True)
     solver = LDLSolver(MPI.COMM_SELF, "test_below_")
     solver.factorize(K)
@@ -127,7 +127,7 @@ def _below(bp, sigma):
 
 
 def test_m1_axis_layer_removes_the_spurious_axis_modes(necked):
-    from axonbeading.fem.bloch import _petsc
+    from axonbeading.fem.bloch import to_petsc
 
     """Issue 24: with U_Theta = -U_R on the axis nodes alone, U_R + U_Theta = O(R) (a smooth field: O(R^2)) on the
     cells at the axis, and the neck's axis nodes carry negative directions below -1e4 (-3.0e4 at h = 0.2, -8.6e4 at
@@ -154,7 +154,7 @@ def test_m1_axis_layer_removes_the_spurious_axis_modes(necked):
     A, B = Pr.T @ layer.K @ Pr, Pr.T @ layer.M @ Pr
     C = sp.csr_matrix((B @ layer.rigid[layer.free])[:, None])
     A, B = sp.bmat([[A, C], [C.T, None]], format="csr"), sp.bmat([[B, None], [None, sp.csr_matrix((1, 1))]], format="csr")
-    low, _ = layer._lowest(A, B, _petsc(A), _petsc(B), layer.pressure.size + 1, 3, 1e-10, -1.0, False)
+    low, _ = layer._lowest(A, B, to_petsc(A), to_petsc(B), layer.pressure.size + 1, 3, 1e-10, -1.0, False)
     assert len(low) == 3 and low[0] < -1e3 and np.all(np.diff(low) > 0)
     assert [_below(layer, v * (1 + 1e-7)) for v in low] == [0, 1, 2] and _below(layer, low[2] * (1 - 1e-7)) == 3
 
@@ -288,3 +288,20 @@ def test_the_sweep_bloch_task_checks_its_parameters():
     for grid, words in (({"states": [2.5]}, "states must be an integer >= 1"), ({"k": [0.0]}, "k must be > 0")):
         with pytest.raises(ParameterError, match=words):
             SweepSpec("bloch", {"rho": [0.9], "lambda_a": [0.5], **grid})
+
+
+def test_torsion_of_a_homogeneous_cylinder_is_its_exact_spectrum():
+    """``torsion=True`` on a passive homogeneous cylinder (lambda_a = 1, mu = 1: no prestress but the pressure p = 1):
+    the second variation of u_Theta = U(R) cos(q Z) is int [(U' - U/R)^2 + q^2 U^2] R dR (the ``-p d^2 J`` term turns
+    |dF|^2 into the shear's), whose eigenfunctions are U = R (lambda = q^2: the sections turn rigidly) and J_1(alpha R)
+    with the traction-free condition U'(1) = U(1), i.e. J_2(alpha) = 0 (lambda = alpha^2 + q^2, alpha = j_{2,1} =
+    5.1356223).  On a cell of k = 3 at theta = 0: q = 3 twice (9), alpha^2 (q = 0), alpha^2 + 9 twice, q = 6 twice (36);
+    the rigid rotation (q = 0, U = R) is the constrained null vector.  Measured: 6e-5 ... 6.2e-4 off at h = 0.2,
+    5e-6 ... 5.2e-5 at h = 0.1."""
+    from scipy.special import jn_zeros
+
+    a2 = jn_zeros(2, 1)[0] ** 2
+    problem = straight_state(Axon(0.9, 1.0, mu=1.0), 3.0, Discretisation(h=0.2))
+    s = BlochProblem(problem, 0, torsion=True).spectrum(0.0, n=8)
+    assert s.constraints == ("rigid rotation",) and s.negative_directions == 0
+    assert s.eigenvalues[:7] == pytest.approx([9.0, 9.0, a2, a2 + 9, a2 + 9, 36.0, 36.0], rel=1e-3)

@@ -271,6 +271,14 @@ def _bloch_options(p):
     _out(p, resume=False, help="output folder (bloch.json, bloch.csv, bloch.png)")
 
 
+def _check3d_options(p):
+    _axon_options(p)
+    option(p, "k", help="wave number of the cell (default: k_cr)")
+    option(p, "mu", required=True, help="stiffness ratio of the state (straight below the onset, beaded above)")
+    option(p, "h", default=0.3, help="maximum cell diameter of the 3-D mesh (the axisymmetric one: 0.1)")
+    _out(p, resume=False, help="output folder (check3d.json, check3d.csv, branch/)")
+
+
 def _balloon_options(p):
     _axon_options(p)
     option(p, "k", grids=True, nargs="+", required=True, metavar="K", help="wave numbers (e.g. 0.45:0.9:10)")
@@ -704,6 +712,21 @@ def cmd_bloch(a):
             print(f"m = {m}  theta = {t:.6g}  min_eigenvalue = {lam:.8g}  negative_directions = {neg}")
 
 
+def cmd_check3d(a):
+    from .workflows.check3d import run_check3d
+
+    summary = run_check3d(_axon(a), a.out, mu=a.mu, k=a.k, h=a.h)
+    if a.json:
+        print(json.dumps(summary))
+        return
+    print(f"k = {summary['k']:.10g}  mu = {summary['mu']:.10g}  delta_r = {summary['delta_r']:.6g}  3-D dofs = {summary['dofs_3d']}"
+          f"  negative directions: 3-D {summary['negative_directions_3d']}, axisymmetric {summary['negative_directions_axisymmetric']}")
+    for row in summary["pairs"]:
+        print(f"3-D {row['eigenvalue_3d']:.8g}  m = {row['m']}  axisymmetric {_fmt(row['eigenvalue_axisymmetric'])}"
+              f"  relative difference {_fmt(row['relative_difference'])}")
+    print(f"agreement (largest relative difference) = {_fmt(summary['agreement'])}")
+
+
 def cmd_balloon(a):
     from .fem.forms import Discretisation
     from .workflows.balloon import run_balloon
@@ -827,6 +850,8 @@ COMMANDS = {
               _sweep_options, cmd_sweep),
     "bloch": ("Bloch-Floquet stability of a beaded (or the straight) state on a long axon, any theta and azimuthal number m",
               _bloch_options, cmd_bloch),
+    "check3d": ("the 3-D check of the azimuthal analysis: one cell's smallest eigenvalues in 3-D against those of m = 0, "
+                "torsion, 1, 2, 3", _check3d_options, cmd_check3d),
     "balloon": ("the stability balloon: beaded branches at several k with their Bloch stability, the band of stable bead "
                 "spacings", _balloon_options, cmd_balloon),
     "units": ("bead spacing, critical moduli and stability of an axon in physical units", _units_options, cmd_units),

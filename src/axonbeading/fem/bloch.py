@@ -69,7 +69,7 @@ from .eigen import nearest_eigenvalues
 from .forms import kinematics, mass_form
 from .solver import LDLSolver
 
-__all__ = ["BlochSpectrum", "BlochProblem", "perturbation_gradient", "replicate_state"]
+__all__ = ["BlochSpectrum", "BlochProblem", "perturbation_gradient", "replicate_state", "to_scipy", "to_petsc"]
 
 
 def perturbation_gradient(U, R, m: int):
@@ -123,17 +123,23 @@ class BlochProblem:
     axisymmetric forms).  For the m >= 1 forms only: ``penalty`` adds ``penalty mu (dJ)^2`` (zero on the continuum's
     isochoric perturbations: a discrete stabilisation, off by default), ``quadrature_degree`` replaces the
     problem's.  ``axis_layer`` (m = 1; default on): ``U_Theta = -U_R`` on every node of the cells touching the axis,
-    not only on the axis (``U_R + U_Theta = O(R^2)``); off: the tie on the axis nodes alone."""
+    not only on the axis (``U_R + U_Theta = O(R^2)``); off: the tie on the axis nodes alone.  ``torsion`` (m = 0): the
+    torsional family ``u_Theta = U_Theta(Z, R)`` instead (isochoric to first order, so without the pressure; its null
+    vector at theta = 0 is the rotation about the axis, ``U_Theta = R + u_R``): with ``m = 0`` and the ``m >= 1``
+    problems (each twice, ``cos`` and ``sin``) it completes the 3-D spectrum (``fem.solid3d``)."""
 
     def __init__(self, problem, m: int = 0, three_d: bool = False, prefix: str = "bloch_", penalty: float = 0.0,
-                 quadrature_degree: int | None = None, axis_layer: bool = True):
+                 quadrature_degree: int | None = None, axis_layer: bool = True, torsion: bool = False):
         if problem.comm.size > 1:
             raise ValueError("the Bloch analysis runs on one process (run it without mpirun)")
         if not problem.domain.periodic:
             raise ValueError("the Bloch analysis needs a periodic cell (Domain.cell), not a tethered axon")
         if int(m) != m or m < 0:
             raise ValueError(f"m must be an integer >= 0, got {m!r}")
-        self.problem, self.m = problem, int(m)
+        if torsion and m != 0:
+            raise ValueError("torsion is a family of m = 0")
+        self.problem, self.m, self.torsion = problem, int(m), bool(torsion)
+        three_d = three_d or self.torsion
         self.axis_layer = bool(axis_layer) and self.m == 1
         self.L = problem.domain.length
         forms = problem.forms
@@ -190,7 +196,10 @@ class BlochProblem:
         fixed = np.zeros(n, dtype=bool)
         tie = np.full(n, -1, dtype=np.int64)  # tied to this dof (same node, other component) with the factor -1
         axis = [np.isclose(x[:, 1], 0.0) for _, x in comps]
-        if m == 0:
+        if m == 0 and self.torsion:  # u_Theta = U_Theta(Z, R) alone: no change of volume, so no pressure either
+            fixed[comps[0][0]] = fixed[comps[1][0]] = fixed[self.pressure] = True
+            fixed[comps[2][0][axis[2]]] = True
+        elif m == 0:
             fixed[comps[1][0][axis[1]]] = True
             if self.n_components == 3:
                 fixed[comps[2][0]] = True  # u_Theta = U sin(0) = 0
@@ -218,6 +227,7 @@ class BlochProblem:
             slave[dofs[right]] = dofs[left][pair_by_radius(x[left, 1], x[right, 1], 1e-10)]
         free = ~fixed & (tie < 0) & (slave < 0)
         self.free = np.flatnonzero(free)
+        self.n_free_pressure = int(free[self.pressure].sum())
         index = np.full(n, -1, dtype=np.int64)
         index[self.free] = np.arange(self.free.size)
         # every constrained dof as (free column, coefficient without the Bloch factor, carries the Bloch factor)
@@ -266,16 +276,21 @@ class BlochProblem:
     def assemble(self):
         """The Hessian ``K`` and mass ``M`` (full space, SciPy) at the problem's current state and parameters, the
         rigid translation and the phase field ``dU/dZ`` (m = 0) in the full space."""
-        self.K, self.M = _scipy(self.hessian), _scipy(self.mass)
+        self.K, self.M = to_scipy(self.hessian), to_scipy(self.mass)
         self.rigid = np.zeros(self.n)
-        if self.m == 0:
+        if self.torsion:  # the rotation about the axis of the current configuration: U_Theta = R + u_R
+            f = fem.Function(self.spaces[2])
+            R = ufl.SpatialCoordinate(self.problem.mesh)[1]
+            f.interpolate(fem.Expression(R + self.problem.w.sub(0)[1], self.spaces[2].element.interpolation_points))
+            self.rigid[self.components[2][0]] = f.x.array
+        elif self.m == 0:
             self.rigid[self.components[0][0]] = 1.0
         elif self.m == 1:
             self.rigid[self.components[1][0]] = 1.0
             self.rigid[self.components[2][0]] = -1.0
         else:
             self.rigid = None
-        self.phase = self._phase_field() if self.m == 0 else None
+        self.phase = self._phase_field() if self.m == 0 and not self.torsion else None
         return self
 
     def _phase_field(self):
@@ -309,14 +324,14 @@ class BlochProblem:
         at_zero = real and math.cos(theta) > 0
         if at_zero and self.rigid is not None:
             t = self.rigid[self.free]
-            constraints.append(("rigid translation", B @ t))
+            constraints.append(("rigid rotation" if self.torsion else "rigid translation", B @ t))
         k = len(constraints)
         if k:
             C = sp.csr_matrix(np.column_stack([c for _, c in constraints]))
             A = sp.bmat([[A, C], [C.T, None]], format="csr")
             B = sp.bmat([[B, None], [None, sp.csr_matrix((k, k))]], format="csr")
-        n_pressure = copies * self.pressure.size + k
-        Ap, Bp = _petsc(A), _petsc(B)
+        n_pressure = copies * self.n_free_pressure + k
+        Ap, Bp = to_petsc(A), to_petsc(B)
         Ap.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         solver = self._solver(A.shape[0])
         solver.factorize(Ap)
@@ -367,7 +382,7 @@ class BlochProblem:
         sigma = 2.0 * start
         solver = LDLSolver(MPI.COMM_SELF, self.prefix + "low_")
         while abs(sigma) < 1e12:
-            S = _petsc((A - sigma * B).tocsr())
+            S = to_petsc((A - sigma * B).tocsr())
             S.setOption(PETSc.Mat.Option.SYMMETRIC, True)
             solver.factorize(S)
             if solver.inertia()[0] - offset == 0:
@@ -380,7 +395,7 @@ class BlochProblem:
         return None
 
 
-def _scipy(form):
+def to_scipy(form):
     """The assembled bilinear ``form`` as a SciPy CSR matrix (one process)."""
     A = dolfinx.fem.petsc.assemble_matrix(form)
     A.assemble()
@@ -390,7 +405,7 @@ def _scipy(form):
     return out
 
 
-def _petsc(A):
+def to_petsc(A):
     A = A.tocsr()
     A.sort_indices()
     return PETSc.Mat().createAIJ(size=A.shape, csr=(A.indptr.astype(PETSc.IntType), A.indices.astype(PETSc.IntType), A.data),

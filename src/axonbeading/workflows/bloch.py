@@ -28,7 +28,7 @@ from ..linear import critical_point, marginal_mu
 from ..model import Axon, Mode
 from ..runfolder import RunFolder
 
-__all__ = ["THETAS", "cell_state", "state_from_run", "state_at", "straight_state", "bloch_spectra", "spectra_summary", "linear_bloch_neutral",
+__all__ = ["THETAS", "default_k", "cell_state", "state_from_run", "state_at", "straight_state", "bloch_spectra", "spectra_summary", "linear_bloch_neutral",
            "bloch_neutral_mu", "run_bloch"]
 
 #: The default Bloch phases: 9 values over [0, pi].
@@ -37,7 +37,8 @@ THETAS = tuple(np.linspace(0.0, math.pi, 9))
 CSV_COLUMNS = ("m", "theta", "min_eigenvalue", "negative_directions", "stable", "phase_eigenvalue", "eigenvalues")
 
 
-def _default_k(axon: Axon, k):
+def default_k(axon: Axon, k):
+    """``k``, or the critical wave number of ``axon`` (``linear.critical_point``) when ``k`` is None."""
     if k is not None:
         return float(k)
     cp = critical_point(axon)
@@ -58,7 +59,7 @@ def cell_state(axon: Axon, mu: float, out, k: float | None = None, disc: Discret
     settings, without its onset check)."""
     if run is not None:
         return state_from_run(run, mu, comm)
-    k = _default_k(axon, k)
+    k = default_k(axon, k)
     problem = AxonProblem(axon, Domain.cell(Mode(k)), disc, comm=comm)
     settings = Settings(start=1.0, stop=float(mu), ds=0.2, ds_max=0.2, method="arclength", easy_iterations=5,
                         switch_amplitude=2e-2 if disc.imperfection == 0 else 0.0)
@@ -189,7 +190,7 @@ def run_bloch(axon: Axon, out, mu: float | None = None, k: float | None = None, 
     if neutral and not straight:
         raise ValueError("--neutral is for the straight axon: add --straight")
     if straight:
-        k = _default_k(axon, k)
+        k = default_k(axon, k)
         problem = straight_state(axon, k, disc)
     else:
         if mu is None:

@@ -26,7 +26,7 @@ from dolfinx import mesh
 
 from ..model import Mode
 
-__all__ = ["Domain", "Imperfection", "build_mesh", "disc_mesh", "cylinder_mesh"]
+__all__ = ["Domain", "Imperfection", "radial_cells", "build_mesh", "disc_mesh", "cylinder_mesh"]
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,14 @@ class Imperfection:
             x[:, 1] *= self.factor(x[:, 0])
 
 
+def radial_cells(rho: float, h: float, cortex_cells: int = 2) -> tuple:
+    """``(n_in, n_out)``: the cells across the axoplasm and across the cortex of a mesh of size ``h``, spacing
+    ``<= h / sqrt(2)``, at least ``cortex_cells`` (>= 2) across the cortex (with one quadratic cell the cortex base
+    state is 50x less exact, ``E_num/E_th``; 4 for accurate onsets, ``Discretisation``)."""
+    d = h / math.sqrt(2.0)
+    return max(1, math.ceil(rho / d)), max(2, int(cortex_cells), math.ceil((1.0 - rho) / d))
+
+
 def build_mesh(comm, rho: float, domain: Domain, h: float, cortex_cells: int = 2):
     """Structured triangles over ``(0, L) x (0, 1)`` with a grid line on ``R = rho`` and cell diameter ``<= h``, at
     least ``cortex_cells`` (>= 2) cells across the cortex.
@@ -79,9 +87,7 @@ def build_mesh(comm, rho: float, domain: Domain, h: float, cortex_cells: int = 2
     state exactly (``fem.bloch``).
     """
     d = h / math.sqrt(2.0)
-    n_in = max(1, math.ceil(rho / d))
-    # with one quadratic cell the cortex base state is 50x less exact (E_num/E_th); 4 for accurate onsets (Discretisation)
-    n_out = max(2, int(cortex_cells), math.ceil((1.0 - rho) / d))
+    n_in, n_out = radial_cells(rho, h, cortex_cells)
     cells = 1
     if domain.periodic and domain.k:
         cells = max(1, round(domain.length * domain.k / (2.0 * math.pi)))
@@ -100,9 +106,7 @@ def disc_mesh(rho: float, h: float, cortex_cells: int = 2):
     the axoplasm, ``n_out >= cortex_cells`` across the cortex, one ring on ``R = rho``).  The ``j``-th ring of the
     axoplasm has ``6 j`` points (triangles of sides ~ the radial spacing), every cortex ring as many as ``R = rho``;
     neighbouring rings are joined by the strip that advances along the ring whose next point comes first in angle."""
-    d = h / math.sqrt(2.0)
-    n_in = max(1, math.ceil(rho / d))
-    n_out = max(2, int(cortex_cells), math.ceil((1.0 - rho) / d))
+    n_in, n_out = radial_cells(rho, h, cortex_cells)
     radii = [rho * j / n_in for j in range(n_in + 1)] + [rho + (1.0 - rho) * i / n_out for i in range(1, n_out + 1)]
     counts = [1] + [6 * j for j in range(1, n_in + 1)] + [6 * n_in] * n_out
     start = np.concatenate([[0], np.cumsum(counts)])

@@ -165,7 +165,7 @@ def test_the_taylor_predictor_is_the_exact_tangent_and_curvature():
     k = (c2 - np.dot(c2, t) * t) / np.dot(c1, c1)
     p = Pitchfork()
     eng = _Engine.__new__(_Engine)
-    eng.p, eng.par, eng.rows, eng._jet = p, p.parameter, [], None
+    eng.p, eng.par, eng.rows, eng._jet, eng.cfg = p, p.parameter, [], None, settings()
     eng.newton = Correctors(p, p.parameter, EXACT)
     back, _, _ = curve(s0 - 0.01)
     cur = Cursor(x=c[:2].copy(), s=s0, x_prev=back[:2], s_prev=s0 - 0.01, ds=1e-3)
@@ -175,6 +175,78 @@ def test_the_taylor_predictor_is_the_exact_tangent_and_curvature():
     assert np.concatenate([kx, [ks]]) == pytest.approx(k, rel=1e-6)
     assert np.linalg.norm(k) > 0.1  # a curved branch: the test can tell
     assert eng._jet_at(cur)[2] is kx  # once a point
+
+
+class Valley:
+    """A smooth branch ``x = (lam, lam^2 / 2)`` in a residual that is far from linear off it:
+    ``F = [x1 - lam, phi(x2 - x1^2 / 2)]``, ``phi(u) = u + beta u^3`` (issue 20: the long damaged axon, whose core slides
+    through its necks, is such a valley)."""
+
+    parameter = Parameter("lam", scale="linear")
+
+    def __init__(self, beta=1e4):
+        self.beta, self.x = beta, np.zeros(2)
+
+    def _u(self, x):
+        return x[1] - x[0] ** 2 / 2
+
+    def residual(self, lam):
+        u = self._u(self.x)
+        return np.array([self.x[0] - lam, u + self.beta * u ** 3])
+
+    def factorize(self, lam):
+        d = 1 + 3 * self.beta * self._u(self.x) ** 2
+        self._J = np.array([[1.0, 0.0], [-self.x[0] * d, d]])
+
+    def solve(self, r):
+        return np.linalg.solve(self._J, r)
+
+    def parameter_derivative(self, lam):
+        return np.array([-1.0, 0.0])
+
+    get_state, set_state, weights, norm = Pitchfork.get_state, Pitchfork.set_state, Pitchfork.weights, Pitchfork.norm
+
+    def observables(self):
+        return {"x2": self.x[1]}
+
+    def stability(self):
+        return Stability(np.array([1.0]), 0)
+
+
+def test_the_taylor_curvature_of_a_valley(tmp_path):
+    """``Settings.curvature`` on ``Valley`` (beta = 1e5): the difference at half the step (0.1) samples the residual where
+    its cubic term dominates (an error ~ beta e^4 / 8 of ``F''``); "richardson" (the point's residual subtracted,
+    differences at 5 % of the step and half that, extrapolated) gives the branch's curvature
+    ``(c'' - (c''.t) t) / |c'|^2``, ``c = (lam, lam^2 / 2, lam)``.  A run with it takes a third fewer points (the predictor
+    errs by O(ds^3), not O(ds^2)) and stays on the branch."""
+    from axonbeading.continuation.engine import _Engine
+    from axonbeading.continuation.newton import Correctors
+    from axonbeading.continuation.store import Cursor
+
+    lam = 1.0
+    c1, c2 = np.array([1.0, lam, 1.0]), np.array([0.0, 1.0, 0.0])
+    t = c1 / np.linalg.norm(c1)
+    k = (c2 - np.dot(c2, t) * t) / np.dot(c1, c1)
+    points = {}
+    for rule, (lo, hi) in (("half-step", (0.1, 1.0)), ("richardson", (0.0, 1e-5))):
+        p = Valley(1e5)
+        eng = _Engine.__new__(_Engine)
+        eng.p, eng.par, eng.rows, eng._jet = p, p.parameter, [], None
+        eng.cfg = Settings(start=0.0, stop=3.0, ds=0.2, ds_max=0.2, method="arclength", curvature=rule)
+        eng.newton = Correctors(p, p.parameter, EXACT)
+        cur = Cursor(x=np.array([lam, lam ** 2 / 2]), s=lam, x_prev=np.array([lam - 0.01, (lam - 0.01) ** 2 / 2]),
+                     s_prev=lam - 0.01, ds=0.2)
+        p.set_state(cur.x)
+        tx, ts, kx, ks = eng._jet_at(cur)
+        assert np.concatenate([tx, [ts]]) == pytest.approx(t, abs=1e-12)
+        assert lo <= np.linalg.norm(np.concatenate([kx, [ks]]) - k) / np.linalg.norm(k) < hi, rule
+        branch = continuation(Valley(1e5), Settings(start=0.0, stop=3.0, ds=0.05, ds_max=1.0, method="arclength",
+                                                    eigenvalues=False, newton=EXACT, curvature=rule), tmp_path / rule)
+        assert branch.values[-1] == 3.0
+        for r in branch.points:
+            assert r["x2"] == pytest.approx(r["lam"] ** 2 / 2, abs=1e-9)
+        points[rule] = len(branch.points)
+    assert points["richardson"] < 0.75 * points["half-step"]
 
 
 def test_the_contraction_step_control(tmp_path):

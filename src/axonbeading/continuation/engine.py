@@ -8,7 +8,8 @@ a problem implementing ``protocol.ContinuationProblem`` from ``settings.start`` 
 * **natural** steps: secant predictor in ``s``, Newton at fixed ``lambda``;
 * **arclength** steps (pseudo-arclength) in the norm ``sqrt(sum w x^2 + s^2)``: the predictor is the
   second-order Taylor polynomial of the branch at the last point (``predictor="taylor"``: the tangent and
-  the curvature from the last factorisation, ``_Engine._jet_at``), or the quadratic through the last three
+  the curvature from the last factorisation, ``_Engine._jet_at``; the curvature's residual differences at half the
+  step, or, ``curvature="richardson"``, at small fractions of it, extrapolated), or the quadratic through the last three
   points parametrised by chord length (``"lagrange"``, before issue 20; the secant after a start or a branch
   switch), and the bordered corrector (``newton``); such a run passes folds;
 * **step control** (``step_control="contraction"``): the bordered corrector gives up as soon as an
@@ -104,6 +105,12 @@ class Settings:
     # arclength predictor: "taylor", the second-order Taylor polynomial of the branch at the last point (its tangent and
     # curvature from the last factorisation); "lagrange": the quadratic through the last three points (before issue 20)
     predictor: str = "taylor"
+    # the Taylor predictor's curvature, F''[t, t] by differences of residuals along the tangent at distance e:
+    # "half-step": e = half the current step; "richardson": the point's residual subtracted, e = curvature_step times the
+    # step and e / 2, Richardson-extrapolated (the exact curvature where the residual is far from linear along the tangent:
+    # issue 20's long axon, docs/architecture.md)
+    curvature: str = "half-step"
+    curvature_step: float = 0.05
 
     def __post_init__(self):
         problems = []
@@ -119,6 +126,9 @@ class Settings:
             problems.append(f"step_control must be 'contraction' or 'iterations', got {self.step_control!r}")
         if self.predictor not in ("taylor", "lagrange"):
             problems.append(f"predictor must be 'taylor' or 'lagrange', got {self.predictor!r}")
+        if self.curvature not in ("half-step", "richardson") or not 0 < self.curvature_step <= 1:
+            problems.append(f"curvature must be 'half-step' or 'richardson' and 0 < curvature_step <= 1, got {self.curvature!r}, "
+                            f"{self.curvature_step!r}")
         if self.event_location not in ("bracket", "refine"):
             problems.append(f"event_location must be 'bracket' or 'refine', got {self.event_location!r}")
         if not (0 < self.contraction_target < 1 and -1 <= self.bracket_cos <= 1):
@@ -545,7 +555,13 @@ class _Engine:
         ``t ~ (-b, 1)``, the null vector of ``[J, dF/ds]``.  Differentiating ``F(x(a), s(a)) = 0`` twice,
         ``[J, dF/ds] k = -F''[t, t]``, with ``<t, k> = 0`` (``|t| = 1``); ``F''[t, t] = (F(x + e t) + F(x - e t)) / e^2 +
         O(e^2)`` (``F(x) = 0``; the symmetric difference also cancels the error of a stale ``J`` in ``t``), ``e`` half
-        the current step.  Two residuals and three solves on the existing factorisation."""
+        the current step.  Two residuals and three solves on the existing factorisation.
+
+        ``Settings.curvature="richardson"``: ``F''[t, t]`` from ``(F(x + h t) + F(x - h t) - 2 F(x)) / h^2`` at
+        ``h = e = curvature_step`` times the step and ``h = e / 2``, extrapolated (``(4 D(e/2) - D(e)) / 3``, error O(e^4)):
+        the point's own residual (the tolerance's) no longer limits how small ``e`` may be, and a residual that is far
+        from quadratic along the tangent at half a step (issue 20's long axon) no longer spoils the curvature.  Five
+        residuals and six solves."""
         key = (len(self.rows), cur.s)
         if self._jet is not None and self._jet[0] == key:
             return self._jet[1]
@@ -560,11 +576,23 @@ class _Engine:
         tx, ts = -b / norm, 1.0 / norm
         if dot(w * tx, cur.x - cur.x_prev) + ts * (cur.s - cur.s_prev) < 0:
             tx, ts = -tx, -ts
-        e = 0.5 * cur.ds
-        a = 0.0
-        for sign in (1.0, -1.0):  # the residual is opaque to the engine: J^-1 F''[t, t] from the solves
-            p.set_state(cur.x + sign * e * tx)
-            a = a + p.solve(p.residual(par.from_s(cur.s + sign * e * ts))) / (e * e)
+        if self.cfg.curvature == "half-step":
+            e = 0.5 * cur.ds
+            a = 0.0
+            for sign in (1.0, -1.0):  # the residual is opaque to the engine: J^-1 F''[t, t] from the solves
+                p.set_state(cur.x + sign * e * tx)
+                a = a + p.solve(p.residual(par.from_s(cur.s + sign * e * ts))) / (e * e)
+        else:  # "richardson": differences at e and e / 2 less twice the point's own residual, extrapolated (O(e^4))
+            e = self.cfg.curvature_step * cur.ds
+            a0 = 2.0 * p.solve(p.residual(value))
+            diff = []
+            for h in (e, 0.5 * e):
+                acc = -a0
+                for sign in (1.0, -1.0):
+                    p.set_state(cur.x + sign * h * tx)
+                    acc = acc + p.solve(p.residual(par.from_s(cur.s + sign * h * ts)))
+                diff.append(acc / (h * h))
+            a = (4.0 * diff[1] - diff[0]) / 3.0
         ks = dot(w * tx, a) / (ts - dot(w * tx, b))
         kx = -(a + ks * b)
         p.set_state(cur.x)

@@ -81,6 +81,7 @@ def run_check3d(axon: Axon, out, mu: float, k: float | None = None, h: float = 0
     summary = {**problem.axon.parameters(), "mu": float(mu), "k": float(k), "delta_r": problem.delta_r(),
                "h": float(h), "h_axisymmetric": problem.disc.h, "dofs_3d": int(cell.n), "dofs_axisymmetric": problem.dofs,
                "eigenvalues_3d": [float(v) for v in spectrum.eigenvalues], "m_3d": labels,
+               "content_3d": [c[label] for c, label in zip(spectrum.content, labels)],
                "negative_directions_3d": spectrum.negative_directions, "phase_eigenvalue_3d": spectrum.phase_eigenvalue,
                "eigenvalues_by_m": by_m, "negative_directions_by_m": negative,
                "negative_directions_axisymmetric": int(sum(negative[name] * c for name, _, c in FAMILIES)),

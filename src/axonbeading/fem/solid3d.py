@@ -268,11 +268,14 @@ class Cell3D:
             A.destroy()
         raise RuntimeError(f"the 3-D Newton did not converge in {max_iterations} iterations (|F| = {history})")
 
-    def spectrum(self, n: int = 8, tol: float = 1e-10, shift: float = -1e-8) -> Spectrum3D:
+    def spectrum(self, n: int = 8, tol: float = 1e-10, shift: float | None = None) -> Spectrum3D:
         """The ``n`` smallest eigenvalues of the periodic Hessian with the L2 mass, without the four null vectors
         (``null_vectors``: the eigenvectors within an M-angle of 60 degrees of their span are dropped), their azimuthal
         content, and the exact number of negative ones: the inertia of ``A - shift B`` (``shift`` just below 0, so that
-        the null vectors are not singular) less the pressure unknowns."""
+        the null vectors are not singular: default ``-1e-8 max(1, mu, Gamma)``, the scale of the stresses) less the
+        pressure unknowns."""
+        if shift is None:
+            shift = -1e-8 * max(1.0, float(self.constants["mu"].value), float(self.constants["gamma"].value))
         M = to_scipy(self.forms["M"])
         A = (self.P.T @ to_scipy(self.forms["J"]) @ self.P).tocsr()
         B = (self.P.T @ M @ self.P).tocsr()

@@ -62,11 +62,12 @@ def run_check3d(axon: Axon, out, mu: float, k: float | None = None, h: float = 0
     start = time.perf_counter()
     problem = cell_state(axon, mu, out, k, disc, progress=progress)
     problem.mu.value = float(mu)
-    by_m, negative = {}, {}
+    by_m, negative, phase_2d = {}, {}, None
     for name, kwargs, _ in FAMILIES:
         spectrum = BlochProblem(problem, **kwargs).spectrum(0.0, n=n)
         by_m[name] = [float(v) for v in spectrum.eigenvalues]
         negative[name] = spectrum.negative_directions
+        phase_2d = spectrum.phase_eigenvalue if name == "0" else phase_2d
     seconds_2d = time.perf_counter() - start
     cell = Cell3D(problem.axon.replace(mu=float(mu)), Mode(k),
                   Discretisation(h=h, imperfection=disc.imperfection, quadrature_degree=disc.quadrature_degree,
@@ -74,15 +75,22 @@ def run_check3d(axon: Axon, out, mu: float, k: float | None = None, h: float = 0
     cell.revolve(problem)
     newton = cell.equilibrate(log=log)
     spectrum = cell.spectrum(n)
-    labels = spectrum.labels()
-    pairs = pair_spectra(spectrum.eigenvalues, labels, by_m)
+    values, labels, content = list(spectrum.eigenvalues), spectrum.labels(), list(spectrum.content)
+    # on a nearly straight state (the imperfection's Delta r) the translation of the pattern is one of a degenerate pair
+    # (cos kZ, sin kZ): if one route set it apart as the phase mode and the other did not, it is put back
+    if phase_2d is not None and spectrum.phase_eigenvalue is None:
+        by_m["0"] = sorted(by_m["0"] + [float(phase_2d)])
+    elif phase_2d is None and spectrum.phase_eigenvalue is not None:
+        values, labels, content = values + [spectrum.phase_eigenvalue], labels + ["0"], content + [{"0": 1.0}]
+    pairs = pair_spectra(values, labels, by_m)
     rel = [abs(a - b) / abs(b) if b is not None else None for a, _, b in pairs]
     agreement = max((r for r in rel if r is not None), default=None)
     summary = {**problem.axon.parameters(), "mu": float(mu), "k": float(k), "delta_r": problem.delta_r(),
                "h": float(h), "h_axisymmetric": problem.disc.h, "dofs_3d": int(cell.n), "dofs_axisymmetric": problem.dofs,
-               "eigenvalues_3d": [float(v) for v in spectrum.eigenvalues], "m_3d": labels,
-               "content_3d": [c[label] for c, label in zip(spectrum.content, labels)],
+               "eigenvalues_3d": [float(v) for v in values], "m_3d": labels,
+               "content_3d": [c[label] for c, label in zip(content, labels)],
                "negative_directions_3d": spectrum.negative_directions, "phase_eigenvalue_3d": spectrum.phase_eigenvalue,
+               "phase_eigenvalue_axisymmetric": phase_2d,
                "eigenvalues_by_m": by_m, "negative_directions_by_m": negative,
                "negative_directions_axisymmetric": int(sum(negative[name] * c for name, _, c in FAMILIES)),
                "pairs": [{"eigenvalue_3d": a, "m": m, "eigenvalue_axisymmetric": b, "relative_difference": r}
@@ -92,7 +100,7 @@ def run_check3d(axon: Axon, out, mu: float, k: float | None = None, h: float = 0
                "newton_3d": newton, "seconds_axisymmetric": seconds_2d, "seconds_3d": time.perf_counter() - start - seconds_2d}
     rows = [{"eigenvalue_3d": a, "m": m, "content": " ".join(f"{key}:{v:.3f}" for key, v in c.items() if v > 0.01),
              "eigenvalue_axisymmetric": b, "relative_difference": r}
-            for (a, m, b), c, r in zip(pairs, spectrum.content, rel)]
+            for (a, m, b), c, r in zip(pairs, content, rel)]
     write_csv(out / "check3d.csv", rows, CSV_COLUMNS)
     write_json(out / "check3d.json", summary)
     return summary

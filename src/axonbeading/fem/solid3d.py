@@ -142,7 +142,7 @@ class Cell3D:
         self.forms = {"F": fem.form(residual), "J": fem.form(ufl.derivative(residual, self.w, dw)),
                       "M": fem.form(ufl.inner(ufl.split(dw)[0], ufl.split(v)[0]) * dx),
                       "elastic": fem.form(density.elastic(F * Q) * dx), "area": fem.form(ufl.sqrt(ufl.inner(cN, cN)) * ds)}
-        self.prefix, self._solvers = prefix, {}
+        self.prefix, self._solvers, self._sampler = prefix, {}, (None,)
 
     # -- the periodic prolongation and the null vectors ----------------------------------------------------------
     def _periodic(self):
@@ -192,7 +192,7 @@ class Cell3D:
         if problem.disc.imperfection != self.disc.imperfection:
             raise ValueError(f"the axisymmetric state has the imperfection {problem.disc.imperfection:g}, this cell "
                              f"{self.disc.imperfection:g}: the reference configurations must be the same")
-        uZ, uR = (_evaluate(problem.w.sub(0).sub(c).collapse(), self._planar(self.nodes)) for c in (0, 1))
+        uZ, uR = _evaluate(problem.w.sub(0).collapse(), self._planar(self.nodes)).T
         R = np.hypot(self.nodes[:, 0], self.nodes[:, 1])
         cos, sin = (np.divide(self.nodes[:, c], R, out=np.zeros_like(R), where=R > 0) for c in (0, 1))
         arr = self.w.x.array
@@ -328,16 +328,19 @@ class Cell3D:
         ``(u_R, u_Theta, u_Z)`` at ``n_z x n_r x n_theta`` points (uniform in Z and Theta, mid-intervals in R), weighted
         by ``R``, Fourier-transformed in Theta; keys ``"0"`` (u_R, u_Z at m = 0), ``"torsion"`` (u_Theta at m = 0),
         ``"1"``, ..., ``str(n_theta // 2)``."""
-        Z = (np.arange(n_z) + 0.5) * self.L / n_z
-        R = (np.arange(n_r) + 0.5) / n_r
-        T = 2 * math.pi * np.arange(n_theta) / n_theta
-        zz, rr, tt = np.meshgrid(Z, R, T, indexing="ij")
-        rr = rr * Imperfection(self.disc.imperfection, self.mode.k).factor(zz)  # on the imperfect reference
-        points = np.column_stack([(rr * np.cos(tt)).ravel(), (rr * np.sin(tt)).ravel(), zz.ravel()])
-        V, dofs = self.W.sub(0).collapse()
-        f = fem.Function(V)
-        f.x.array[:] = np.asarray(vector)[np.asarray(dofs)]
-        values = _evaluate(f, points).reshape(n_z, n_r, n_theta, 3)
+        key = (n_theta, n_z, n_r)
+        if self._sampler[0] != key:  # the grid, its cells and the displacement space, once
+            Z = (np.arange(n_z) + 0.5) * self.L / n_z
+            R = (np.arange(n_r) + 0.5) / n_r
+            T = 2 * math.pi * np.arange(n_theta) / n_theta
+            zz, rr, tt = np.meshgrid(Z, R, T, indexing="ij")
+            rr = rr * Imperfection(self.disc.imperfection, self.mode.k).factor(zz)  # on the imperfect reference
+            points = np.column_stack([(rr * np.cos(tt)).ravel(), (rr * np.sin(tt)).ravel(), zz.ravel()])
+            V, dofs = self.W.sub(0).collapse()
+            self._sampler = (key, points, _locate(self.mesh, points), fem.Function(V), np.asarray(dofs), R, tt)
+        _, points, cells, f, dofs, R, tt = self._sampler
+        f.x.array[:] = np.asarray(vector)[dofs]
+        values = f.eval(points, cells).reshape(n_z, n_r, n_theta, 3)
         c, s = np.cos(tt), np.sin(tt)
         uR = values[..., 0] * c + values[..., 1] * s
         uT = -values[..., 0] * s + values[..., 1] * c
@@ -366,14 +369,18 @@ def _vector(form) -> np.ndarray:
     return out
 
 
-def _evaluate(f, points) -> np.ndarray:
-    """``f`` (a collapsed DOLFINx function) at ``points`` (N x 3); a point on the boundary is found within 1e-9."""
-    msh = f.function_space.mesh
+def _locate(msh, points) -> np.ndarray:
+    """The cell of ``msh`` holding each of ``points`` (N x 3); a point on the boundary is found within 1e-9."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
     tree = dolfinx.geometry.bb_tree(msh, msh.topology.dim, padding=1e-9)
-    candidates = dolfinx.geometry.compute_collisions_points(tree, np.ascontiguousarray(points, dtype=np.float64))
-    cells = dolfinx.geometry.compute_colliding_cells(msh, candidates, np.ascontiguousarray(points, dtype=np.float64))
+    cells = dolfinx.geometry.compute_colliding_cells(msh, dolfinx.geometry.compute_collisions_points(tree, points), points)
     index = np.array([cells.links(i)[0] if len(cells.links(i)) else -1 for i in range(len(points))], dtype=np.int32)
     if (index < 0).any():
         raise RuntimeError(f"{(index < 0).sum()} points lie outside the mesh (the first at {points[index < 0][0]})")
-    values = f.eval(points, index)
-    return values.reshape(len(points), -1).squeeze()
+    return index
+
+
+def _evaluate(f, points) -> np.ndarray:
+    """``f`` (a collapsed DOLFINx function) at ``points`` (N x 3): one row per point (squeezed for a scalar)."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    return f.eval(points, _locate(f.function_space.mesh, points)).reshape(len(points), -1).squeeze()

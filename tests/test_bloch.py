@@ -123,7 +123,7 @@ def _below(bp, sigma):
     K.setOption(PETSc.Mat.Option.SYMMETRIC, True)
     solver = LDLSolver(MPI.COMM_SELF, "test_below_")
     solver.factorize(K)
-    return solver.inertia()[0] - bp.pressure.size - 1
+    return solver.inertia()[0] - bp.n_free_pressure - 1
 
 
 def test_m1_axis_layer_removes_the_spurious_axis_modes(necked):
@@ -157,6 +157,33 @@ def test_m1_axis_layer_removes_the_spurious_axis_modes(necked):
     low, _ = layer._lowest(A, B, to_petsc(A), to_petsc(B), layer.pressure.size + 1, 3, 1e-10, -1.0, False)
     assert len(low) == 3 and low[0] < -1e3 and np.all(np.diff(low) > 0)
     assert [_below(layer, v * (1 + 1e-7)) for v in low] == [0, 1, 2] and _below(layer, low[2] * (1 - 1e-7)) == 3
+
+
+def test_torsion_axis_layer_removes_the_spurious_axis_modes(necked):
+    """Issue 24: the torsion ``U_Theta = R phi`` with ``U_Theta = 0`` on the axis alone lets ``phi`` be a cone there
+    (P2: ``U_Theta ~ R^2``), and the neck's first row of nodes off the axis carries negative directions down to
+    -6.7e4 on this mesh (-1.1e5 at h = 0.1).  With ``U_Theta / r`` equal on the first two rows (the default) none is below
+    -1.2e4 (the lowest -1.0e4; what is left goes with refinement: 44, 10, 3 negative directions at h = 0.1, 0.0707,
+    0.05, ``docs/derivations.md``).  The tie holds on every column, and the rotation of the current configuration
+    ``U_Theta = R + u_R`` stays in the space and an exact null vector."""
+    plain, layer = (BlochProblem(necked, 0, torsion=True, axis_layer=False).assemble(),
+                    BlochProblem(necked, 0, torsion=True).assemble())
+    assert _below(plain, -2e4) >= 5 and _below(layer, -1.2e4) == 0
+    P = layer.prolongation(0.0)[0]
+    u = P @ np.random.default_rng(1).standard_normal(layer.free.size)
+    dofs, x = layer.components[2]
+    r = layer._current_radius()
+    columns = {}
+    for i in np.argsort(x[:, 1], kind="stable"):
+        columns.setdefault(round(float(x[i, 0]), 9), []).append(i)
+    assert len(columns) > 20
+    for nodes in columns.values():  # the axis node, then the two rows of the layer
+        axis, inner, outer = nodes[:3]
+        assert abs(x[axis, 1]) < 1e-12 and x[outer, 1] == pytest.approx(2 * x[inner, 1], rel=1e-2)
+        assert u[dofs[inner]] / r[inner] == pytest.approx(u[dofs[outer]] / r[outer], rel=1e-12)
+    t = layer.rigid
+    np.testing.assert_allclose(P @ t[layer.free], t, rtol=0, atol=1e-14)
+    assert np.abs(P.T @ (layer.K @ t)).max() < 1e-10 * np.abs(layer.K).max()
 
 
 def test_straight_axon_bloch_neutral_mu_is_the_linear_min_over_n():

@@ -23,7 +23,11 @@ exactly the perturbations of a supercell of ``N`` cells.
   ``U_R + U_Theta = O(R^2)``, which P2 with the tie on the axis nodes alone does not give
   (``U_R + U_Theta = O(R)``, so ``(U_R + U_Theta)/R = O(1)`` on the axis): ``axis_layer`` (the default for
   m = 1) ties ``U_Theta = -U_R`` on every node of the cells touching the axis (issue 24: without
-  it, the beaded state at mu = 2000 has spurious negative directions on the axis nodes at the neck).
+  it, the beaded state at mu = 2000 has spurious negative directions on the axis nodes at the neck).  The torsion
+  (``u_Theta = U_Theta(Z, R)`` at m = 0) is ``R phi`` with ``phi`` smooth, even in ``R``: P2 with ``U_Theta = 0`` on the
+  axis leaves ``phi`` a cone there (``U_Theta ~ R^2``); its ``axis_layer`` (the default) sets ``U_Theta / r``
+  (``r = R + u_R``, so that the rotation of the current configuration stays in the space) equal on the first two rows
+  of nodes off the axis (on the structured mesh, ``R = dR/2`` and ``dR``) in every column.
 
 The Bloch condition ties the dofs on ``Z = L`` to those on ``Z = 0`` with the factor
 ``exp(i theta)``: a complex prolongation ``P``.  The DOLFINx build is real, so the Hermitian
@@ -122,8 +126,9 @@ class BlochProblem:
     solves one Bloch phase.  ``three_d=True`` with ``m = 0`` uses the 3-component route (a check of it against the
     axisymmetric forms).  For the m >= 1 forms only: ``penalty`` adds ``penalty mu (dJ)^2`` (zero on the continuum's
     isochoric perturbations: a discrete stabilisation, off by default), ``quadrature_degree`` replaces the
-    problem's.  ``axis_layer`` (m = 1; default on): ``U_Theta = -U_R`` on every node of the cells touching the axis,
-    not only on the axis (``U_R + U_Theta = O(R^2)``); off: the tie on the axis nodes alone.  ``torsion`` (m = 0): the
+    problem's.  ``axis_layer`` (m = 1 and the torsion; default on): m = 1: ``U_Theta = -U_R`` on every node of the
+    cells touching the axis, not only on the axis (``U_R + U_Theta = O(R^2)``); the torsion: ``U_Theta / r`` equal on
+    the two rows of nodes next to the axis (``d(U_Theta/r)/dR = 0`` there); off: the axis nodes alone.  ``torsion`` (m = 0): the
     torsional family ``u_Theta = U_Theta(Z, R)`` instead (isochoric to first order, so without the pressure; its null
     vector at theta = 0 is the rotation about the axis, ``U_Theta = R + u_R``): with ``m = 0`` and the ``m >= 1``
     problems (each twice, ``cos`` and ``sin``) it completes the 3-D spectrum (``fem.solid3d``)."""
@@ -140,7 +145,7 @@ class BlochProblem:
             raise ValueError("torsion is a family of m = 0")
         self.problem, self.m, self.torsion = problem, int(m), bool(torsion)
         three_d = three_d or self.torsion
-        self.axis_layer = bool(axis_layer) and self.m == 1
+        self.axis_layer = bool(axis_layer) and (self.m == 1 or self.torsion)
         self.L = problem.domain.length
         forms = problem.forms
         msh = problem.mesh
@@ -194,11 +199,23 @@ class BlochProblem:
         self.components = comps
         self.pressure = np.asarray(collapse(W.sub(1))[1], dtype=np.int64)
         fixed = np.zeros(n, dtype=bool)
-        tie = np.full(n, -1, dtype=np.int64)  # tied to this dof (same node, other component) with the factor -1
+        tie = np.full(n, -1, dtype=np.int64)  # tied to this dof with the factor ``factor``
+        factor = np.full(n, -1.0)  # m = 1: U_Theta = -U_R at the same node
         axis = [np.isclose(x[:, 1], 0.0) for _, x in comps]
         if m == 0 and self.torsion:  # u_Theta = U_Theta(Z, R) alone: no change of volume, so no pressure either
             fixed[comps[0][0]] = fixed[comps[1][0]] = fixed[self.pressure] = True
             fixed[comps[2][0][axis[2]]] = True
+            if self.axis_layer:  # U_Theta / r equal on the first two rows of nodes off the axis, on every column
+                dofs, x = comps[2]
+                order = np.lexsort((x[:, 1], np.round(x[:, 0], 10)))  # by Z, then R
+                z = np.round(x[order, 0], 10)
+                first = np.flatnonzero(np.r_[True, z[1:] != z[:-1]])  # each column's node on the axis
+                inner, outer = order[first + 1], order[first + 2]
+                if not np.allclose(x[outer, 1], 2 * x[inner, 1], rtol=1e-2):
+                    raise RuntimeError("the torsion's axis layer needs the structured mesh (rows of nodes at R = j dR / 2)")
+                r = self._current_radius()  # U_Theta / r: the rotation of the current configuration stays in the space
+                tie[dofs[inner]] = dofs[outer]
+                factor[dofs[inner]] = r[inner] / r[outer]
         elif m == 0:
             fixed[comps[1][0][axis[1]]] = True
             if self.n_components == 3:
@@ -238,7 +255,7 @@ class BlochProblem:
                 return -1, 0.0
             if tie[d] >= 0:
                 t = tie[d]
-                return (index[t], -1.0) if not fixed[t] else (-1, 0.0)
+                return (index[t], factor[d]) if not fixed[t] else (-1, 0.0)
             return index[d], 1.0
 
         for d in np.flatnonzero(tie >= 0):
@@ -253,6 +270,13 @@ class BlochProblem:
             if c >= 0:
                 rows.append([d]), cols.append([c]), coef.append([f]), bloch.append([True])
         self._P = tuple(np.concatenate(a) for a in (rows, cols, coef, bloch))
+
+    def _current_radius(self) -> np.ndarray:
+        """``r = R + u_R`` of the problem's current state at the nodes of ``U_Theta``."""
+        f = fem.Function(self.spaces[2])
+        R = ufl.SpatialCoordinate(self.problem.mesh)[1]
+        f.interpolate(fem.Expression(R + self.problem.w.sub(0)[1], self.spaces[2].element.interpolation_points))
+        return f.x.array.copy()
 
     @staticmethod
     def _axis_cell_dofs(V) -> np.ndarray:
@@ -279,10 +303,9 @@ class BlochProblem:
         self.K, self.M = to_scipy(self.hessian), to_scipy(self.mass)
         self.rigid = np.zeros(self.n)
         if self.torsion:  # the rotation about the axis of the current configuration: U_Theta = R + u_R
-            f = fem.Function(self.spaces[2])
-            R = ufl.SpatialCoordinate(self.problem.mesh)[1]
-            f.interpolate(fem.Expression(R + self.problem.w.sub(0)[1], self.spaces[2].element.interpolation_points))
-            self.rigid[self.components[2][0]] = f.x.array
+            if self.axis_layer:
+                self._classify()  # the layer's ties follow the current radius
+            self.rigid[self.components[2][0]] = self._current_radius()
         elif self.m == 0:
             self.rigid[self.components[0][0]] = 1.0
         elif self.m == 1:

@@ -19,7 +19,8 @@ pytestmark = pytest.mark.xdist_group("reproduce")  # one worker: the module shar
 TINY = replace(QUICK, name="tiny", h=0.2, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3), map_lambda_a=(0.4, 0.6, 3), curve_points=40,
                tension_lambda_a=(0.3, 1.0, 3), tension_mus=(2.0, 300.0), strain_grid=(0.3, 1.0, 4), capillary_h=0.4,
                azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.2, 0.3), error_mus=(1000.0,), frames=6,
-               criticality_h=0.3, criticality_gammas=(120.0, 140.0, 2), states_steps=0)  # states: test_deflation
+               criticality_h=0.3, criticality_gammas=(120.0, 140.0, 2), states_steps=0,  # states: test_deflation
+               bending_hs=(0.2, 0.3), bending_mus=(700.0,))
 
 
 @pytest.fixture(scope="module")
@@ -42,8 +43,15 @@ def test_every_step_and_the_report(tiny):
     assert 0.45 < res["postbuckle_rho0.9"]["final"]["delta_r"] < 0.55
     assert 0.45 < res["pitchfork"]["beta"] < 0.55
     verdicts = {c.statement: c.holds for c in checks(res)}
-    assert len(verdicts) == 18 and all(v is True for v in verdicts.values()), verdicts
+    assert len(verdicts) == 19 and all(v is True for v in verdicts.values()), verdicts
+    bend = {r["h"]: r for r in res["bending"]["rows"]}  # issue 24: m = 1, 2 and the torsion of the state at mu = 700
+    for h in (0.2, 0.3):
+        assert bend[h]["negative_1"] == bend[h]["negative_2"] == 0 and bend[h]["theta_min_1"] == pytest.approx(math.pi / 2)
+    assert bend[0.2]["min_1"] == pytest.approx(bend[0.3]["min_1"], rel=3e-3) and 7.1 < bend[0.2]["min_1"] < 7.3
+    assert bend[0.2]["min_2"] == pytest.approx(bend[0.3]["min_2"], rel=1e-2)
+    assert bend[0.2]["negative_torsion"] == 0 and bend[0.3]["negative_torsion"] > 0  # the coarse mesh's axis (a resolution limit)
     md = (out / "report.md").read_text()
+    assert "## Do beaded axons bend, ovalise or twist?" in md
     assert "det(rho Sigma - Z Omega)" in md and "| 0.8 | 0.5 | 0.6915435833 |" in md
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64") >= 8 and "<table>" in html
@@ -83,7 +91,7 @@ def test_a_second_call_continues(tiny):
     lines = []
     again = reproduce(out, TINY, log=lines.append)
     assert any(line.startswith("map: ") and "kept" not in line for line in lines)
-    assert sum("kept" in line for line in lines) == 9
+    assert sum("kept" in line for line in lines) == 10
     assert again["postbuckle_rho0.8"] == json.loads(json.dumps(res["postbuckle_rho0.8"]))
 
 
@@ -102,17 +110,20 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     bad["linear"]["critical_points"][0]["k_cr"] = 0.9  # outside the printed [0.5, 0.76]
     bad["map"]["k_cr_line_deviation"] = None  # too few points for the line fit
     del bad["pitchfork"]  # a plan without the pitchfork step
+    bad["bending"]["rows"][0]["negative_1"] = 3  # a bending instability on the finest mesh
     cs = checks(bad)
 
     def find(prefix):
         return next(c for c in cs if c.statement.startswith(prefix))
 
-    assert len(cs) == 17
+    assert len(cs) == 18
     k = find("k_cr of the figures' parameters")
     assert k.holds is False and k.verdict == "does not hold" and "0.9000]" in k.computed
     assert find("k_cr depends (about) linearly on rho").verdict == "not checked"
+    bending = find("beaded axons neither bend")
+    assert bending.holds is False and "on h = 0.2 m = 1: 3 negative" in bending.computed and "on h = 0.3: m = 1: 0 negative" in bending.computed
     assert sum(c.holds is True for c in cs) == 15
     write_report(tmp_path, TINY, bad, {name: 60.0 for name in bad}, {"axonbeading": "test"})
     md = (tmp_path / "report.md").read_text()
-    assert "15 of 17 statements hold, the others are discussed below." in md
+    assert "15 of 18 statements hold, the others are discussed below." in md
     assert "| **does not hold** |" in md and "| **not checked** |" in md

@@ -136,7 +136,57 @@ def checks(results: dict) -> list[Check]:
                          cr["gamma_t"] is not None and confirmed))
     if results.get("states"):
         out.append(_states_check(results["states"]))
+    if results.get("bending"):
+        out.append(_bending_check(results["bending"]))
     return out
+
+
+def _bending_check(b: dict) -> Check:
+    """The statement of the bending step: on the finest mesh no negative direction of m = 1 or m = 2 at any state, and
+    the smallest eigenvalues of the two finest meshes within 2 % where both have none."""
+    rows = {(r["h"], r["mu"]): r for r in b["rows"]}
+    fine, coarse = sorted(b["hs"])[0], sorted(b["hs"])[1] if len(b["hs"]) > 1 else None
+    stable = all(rows[(fine, mu)][f"negative_{m}"] == 0 for mu in b["mus"] for m in ("1", "2"))
+    diffs = [abs(rows[(fine, mu)][f"min_{m}"] / rows[(coarse, mu)][f"min_{m}"] - 1) for mu in b["mus"] for m in ("1", "2")
+             if coarse is not None and rows[(coarse, mu)][f"negative_{m}"] == 0 and rows[(fine, mu)][f"negative_{m}"] == 0]
+    agree = max(diffs) if diffs else None
+    parts = []
+    for mu in b["mus"]:
+        r = rows[(fine, mu)]
+        parts.append(f"mu = {mu:g} (Delta r {r['delta_r']:.3f}): on h = {fine:g} " + ", ".join(
+            f"m = {m}: {r[f'negative_{m}']} negative, lowest {r[f'min_{m}']:.5g}" for m in ("1", "2")))
+        if coarse is not None:
+            c = rows[(coarse, mu)]
+            parts[-1] += f"; on h = {coarse:g}: " + ", ".join(f"m = {m}: {c[f'negative_{m}']} negative" for m in ("1", "2"))
+    return Check("beaded axons neither bend (m = 1) nor ovalise (m = 2) (beyond the paper)", "(beyond the paper)",
+                 f"rho = {b['rho']:g}, lambda_a = {b['lambda_a']:g}, k_cr; " + "; ".join(parts)
+                 + (f"; the lowest eigenvalues of the two finest meshes within {100 * agree:.2g} %" if agree is not None else "")
+                 + " (the section on bending)", stable and (agree is None or agree < 0.02))
+
+
+def _bending_section(b: dict) -> list:
+    """Bending, ovalling and twisting of beaded states (beyond the paper): the families' negative directions and smallest
+    eigenvalues on every mesh."""
+    def cell(r, m):
+        return f"{r[f'negative_{m}']} / {r[f'min_{m}']:.6g}"
+
+    fine = min(b["hs"])
+    twisting = [r["mu"] for r in b["rows"] if r["h"] == fine and r["negative_torsion"]]
+
+    return ["## Do beaded axons bend, ovalise or twist? (beyond the paper)", "",
+            f"rho = {b['rho']:g}, lambda_a = {b['lambda_a']:g}, the cell of k_cr: the beaded states of the discretisation "
+            "runs, each perturbed by the Bloch waves of azimuthal number m = 1 (bending; Bloch phases "
+            + ", ".join(f"{t:.4g}" for t in b["thetas"]) + "), m = 2 (ovalling) and by the torsion (u_Theta(Z, R)), both at "
+            "theta = 0. Each entry: the number of negative directions (exact: inertia) / the smallest eigenvalue. On coarse "
+            "meshes the thin necks carry negative directions that go with refinement (a resolution limit of P2/P0 under the "
+            "necks' pressure gradients, `docs/derivations.md`). "
+            + (f"The torsion's, at the neck's axis, fall under refinement but are not gone on h = {fine:g} at mu = "
+               + ", ".join(f"{m:g}" for m in twisting) + ": read them as unresolved, not as a twisting instability."
+               if twisting else f"The torsion has none on h = {fine:g}."), "",
+            markdown_table([(f"{r['h']:g}", f"{r['mu']:g}", r["dofs"], f"{r['delta_r']:.5f}", cell(r, "1"), cell(r, "2"),
+                             cell(r, "torsion")) for r in sorted(b["rows"], key=lambda r: (r["mu"], -r["h"]))],
+                           ["h", "mu", "dofs", "Delta r", "m = 1", "m = 2", "torsion"]),
+            "", "Table: `tables/bending.csv`.", ""]
 
 
 def _states_check(st: dict) -> Check:
@@ -272,6 +322,8 @@ def _markdown(plan, results, timings, versions) -> str:
         md += _criticality_section(results["criticality"])
     if results.get("states"):
         md += _states_section(results["states"])
+    if results.get("bending"):
+        md += _bending_section(results["bending"])
     pr = lin["printed_a12"]
     md += ["## Errors in the printed formulas, and what was used instead", "",
            "* **Eq. (A12)** (with A11): the printed bifurcation condition det(Sigma - Z Omega) = 0 drops a factor rho. With the "

@@ -11,6 +11,7 @@ grids) that runs in a few minutes; ``FULL`` uses the paper's mesh.
 from __future__ import annotations
 
 import json
+import math
 import platform
 import time
 from dataclasses import asdict, dataclass
@@ -60,17 +61,21 @@ class Plan:
     states_mu: float = 800.0  # ... the stiffness ratio ...
     states_h: float = 0.3  # ... the mesh ...
     states_steps: int = 12  # ... and the values of mu of the deflated continuation (0: no such step)
+    bending_hs: tuple = (0.1, 0.0707)  # the bending and ovalling of beaded states (issue 24): the meshes (runs of error_hs) ...
+    bending_mus: tuple = (2000.0,)  # ... the states of those runs ...
+    bending_thetas: tuple = (0.0, math.pi / 2, math.pi)  # ... and the Bloch phases of m = 1 (m = 2 and the torsion: theta = 0)
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
 
 
 QUICK = Plan("quick", h=DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map_lambda_a=(0.2, 0.6, 9), curve_points=120,
-             azimuthal_points=40, expected_minutes=4.5)
+             azimuthal_points=40, expected_minutes=6)
 FULL = Plan("full", h=paper.PAPER_H, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
             capillary_length=40.0, capillary_h=0.2, error_hs=(0.1, 0.05, 0.0354, 0.025), error_augmentations=(1.0, 0.0),
-            criticality_h=0.1, states_length=40.0, states_h=0.2, states_steps=16, expected_minutes=60)
+            criticality_h=0.1, states_length=40.0, states_h=0.2, states_steps=16, bending_hs=(0.1, 0.05),
+            bending_mus=(700.0, 2000.0), bending_thetas=tuple(np.linspace(0.0, math.pi, 5)), expected_minutes=70)
 
 #: The axon of the capillary FEM run (weak activity) and the end of its continuation in Gamma.
 CAPILLARY_AXON, CAPILLARY_GAMMA = Axon(0.9, 0.9, mu=2.0), 8.0
@@ -278,11 +283,10 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
     rows = []
     for c in plan.error_augmentations:
         for h in plan.error_hs:
-            if c == 1.0 and h == plan.h and plan.error_rho in paper.FIGURE_RHOS and max(plan.error_mus) <= plan.mu_max:
-                run_dir = out / "runs" / f"rho{plan.error_rho:g}"  # done by step_postbuckle, same parameters
+            run_dir, reused = discretisation_run(plan, out, h, c)
+            if reused:  # done by step_postbuckle, same parameters
                 summary = RunFolder(run_dir).summary()
             else:
-                run_dir = out / "runs" / "discretisation" / f"h{h:g}_c{c:g}"
                 summary = run_postbuckle(paper.fem_axon(plan.error_rho), run_dir, disc=Discretisation(h=h, augmentation=c),
                                          mu_max=max(plan.error_mus), resume=has_checkpoint(run_dir), eigenvalues=c > 0,
                                          ds=0.2 if c > 0 else plan.plain_ds, land_on=plan.error_mus,
@@ -298,6 +302,45 @@ def step_discretisation(plan: Plan, out: Path, progress) -> dict:
             progress()
     write_csv(out / "tables" / "discretisation.csv", rows, list(rows[0]))
     return {"rho": plan.error_rho, "lambda_a": paper.LAMBDA_FEM, "mus": list(plan.error_mus), "rows": rows}
+
+
+def discretisation_run(plan: Plan, out: Path, h: float, augmentation: float) -> tuple[Path, bool]:
+    """The run folder of the discretisation step on the mesh ``h`` with the ``augmentation``, and whether it is the
+    post-buckling step's run (the same run, reused) rather than ``runs/discretisation/h<h>_c<c>``."""
+    if augmentation == 1.0 and h == plan.h and plan.error_rho in paper.FIGURE_RHOS and max(plan.error_mus) <= plan.mu_max:
+        return out / "runs" / f"rho{plan.error_rho:g}", True
+    return out / "runs" / "discretisation" / f"h{h:g}_c{augmentation:g}", False
+
+
+def step_bending(plan: Plan, out: Path, progress) -> dict:
+    """Beyond the paper (issue 24): do beaded axons bend, ovalise or twist?  The Bloch spectra of the families m = 1
+    (bending, over ``plan.bending_thetas``), m = 2 (ovalling, theta = 0: its band is flat to 1e-4) and the torsion
+    (theta = 0) of the beaded states at ``plan.bending_mus`` of the discretisation step's runs on every mesh of
+    ``plan.bending_hs`` (the axon ``(plan.error_rho, LAMBDA_FEM)`` at k_cr): the negative directions (exact, inertia)
+    and the smallest eigenvalue of each family on each mesh."""
+    from ..fem.bloch import BlochProblem
+    from .bloch import state_from_run
+
+    if not set(plan.bending_hs) <= set(plan.error_hs):
+        raise ValueError(f"bending_hs {plan.bending_hs} must be meshes of error_hs {plan.error_hs}")
+    families = (("1", {"m": 1}, plan.bending_thetas), ("2", {"m": 2}, (0.0,)), ("torsion", {"m": 0, "torsion": True}, (0.0,)))
+    rows = []
+    for h in plan.bending_hs:
+        run_dir, _ = discretisation_run(plan, out, h, 1.0)
+        for mu in plan.bending_mus:
+            problem = state_from_run(run_dir, mu)
+            row = {"h": h, "mu": mu, "delta_r": problem.delta_r(), "dofs": problem.dofs}
+            for name, kwargs, thetas in families:
+                bp = BlochProblem(problem, **kwargs).assemble()
+                specs = [bp.spectrum(float(t), n=2) for t in thetas]
+                row[f"negative_{name}"] = sum(sp.negative_directions for sp in specs)
+                row[f"min_{name}"] = min(sp.min_eigenvalue for sp in specs)
+                row[f"theta_min_{name}"] = float(thetas[int(np.argmin([sp.min_eigenvalue for sp in specs]))])
+            rows.append(row)
+            progress()
+    write_csv(out / "tables" / "bending.csv", rows, list(rows[0]))
+    return {"rho": plan.error_rho, "lambda_a": paper.LAMBDA_FEM, "hs": list(plan.bending_hs), "mus": list(plan.bending_mus),
+            "thetas": [float(t) for t in plan.bending_thetas], "rows": rows}
 
 
 def step_figures(plan: Plan, out: Path, progress) -> dict:
@@ -374,6 +417,7 @@ def _steps(plan):
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("discretisation", step_discretisation, len(plan.error_hs) * len(plan.error_augmentations)),
               ("pitchfork", step_pitchfork, 1), ("criticality", step_criticality, 3)]
+    steps += [("bending", step_bending, len(plan.bending_hs) * len(plan.bending_mus))] if plan.bending_mus else []
     steps += [("states", step_states, 1)] if plan.states_steps else []
     steps += [("figures", step_figures, 1)]
     return steps

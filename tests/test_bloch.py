@@ -287,9 +287,11 @@ def test_bloch_command_line(tmp_path, capsys):
     assert d["theta"] == [3.14159] and len(d["neutral_mu"]) == 1
     assert d["neutral_mu"][0] == pytest.approx(d["linear_neutral_mu"][0], rel=1e-2)  # the coarsest mesh: 5e-3
     assert main(["bloch", "--straight", "--rho", "0.9", "--lambda-a", "0.5", "--k", "0.6", "--mu", "700", "--theta", "0:3.14159:3",
-                 "--m", "0", "2", "--h", "0.5", "--json", "--out", str(tmp_path / "s")]) == 0
+                 "--m", "0", "2", "--torsion", "--h", "0.5", "--json", "--out", str(tmp_path / "s")]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert len(d["theta"]) == 3 and set(d["m"]) == {"0", "2"} and d["m"]["0"]["negative_directions"][0] == 2
+    assert len(d["theta"]) == 3 and set(d["m"]) == {"0", "2", "torsion"} and d["m"]["0"]["negative_directions"][0] == 2
+    # the straight axon's torsion: the rigid rotation set apart at theta = 0, the twisting waves positive
+    assert d["m"]["torsion"]["negative_directions"] == [0, 0, 0] and min(d["m"]["torsion"]["min_eigenvalue"]) > 0
     assert d["stable"] is False and len(d["min_eigenvalue"]) == 3
     for ms in (["1"], ["0", "0"]):  # text output: one m that is not 0, and a repeated m
         assert main(["bloch", "--straight", "--rho", "0.9", "--lambda-a", "0.5", "--k", "0.6", "--mu", "700", "--theta", "0",
@@ -297,11 +299,33 @@ def test_bloch_command_line(tmp_path, capsys):
         lines = [x for x in capsys.readouterr().out.splitlines() if x.startswith("m = ")]
         assert len(lines) == 1 and f"m = {ms[0]}  theta = 0" in lines[0]
     for argv, words in ((["--theta", "7"], "theta must be in [0, 6.28319]"), (["--neutral"], "--neutral is for the straight axon"),
+                        (["--straight", "--neutral", "--torsion", "--k", "0.6"], "leave out --torsion"),
                         (["--straight"], "--straight needs --mu"),
                         (["--mu", "700", "--run", str(tmp_path / "none")], "not a postbuckle run folder")):
         assert main(["bloch", "--rho", "0.9", "--lambda-a", "0.5", "--h", "0.5", "--out", str(tmp_path / "e"), *argv]) == 2
         err = capsys.readouterr().err.strip()
         assert words in err and len(err.splitlines()) == 1
+
+
+def test_bloch_mesh_check_sets_a_resolution_limit_apart(tmp_path, capsys):
+    """Issue 24: on h = 0.3 the beaded state at mu = 700 (k_cr) has two torsion directions at the neck's axis (-48.25),
+    none on h = 0.3 / sqrt(2) (lowest +16.06; +16.064 on h = 0.2 too): ``bloch`` solves the flagged family again on the
+    finer mesh and calls it a resolution limit (``vanished``), so the state is stable; m = 1 has none on either mesh and
+    is not re-solved."""
+    import json
+
+    from axonbeading.cli import main
+
+    assert main(["bloch", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "700", "--h", "0.3", "--m", "1", "--torsion",
+                 "--theta", "0", "--json", "--out", str(tmp_path / "b")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["m"]["torsion"]["negative_directions"] == [2] and d["m"]["1"]["negative_directions"] == [0]
+    check = d["mesh_check"]
+    assert check["h"] == pytest.approx(0.3 / math.sqrt(2)) and list(check["families"]) == ["torsion"]
+    assert check["families"]["torsion"]["verdict"] == "vanished" and check["families"]["torsion"]["negative_directions"] == [0]
+    assert check["families"]["torsion"]["min_eigenvalue"][0] == pytest.approx(16.06, rel=2e-3)
+    assert d["stable_on_mesh"] is False and d["stable"] is True
+    assert check["delta_r"] == pytest.approx(d["delta_r"], rel=2e-2)  # the same state on both meshes
 
 
 def test_the_sweep_bloch_task_checks_its_parameters():

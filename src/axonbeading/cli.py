@@ -263,11 +263,15 @@ def _bloch_options(p):
     option(p, "k", help="wave number of the cell (default: k_cr; with --run: the run's)")
     option(p, "mu", help="stiffness ratio of the state (a beaded state: needed)")
     option(p, "theta", grids=True, nargs="+", metavar="THETA", help="Bloch phases (default 0:3.14159:9)")
-    option(p, "m", nargs="+", default=[0], help="azimuthal numbers (e.g. --m 0 1 2 3)")
+    option(p, "m", nargs="+", default=None, help="azimuthal numbers (default 0 1 2; with --neutral: 0; e.g. --m 0 1 2 3)")
     option(p, "h")
     p.add_argument("--run", type=Path, help="a postbuckle run folder: its state nearest --mu (Newton-corrected at --mu)")
     p.add_argument("--straight", action="store_true", help="the straight axon (no beads) on the cell of wave number --k")
     p.add_argument("--neutral", action="store_true", help="with --straight: the mu at which lambda_min(theta) reaches zero")
+    p.add_argument("--torsion", action="store_true", help="also the torsion u_Theta(Z, R) (m = 0's twisting family)")
+    p.add_argument("--no-check-mesh", dest="check_mesh", action="store_false",
+                   help="a beaded state: do not solve the families other than m = 0 that have negative directions again "
+                        "on the mesh h/sqrt(2)")
     _out(p, resume=False, help="output folder (bloch.json, bloch.csv, bloch.png)")
 
 
@@ -690,16 +694,18 @@ def cmd_bloch(a):
     from .fem.forms import Discretisation
     from .workflows.bloch import THETAS, run_bloch
 
-    ms = list(dict.fromkeys(a.m))  # each m once
+    ms = list(dict.fromkeys(a.m or ([0] if a.neutral else [0, 1, 2])))  # each m once
     if a.run is not None and a.k is not None:
         raise ParameterError("--run takes the run's own k, mesh and axon: leave out --k")
     if a.straight and a.mu is None and not a.neutral:
         raise ParameterError("--straight needs --mu (the spectrum at mu) or --neutral (the mu where it reaches zero)")
     summary = run_bloch(_axon(a), a.out, mu=a.mu, k=a.k, thetas=_flat(a.theta) or list(THETAS), ms=tuple(ms),
-                        disc=Discretisation(h=a.h), run=a.run, straight=a.straight, neutral=a.neutral)
+                        disc=Discretisation(h=a.h), run=a.run, straight=a.straight, neutral=a.neutral, torsion=a.torsion,
+                        check_mesh=a.check_mesh)
     if a.json:
         print(json.dumps(summary))
         return
+    ms += ["torsion"] if a.torsion else []
     per_m = {m: summary["m"][str(m)] if "m" in summary else summary for m in ms}
     if a.neutral:
         for m, d in per_m.items():
@@ -710,6 +716,9 @@ def cmd_bloch(a):
     for m, d in per_m.items():
         for t, lam, neg in zip(summary["theta"], d["min_eigenvalue"], d["negative_directions"]):
             print(f"m = {m}  theta = {t:.6g}  min_eigenvalue = {lam:.8g}  negative_directions = {neg}")
+    check = summary.get("mesh_check")
+    for m, d in (check or {}).get("families", {}).items():
+        print(f"m = {m} on h = {check['h']:.6g}: negative_directions = {d['negative_directions']}  {d['verdict']}")
 
 
 def cmd_check3d(a):

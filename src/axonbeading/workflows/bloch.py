@@ -29,7 +29,7 @@ from ..model import Axon, Mode
 from ..runfolder import RunFolder
 
 __all__ = ["THETAS", "default_k", "cell_state", "state_from_run", "state_at", "straight_state", "bloch_spectra", "spectra_summary", "linear_bloch_neutral",
-           "bloch_neutral_mu", "run_bloch"]
+           "bloch_neutral_mu", "mesh_check", "run_bloch"]
 
 #: The default Bloch phases: 9 values over [0, pi].
 THETAS = tuple(np.linspace(0.0, math.pi, 9))
@@ -98,12 +98,14 @@ def state_at(problem: AxonProblem, values, states, mu: float) -> AxonProblem:
     return problem
 
 
-def bloch_spectra(problem: AxonProblem, thetas=THETAS, ms=(0,), n: int = 4) -> dict:
-    """``{m: [BlochSpectrum per theta]}`` at the problem's current state."""
+def bloch_spectra(problem: AxonProblem, thetas=THETAS, ms=(0,), n: int = 4, torsion: bool = False) -> dict:
+    """``{m: [BlochSpectrum per theta]}`` at the problem's current state, and ``"torsion"`` (``u_Theta(Z, R)`` at
+    m = 0) if ``torsion``."""
     out = {}
-    for m in ms:
-        bp = BlochProblem(problem, m).assemble()
-        out[int(m)] = [bp.spectrum(float(t), n=n) for t in thetas]
+    families = [(int(m), {"m": int(m)}) for m in ms] + ([("torsion", {"m": 0, "torsion": True})] if torsion else [])
+    for key, kwargs in families:
+        bp = BlochProblem(problem, **kwargs).assemble()
+        out[key] = [bp.spectrum(float(t), n=n) for t in thetas]
     return out
 
 
@@ -120,7 +122,7 @@ def spectra_summary(spectra: dict) -> dict:
     stable = all(v["stable"] for v in per_m.values())
     if list(per_m) == [0]:
         return {**per_m[0], "stable": stable}
-    first = per_m[min(per_m)]
+    first = next(iter(per_m.values()))
     return {"theta": first["theta"], "stable": stable, "m": {str(m): v for m, v in per_m.items()},
             **({"min_eigenvalue": per_m[0]["min_eigenvalue"], "negative_directions": per_m[0]["negative_directions"],
                 "phase_eigenvalue": per_m[0]["phase_eigenvalue"]} if 0 in per_m else {})}
@@ -180,15 +182,19 @@ def _neutral(bp, problem, theta, guess, rtol):
 
 def run_bloch(axon: Axon, out, mu: float | None = None, k: float | None = None, thetas=THETAS, ms=(0,),
               disc: Discretisation = Discretisation(), run=None, straight: bool = False, neutral: bool = False,
-              progress=None) -> dict:
+              progress=None, torsion: bool = False, check_mesh: bool = True) -> dict:
     """The ``bloch`` command: the Bloch spectrum of the state at ``mu`` (beaded, or ``straight``) over ``thetas`` and
-    ``ms``; or with ``neutral`` (straight only) the Bloch neutral mu per theta (and per m).  Writes the run folder;
-    returns the summary."""
+    ``ms`` (and the torsion if ``torsion``: its results under ``"torsion"``); or with ``neutral`` (straight only) the
+    Bloch neutral mu per theta (and per m).  ``check_mesh`` (a beaded state): the families other than m = 0 that have
+    negative directions are solved again on the state continued on the mesh ``h / sqrt(2)`` (``mesh_check``), and
+    ``stable`` is the verdict of both meshes.  Writes the run folder; returns the summary."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     thetas = [float(t) for t in thetas]
     if neutral and not straight:
         raise ValueError("--neutral is for the straight axon: add --straight")
+    if neutral and torsion:
+        raise ValueError("--neutral takes the azimuthal numbers only: leave out --torsion")
     if straight:
         k = default_k(axon, k)
         problem = straight_state(axon, k, disc)
@@ -211,8 +217,15 @@ def run_bloch(axon: Axon, out, mu: float | None = None, k: float | None = None, 
         problem.mu.value = float(mu)
     summary["mu"] = float(problem.mu.value)
     summary["delta_r"] = problem.delta_r()
-    spectra = bloch_spectra(problem, thetas, ms)
+    spectra = bloch_spectra(problem, thetas, ms, torsion=torsion)
     summary.update(spectra_summary(spectra))
+    check = mesh_check(problem, spectra, thetas, out / "refined", progress) if check_mesh and not straight else None
+    if check is not None:
+        verdicts = [f["verdict"] for f in check["families"].values()]
+        others = all(s.stable for key, specs in spectra.items() if str(key) not in check["families"] for s in specs)
+        summary["stable_on_mesh"] = summary["stable"]
+        summary["stable"] = (False if not others or "confirmed" in verdicts else None if "unresolved" in verdicts else True)
+        summary["mesh_check"] = check
     rows = [{"m": m, "theta": s.theta, "min_eigenvalue": s.min_eigenvalue, "negative_directions": s.negative_directions,
              "stable": s.stable, "phase_eigenvalue": s.phase_eigenvalue, "eigenvalues": " ".join(f"{v:.10g}" for v in s.eigenvalues)}
             for m, specs in spectra.items() for s in specs]
@@ -222,6 +235,32 @@ def run_bloch(axon: Axon, out, mu: float | None = None, k: float | None = None, 
 
     save_figure(spectrum_figure(spectra, summary), out / "bloch.png")
     return summary
+
+
+def mesh_check(problem: AxonProblem, spectra: dict, thetas, out, progress=None) -> dict | None:
+    """The families of ``spectra`` other than m = 0 with negative directions, solved again on the state at the same mu
+    continued on the mesh ``h / sqrt(2)`` (into ``out``): per family its negative directions and smallest eigenvalues
+    there, and the verdict: ``"vanished"`` (none on the finer mesh: the coarser mesh's were a resolution limit of the
+    thin necks, ``docs/derivations.md``), ``"confirmed"`` (as many at every theta, each smallest eigenvalue within 10 %)
+    or ``"unresolved"``.  None if no family has negative directions."""
+    flagged = [key for key, specs in spectra.items() if key != 0 and any(s.negative_directions for s in specs)]
+    if not flagged:
+        return None
+    disc = dataclasses.replace(problem.disc, h=problem.disc.h / math.sqrt(2.0))
+    mu = float(problem.mu.value)
+    finer = cell_state(problem.axon, mu, out, problem.domain.k, disc, progress=progress)
+    finer.mu.value = mu
+    again = bloch_spectra(finer, thetas, [key for key in flagged if key != "torsion"], torsion="torsion" in flagged)
+    families = {}
+    for key in flagged:
+        coarse, fine = spectra[key], again[key]
+        negative = [s.negative_directions for s in fine]
+        close = all(abs(f.min_eigenvalue / c.min_eigenvalue - 1) < 0.1 for c, f in zip(coarse, fine) if c.negative_directions)
+        verdict = ("vanished" if not any(negative) else
+                   "confirmed" if negative == [s.negative_directions for s in coarse] and close else "unresolved")
+        families[str(key)] = {"negative_directions": negative, "min_eigenvalue": [s.min_eigenvalue for s in fine],
+                              "verdict": verdict}
+    return {"h": disc.h, "dofs": finer.dofs, "delta_r": finer.delta_r(), "families": families}
 
 
 def _none(v):

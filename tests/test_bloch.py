@@ -308,7 +308,7 @@ def test_bloch_command_line(tmp_path, capsys):
 
 
 def test_bloch_mesh_check_sets_a_resolution_limit_apart(tmp_path, capsys):
-    """Issue 24: on h = 0.3 the beaded state at mu = 700 (k_cr) has two torsion directions at the neck's axis (-48.25),
+    """Issue 24: on h = 0.3 the beaded state at mu = 700 (k_cr) has two torsion directions next to the axis (-48.25),
     none on h = 0.3 / sqrt(2) (lowest +16.06; +16.064 on h = 0.2 too): ``bloch`` solves the flagged family again on the
     finer mesh and calls it a resolution limit (``vanished``), so the state is stable; m = 1 has none on either mesh and
     is not re-solved."""

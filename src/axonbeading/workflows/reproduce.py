@@ -318,24 +318,23 @@ def step_bending(plan: Plan, out: Path, progress) -> dict:
     (theta = 0) of the beaded states at ``plan.bending_mus`` of the discretisation step's runs on every mesh of
     ``plan.bending_hs`` (the axon ``(plan.error_rho, LAMBDA_FEM)`` at k_cr): the negative directions (exact, inertia)
     and the smallest eigenvalue of each family on each mesh."""
-    from ..fem.bloch import BlochProblem
-    from .bloch import state_from_run
+    from .bloch import bloch_spectra, state_from_run
 
     if not set(plan.bending_hs) <= set(plan.error_hs):
         raise ValueError(f"bending_hs {plan.bending_hs} must be meshes of error_hs {plan.error_hs}")
-    families = (("1", {"m": 1}, plan.bending_thetas), ("2", {"m": 2}, (0.0,)), ("torsion", {"m": 0, "torsion": True}, (0.0,)))
     rows = []
     for h in plan.bending_hs:
         run_dir, _ = discretisation_run(plan, out, h, 1.0)
         for mu in plan.bending_mus:
             problem = state_from_run(run_dir, mu)
             row = {"h": h, "mu": mu, "delta_r": problem.delta_r(), "dofs": problem.dofs}
-            for name, kwargs, thetas in families:
-                bp = BlochProblem(problem, **kwargs).assemble()
-                specs = [bp.spectrum(float(t), n=2) for t in thetas]
-                row[f"negative_{name}"] = sum(sp.negative_directions for sp in specs)
-                row[f"min_{name}"] = min(sp.min_eigenvalue for sp in specs)
-                row[f"theta_min_{name}"] = float(thetas[int(np.argmin([sp.min_eigenvalue for sp in specs]))])
+            spectra = {**bloch_spectra(problem, plan.bending_thetas, (1,), n=2),
+                       **bloch_spectra(problem, (0.0,), (2,), n=2, torsion=True)}
+            for key, specs in spectra.items():
+                lowest = [sp.min_eigenvalue for sp in specs]
+                row[f"negative_{key}"] = sum(sp.negative_directions for sp in specs)
+                row[f"min_{key}"] = min(lowest)
+                row[f"theta_min_{key}"] = specs[int(np.argmin(lowest))].theta
             rows.append(row)
             progress()
     write_csv(out / "tables" / "bending.csv", rows, list(rows[0]))

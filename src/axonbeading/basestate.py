@@ -13,6 +13,12 @@ unit cylinder is ``-Gamma``; 0 in the paper).  For ``Gamma = 0`` these are eq. (
 constants after it.  The axial and hoop stresses need no condition: the axon's length is
 fixed (periodic cell, or tethered ends).
 
+The drained axon (a poroelastic axoplasm whose water has redistributed, ``Axon.poisson``; issue 23)
+has this same base state: ``F = I`` everywhere, the network stress-free, and the total stress of the
+core the uniform ``-(C1 - mu_i) I`` carried by the pore pressure ``C1 - mu_i = mu A log(rho) + Gamma``
+(``pore_pressure``; docs/derivations.md, "The drained axoplasm").  ``poisson`` only changes the core's
+incremental moduli (``axoplasm_lame``).
+
 ``BaseState`` evaluates these for one axon or, with array-valued ``rho`` (and ``mu``), for a
 batch: the vectorised kernels of ``linear`` take it.  ``mu`` may also be a UFL expression
 and ``log`` ``ufl.ln``: the finite elements build their base-pressure split from the same
@@ -42,12 +48,14 @@ def _is_zero(gamma) -> bool:
 
 @dataclass(frozen=True)
 class BaseState:
-    """The straight axon: ``rho`` (float or array), cortex metric ``B``, ``mu``, ``gamma``."""
+    """The straight axon: ``rho`` (float or array), cortex metric ``B``, ``mu``, ``gamma``; ``poisson``: the drained
+    Poisson ratio of the axoplasm (``None``: undrained, incompressible)."""
 
     rho: float | np.ndarray
     metric: tuple
     mu: object = 1.0
     gamma: float = 0.0
+    poisson: float | None = None
 
     @classmethod
     def of(cls, axon: Axon, mu=None) -> "BaseState":
@@ -55,16 +63,18 @@ class BaseState:
         mu = axon.mu if mu is None else mu
         if mu is None:
             raise ValueError("the base state needs mu: set Axon.mu or pass mu")
-        return cls(axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), mu, axon.gamma)
+        return cls(axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), mu, axon.gamma, axon.poisson)
 
     @classmethod
     def batch(cls, axons, mu=1.0) -> "BaseState":
         """Axons that differ only in ``rho``, as one state with an array ``rho`` (for vectorised kernels)."""
         axons = list(axons)
         first = axons[0]
-        if any((a.lambda_theta, a.lambda_z, a.gamma) != (first.lambda_theta, first.lambda_z, first.gamma) for a in axons):
-            raise ValueError("a batch of axons must share the active strain and the surface tension")
-        return cls(np.array([a.rho for a in axons]), active_metric(first.lambda_theta, first.lambda_z), mu, first.gamma)
+        if any((a.lambda_theta, a.lambda_z, a.gamma, a.poisson) != (first.lambda_theta, first.lambda_z, first.gamma, first.poisson)
+               for a in axons):
+            raise ValueError("a batch of axons must share the active strain, the surface tension and the Poisson ratio")
+        return cls(np.array([a.rho for a in axons]), active_metric(first.lambda_theta, first.lambda_z), mu, first.gamma,
+                   first.poisson)
 
     def with_mu(self, mu) -> "BaseState":
         return dataclasses.replace(self, mu=mu)
@@ -76,13 +86,13 @@ class BaseState:
         """Every array field broadcast to ``shape`` and flattened (scalars kept), to be cut by ``take``."""
         def flat(v):
             return np.broadcast_to(v, shape).reshape(-1) if np.ndim(v) else v
-        return BaseState(flat(self.rho), tuple(flat(b) for b in self.metric), flat(self.mu), flat(self.gamma))
+        return BaseState(flat(self.rho), tuple(flat(b) for b in self.metric), flat(self.mu), flat(self.gamma), self.poisson)
 
     def take(self, index) -> "BaseState":
         """The points ``index`` of a state whose array fields share one (flat) shape."""
         def cut(v):
             return v[index] if np.ndim(v) else v
-        return BaseState(cut(self.rho), tuple(cut(b) for b in self.metric), cut(self.mu), cut(self.gamma))
+        return BaseState(cut(self.rho), tuple(cut(b) for b in self.metric), cut(self.mu), cut(self.gamma), self.poisson)
 
     @property
     def pressure_slope(self):
@@ -109,6 +119,19 @@ class BaseState:
         """
         p = modulus + self.mu * self.axoplasm_pressure_slope
         return p if _is_zero(self.gamma) else p + self.gamma
+
+    def pore_pressure(self):
+        """The drained axoplasm's pore pressure ``C1 - mu_i = mu A log(rho) + Gamma``: the network is stress-free at
+        ``F = I``, so the water carries the core's whole (uniform) stress ``-(C1 - mu_i) I``."""
+        return self.axoplasm_pressure() - AXOPLASM_MODULUS
+
+    @property
+    def axoplasm_lame(self):
+        """``(Lambda, mu_i)`` of the drained network's linear elasticity, ``Lambda = 2 mu_i nu/(1 - 2 nu)``
+        (``ValueError`` for the undrained axoplasm, ``poisson = None``)."""
+        if self.poisson is None:
+            raise ValueError("the undrained axoplasm is incompressible: it has no Lame constant Lambda (set poisson)")
+        return 2.0 * AXOPLASM_MODULUS * self.poisson / (1.0 - 2.0 * self.poisson), AXOPLASM_MODULUS
 
     def pressure(self, R):
         """The Lagrange multiplier ``p(R)`` of the base state, eq. (9)."""

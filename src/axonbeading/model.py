@@ -14,7 +14,11 @@ axial wave number ``k`` (units 1/Ro; a float, or an array for a scan) and azimut
 
 ``gamma`` is the surface tension ``Gamma = gamma/(mu_i Ro)`` of the outer surface, acting on
 its current area: it enters the base state (``basestate``), the incremental boundary condition
-(``linear.impedance.surface_impedance``) and the finite-element energy (``fem.forms``).  An
+(``linear.impedance.surface_impedance``) and the finite-element energy (``fem.forms``).
+``poisson`` is the drained Poisson ratio ``nu`` of a poroelastic axoplasm (issue 23): ``None`` is the
+paper's incompressible (undrained) axoplasm; a number in ``[0, 1/2)`` makes the linear stability
+(``linear``) that of the drained, long-time axon, whose core is incrementally a compressible solid
+(docs/derivations.md, "The drained axoplasm").  The finite elements model the undrained axon only.  An
 axoplasm modulus that varies along ``Z`` is a further field of this object (see
 ``docs/architecture.md``).
 """
@@ -29,7 +33,7 @@ import numpy as np
 from .parameters import PARAMETERS, ParameterError
 
 __all__ = ["ParameterError", "Axon", "Mode", "active_strain", "check_rho", "check_stretch", "check_lambda_a", "check_mu",
-           "check_gamma", "check_k", "check_m"]
+           "check_gamma", "check_poisson", "check_k", "check_m"]
 
 _STRAIN = ("lambda_a", "lambda_theta", "lambda_z")
 
@@ -57,6 +61,11 @@ def check_mu(mu, name: str = "mu") -> float:
 def check_gamma(gamma) -> float:
     """The dimensionless surface tension ``Gamma = gamma/(mu_i Ro) >= 0``."""
     return PARAMETERS["gamma"].check(gamma)
+
+
+def check_poisson(poisson) -> float | None:
+    """The drained Poisson ratio of the axoplasm in ``[0, 1/2)``, or ``None`` (the undrained, incompressible axoplasm)."""
+    return None if poisson is None else PARAMETERS["poisson"].check(poisson)
 
 
 def check_k(k) -> np.ndarray:
@@ -95,7 +104,8 @@ def active_strain(lambda_a=None, lambda_theta=None, lambda_z=None, names=None) -
 
 @dataclass(frozen=True, init=False)
 class Axon:
-    """An axon: geometry ``rho``, active strain ``(lambda_theta, lambda_z)``, stiffness ratio ``mu``, tension ``gamma``.
+    """An axon: geometry ``rho``, active strain ``(lambda_theta, lambda_z)``, stiffness ratio ``mu``, tension ``gamma``,
+    drained Poisson ratio ``poisson`` of the axoplasm (``None``: undrained).
 
     ``Axon(rho, lambda_a)`` is the paper's isotropic model; ``Axon(rho, lambda_theta=...,
     lambda_z=...)`` an anisotropic one (either stretch defaults to ``lambda_a`` when both are
@@ -108,23 +118,26 @@ class Axon:
     lambda_z: float
     mu: float | None
     gamma: float
+    poisson: float | None
 
-    def __init__(self, rho, lambda_a=None, *, lambda_theta=None, lambda_z=None, mu=None, gamma=0.0):
+    def __init__(self, rho, lambda_a=None, *, lambda_theta=None, lambda_z=None, mu=None, gamma=0.0, poisson=None):
         lt, lz = active_strain(lambda_a, lambda_theta, lambda_z)
         object.__setattr__(self, "rho", check_rho(rho))
         object.__setattr__(self, "lambda_theta", lt)
         object.__setattr__(self, "lambda_z", lz)
         object.__setattr__(self, "mu", None if mu is None else check_mu(mu))
         object.__setattr__(self, "gamma", check_gamma(gamma))
+        object.__setattr__(self, "poisson", check_poisson(poisson))
 
     @classmethod
     def from_parameters(cls, params: dict, mu=None, names=None) -> "Axon":
         """The axon of a parameter dict (a run folder's, a sweep task's, the command line's): ``rho``, ``lambda_a`` or
-        ``lambda_theta`` and ``lambda_z``, optionally ``gamma``; ``mu`` (default ``params["mu"]`` if any).  ``names``:
+        ``lambda_theta`` and ``lambda_z``, optionally ``gamma`` and ``poisson``; ``mu`` (default ``params["mu"]`` if any).  ``names``:
         the words of the messages (``active_strain``)."""
         lt, lz = active_strain(*(params.get(n) for n in _STRAIN), names=names)
         mu = params.get("mu") if mu is None else mu
-        return cls(params["rho"], lambda_theta=lt, lambda_z=lz, mu=mu, gamma=params.get("gamma") or 0.0)
+        return cls(params["rho"], lambda_theta=lt, lambda_z=lz, mu=mu, gamma=params.get("gamma") or 0.0,
+                   poisson=params.get("poisson"))
 
     @property
     def isotropic(self) -> bool:
@@ -142,7 +155,7 @@ class Axon:
     def replace(self, **changes) -> "Axon":
         """A copy with some fields changed (validated; ``lambda_a=`` sets both stretches)."""
         fields = {"rho": self.rho, "lambda_theta": self.lambda_theta, "lambda_z": self.lambda_z, "mu": self.mu,
-                  "gamma": self.gamma}
+                  "gamma": self.gamma, "poisson": self.poisson}
         if "lambda_a" in changes:
             la = changes.pop("lambda_a")
             fields["lambda_theta"] = fields["lambda_z"] = la
@@ -157,7 +170,9 @@ class Axon:
 
         Every cortex modulus and the base pressure are proportional to ``mu`` when ``gamma = 0``
         (``basestate``): the interface condition is then a polynomial in ``mu`` (the fast path of
-        ``linear.marginal``).  A surface tension adds a ``mu``-independent pressure and breaks it.
+        ``linear.marginal``).  A surface tension adds a ``mu``-independent pressure and breaks it.  A drained
+        axoplasm (``poisson``) keeps it: its moduli do not depend on ``mu``, and its pore pressure ``mu A log(rho)``
+        enters the interface tractions linearly (docs/derivations.md, "The drained axoplasm").
         """
         return name == "mu" and self.gamma == 0.0
 
@@ -170,6 +185,8 @@ class Axon:
             out["lambda_theta"], out["lambda_z"] = self.lambda_theta, self.lambda_z
         if self.gamma:
             out["gamma"] = self.gamma
+        if self.poisson is not None:
+            out["poisson"] = self.poisson
         if include_mu and self.mu is not None:
             out["mu"] = self.mu
         return out

@@ -157,6 +157,8 @@ _SPECS = [
     Spec("mu", "stiffness ratio mu_o/mu_i", 0.0, label=r"$\mu = \mu_o/\mu_i$", scale="log", solve=(1e-3, 1e8, "log")),
     Spec("gamma", "surface tension Gamma = gamma/(mu_i Ro) on the outer surface", 0.0, low_open=False, default=0.0,
          label=r"$\Gamma = \gamma/(\mu_i R_o)$", solve=(1e-6, 1e6, "log")),
+    Spec("poisson", "drained Poisson ratio nu of the axoplasm's network (absent: the incompressible, undrained axoplasm)", 0.0,
+         0.5, low_open=False, high_open=True, label=r"$\nu$"),
     Spec("k", "axial wave number (units 1/Ro)", 0.0, label="k"),
     Spec("m", "azimuthal number", 0, low_open=False, integer=True, default=0, label="m"),
     # the linear analysis

@@ -23,6 +23,24 @@ depend on ``p`` linearly, ``S = Sigma0 + p Sigma1`` with::
 
     S_RR = (1 + p) U' - P,  S_RT = V' - p (m U + V)/R,  S_RZ = W' - p k U.
 
+**The drained axoplasm** (``poisson = nu``, docs/derivations.md, "The drained axoplasm"): the network's
+Navier equations ``Lap du + (1 + Lambda) Grad div du = 0`` (``Lambda = 2 nu/(1 - 2 nu)``, ``mu_i = 1``)
+and no pressure unknown.  Solutions 1 and 2 are unchanged (``div du = 0``, ``Lap du = 0``); solution 3
+becomes the Papkovich-Neuber field ``4(1 - nu) b E_Z - Grad(R I_m'(kR) cos mT cos kZ)`` (``b = I_m cos mT sin kZ``),
+less ``m/k`` times solution 2, divided by ``-k``::
+
+    U = R I_m(x),  V = 0,  W = -R I_m'(x) - (4 (1 - nu)/k) I_m(x),  div du = -2 (1 - 2 nu) I_m(x),
+
+so that ``nu = 1/2`` is solution 3 above.  The tractions are those of ``dP = Gamma + Gamma^T + Lambda div du I
+- p' (div du I - Gamma^T)`` with the pore pressure ``p' = C1 - 1``; written as ``Sigma0 + C1 Sigma1`` like
+the undrained ones, with ``Lambda div du = -4 nu I_m`` (finite as ``nu -> 1/2``)::
+
+    S_RR = (1 + C1) U' + (Lambda + 1 - C1) div du,  S_RT = V' - C1 (m U + V)/R,  S_RZ = W' - C1 k U,
+
+and the returned ``P`` is ``-Lambda div du`` (``4 nu I_m`` for solution 3), the network's incremental mean
+stress with its sign as a pressure: at ``nu = 1/2`` the undrained ``P``.  The undrained axoplasm is
+``nu = 1/2`` in these formulas, which is how it is evaluated (``poisson = None``).
+
 All Bessel functions are exponentially scaled (``scipy.special.ive``); the
 scale is common to a column and so does not change the bifurcation condition.
 """
@@ -41,14 +59,17 @@ def _bessel(m: int, x):
     return i_m, di_m
 
 
-def axoplasm_solutions(R, k, m: int):
-    """Displacements ``Omega``, traction parts ``Sigma0, Sigma1`` and pressures at radius ``R``.
+def axoplasm_solutions(R, k, m: int, poisson: float | None = None):
+    """Displacements ``Omega``, traction parts ``Sigma0, Sigma1`` (the traction is ``Sigma0 + C1 Sigma1``) and pressures
+    at radius ``R``.
 
     Returns arrays with trailing shape ``(n, n)`` (rows U, [V,] W; columns the
     solutions; ``n = 2`` for m = 0 and 3 otherwise) and ``P`` with trailing
     shape ``(n,)``.  ``k`` may be an array (and complex, for complex-step
-    differentiation); ``R > 0``.
+    differentiation); ``R > 0``.  ``poisson``: the drained Poisson ratio ``nu`` in ``[0, 1/2]``
+    (``None``: the undrained, incompressible axoplasm, which is ``nu = 1/2``).
     """
+    nu = 0.5 if poisson is None else poisson
     k, R = np.broadcast_arrays(np.asarray(k), np.asarray(R))
     x = k * R
     i_m, di = _bessel(m, x)
@@ -57,18 +78,19 @@ def axoplasm_solutions(R, k, m: int):
     # components of solutions 1, 2, 3 (each an array shaped like x)
     U = [di, m * i_m / x, R * i_m]
     V = [-m * i_m / x, -di, zero]
-    W = [-i_m, zero, -R * di - 2.0 * i_m / k]
-    P = [zero, zero, 2.0 * i_m]
+    W = [-i_m, zero, -R * di - 4.0 * (1.0 - nu) * i_m / k]
+    P = [zero, zero, 4.0 * nu * i_m]  # -Lambda div du
+    div = [zero, zero, -2.0 * (1.0 - 2.0 * nu) * i_m]
     dV = [-m * k * (di / x - i_m / (x * x)), -k * ddi, zero]
-    dW = [-k * di, zero, -2.0 * di - (x + m * m / x) * i_m]
-    dU = [-(u + m * v) / R - k * w for u, v, w in zip(U, V, W)]
+    dW = [-k * di, zero, -4.0 * (1.0 - nu) * di - (x + m * m / x) * i_m]
+    dU = [d - (u + m * v) / R - k * w for d, u, v, w in zip(div, U, V, W)]
 
     def mat(*rows):
         return np.stack([np.stack(r, -1) for r in rows], -2)
 
     Om = mat(U, V, W)
-    S0 = mat([a - b for a, b in zip(dU, P)], dV, dW)
-    S1 = mat(dU, [-(m * u + v) / R for u, v in zip(U, V)], [-k * u for u in U])
+    S0 = mat([a + d - b for a, d, b in zip(dU, div, P)], dV, dW)
+    S1 = mat([a - d for a, d in zip(dU, div)], [-(m * u + v) / R for u, v in zip(U, V)], [-k * u for u in U])
     P = np.stack(P, -1)
     if m == 0:
         rows, cols = [0, 2], [0, 2]

@@ -16,7 +16,8 @@ the cortex impedance is ``mu Zhat`` and the core tractions are ``Sigma0 + C1 Sig
     D(mu) = det(M0 + mu M1),   M0 = rho (Sigma0 + Sigma1),   M1 = rho q Sigma1 - Zhat Omega,   (pencil)
 
 a polynomial of degree n (2 for m = 0, 3 otherwise) whose real roots are the neutral
-stiffness ratios at wave number k.  Otherwise (general path) ``D`` is evaluated at each value
+stiffness ratios at wave number k.  A drained axoplasm (``state.poisson``) keeps this form: its solutions
+do not depend on ``mu`` and its tractions are again ``Sigma0 + C1 Sigma1`` (``axoplasm``).  Otherwise (general path) ``D`` is evaluated at each value
 of the solved parameter (``general``: the general path).
 
 Failures are per point: a wave number whose Riccati integration blew up gives NaN entries
@@ -49,7 +50,7 @@ def interface_matrix(state: BaseState, k, m: int, settings: RiccatiSettings = DE
     """``rho Sigma(rho) - Z(rho) Omega(rho)`` at the state's ``mu`` (any model); ``k`` and the state broadcast."""
     k, rho = np.broadcast_arrays(np.asarray(k), np.asarray(state.rho, dtype=float))
     Z = _impedance(state.with_rho(rho), k, m, settings)
-    Om, S0, S1, _ = axoplasm_solutions(rho, k, m)
+    Om, S0, S1, _ = axoplasm_solutions(rho, k, m, state.poisson)
     p = np.asarray(state.with_rho(rho).axoplasm_pressure())
     return rho[..., None, None] * (S0 + p[..., None, None] * S1) - Z @ Om
 
@@ -61,7 +62,7 @@ def pencil(state: BaseState, k, m: int, settings: RiccatiSettings = DEFAULT_RICC
     k, rho = np.broadcast_arrays(np.asarray(k), np.asarray(state.rho, dtype=float))
     state = state.with_rho(rho)
     Zhat = _impedance(state.with_mu(1.0), k, m, settings)
-    Om, S0, S1, _ = axoplasm_solutions(rho, k, m)
+    Om, S0, S1, _ = axoplasm_solutions(rho, k, m, state.poisson)
     q = np.asarray(state.axoplasm_pressure_slope)
     r = rho[..., None, None]
     M0 = r * (S0 + S1)

@@ -128,7 +128,7 @@ def printed_marginal_mu(axon: Axon, mode: Mode, mu_min: float = 1.0):
     state = affine_state(axon)
     k = np.asarray(mode.k, dtype=float)
     M0, M1 = pencil(state, k, 0)  # rho (S0 + S1), rho q S1 - Zhat Omega
-    S1 = axoplasm_solutions(axon.rho, k, 0)[2]
+    S1 = axoplasm_solutions(axon.rho, k, 0, axon.poisson)[2]
     q = state.axoplasm_pressure_slope
     return smallest_above(real_roots(determinant_coefficients(M0 / axon.rho, M1 + (1 - axon.rho) * q * S1)), mu_min)
 

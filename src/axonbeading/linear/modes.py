@@ -64,7 +64,7 @@ def mode_shape(axon: Axon, mode: Mode | None = None, mu: float | None = None, n:
 
     nc = max(3, int(n * rho))
     Rc = np.linspace(1e-6 * rho, rho, nc)
-    Om, _, _, Pc = axoplasm_solutions(Rc, k, m)
+    Om, _, _, Pc = axoplasm_solutions(Rc, k, m, axon.poisson)
     uc, Pcore = Om @ c, Pc @ c
     Ro = np.linspace(rho, 1.0, max(3, n - nc))
     uo = solve_ivp(rhs, (rho, 1.0), uc[-1], method="Radau", t_eval=Ro, rtol=1e-11, atol=1e-14).y.T

@@ -31,6 +31,16 @@ Chebyshev points on ``[rho, 1]``.  The outer surface carries ``S + Gamma M U = 0
 (the tension's incremental traction, written out from the second variation of the area).
 The system is affine in ``mu`` and in ``Gamma``, ``(A0 + v A1) x = 0``, and is solved as a
 generalised eigenproblem in either.
+
+**A drained axoplasm** (``Axon.poisson = nu``; docs/derivations.md, "The drained axoplasm") has no
+pressure unknown: the core's fields are ``(U, V, W)``, its stress is assembled as a tensor from the
+displacement gradient (``Gamma_ia``, the divergence on the second index)::
+
+    Gamma = [[U', -(m U + V)/R, -k U], [V', (U + m V)/R, -k V], [W', -m W/R, k W]]     (rows R, T, Z)
+    dP    = Gamma + Gamma^T + Lambda tr(Gamma) I - p' (tr(Gamma) I - Gamma^T),
+
+``Lambda = 2 nu/(1 - 2 nu)`` (``mu_i = 1``) and the pore pressure ``p' = C1 - 1`` (``BaseState.pore_pressure``),
+and it has no incompressibility rows: equilibrium at all but the interface node, as in the cortex.
 """
 
 from __future__ import annotations
@@ -116,12 +126,61 @@ def _layer_equations(R, Dfun, m, k, moduli, with_v):
     P_TZ = -k * d_z @ V - m * p @ invR @ W
     P_ZZ = k * (d_z + p) @ W - P
 
+    E_R, E_T, E_Z = _equilibrium(Dfun, invR, m, k, S_RR, S_RT, S_RZ, P_TR, P_TT, P_ZT, P_RZ, P_TZ, P_ZZ)
+    inc = dU + invR @ (U + m * V) + k * W
+    out = {"U": U, "W": W, "S_RR": S_RR, "S_RZ": S_RZ, "E_R": E_R, "E_Z": E_Z, "inc": inc}
+    if with_v:
+        out.update(V=V, S_RT=S_RT, E_T=E_T)
+    return out
+
+
+def _equilibrium(Dfun, invR, m, k, S_RR, S_RT, S_RZ, P_TR, P_TT, P_ZT, P_RZ, P_TZ, P_ZZ):
+    """``Div dP = 0`` (R, Theta, Z rows) from the stress operators of a layer (names as in the module docstring)."""
+    sm = (-1) ** m
+    su = -sm
     # parities: S_RR, S_RT like P (sm); S_RZ like U (su)
     E_R = Dfun(sm) @ S_RR + invR @ (m * P_TR + S_RR - P_TT) + k * P_RZ
     E_T = Dfun(sm) @ S_RT + invR @ (P_TR + S_RT - m * P_TT) + k * P_TZ
     E_Z = Dfun(su) @ S_RZ + invR @ (m * P_ZT + S_RZ) - k * P_ZZ
-    inc = dU + invR @ (U + m * V) + k * W
-    out = {"U": U, "W": W, "S_RR": S_RR, "S_RZ": S_RZ, "E_R": E_R, "E_Z": E_Z, "inc": inc}
+    return E_R, E_T, E_Z
+
+
+def _drained_core_equations(R, Dfun, m, k, lame, pore, with_v):
+    """Stress and equilibrium operators of the drained axoplasm on ``[U, (V,) W]`` (no pressure unknown).
+
+    ``lame = Lambda`` (the shear modulus is ``mu_i = 1``), ``pore`` the base pore pressure ``p'``; the stress is
+    assembled as the tensor ``Gamma + Gamma^T + Lambda tr(Gamma) I - p' (tr(Gamma) I - Gamma^T)`` from the
+    components of ``Gamma`` (module docstring), not written out per component.
+    """
+    n = len(R)
+    Id = np.eye(n, dtype=FLOAT)
+    Z = np.zeros((n, n), dtype=FLOAT)
+    sm = (-1) ** m
+    su = -sm
+    invR = np.diag(1.0 / R)
+    fields = ["U", "V", "W"] if with_v else ["U", "W"]
+
+    def op(**blocks):
+        return np.hstack([blocks.get(f, Z) for f in fields])
+
+    U, W = op(U=Id), op(W=Id)
+    V = op(V=Id) if with_v else 0 * U
+    dU, dW = op(U=Dfun(su)), op(W=Dfun(sm))
+    dV = op(V=Dfun(su)) if with_v else 0 * U
+    G = [[dU, -invR @ (m * U + V), -k * U],
+         [dV, invR @ (U + m * V), -k * V],
+         [dW, -m * invR @ W, k * W]]
+    tr = G[0][0] + G[1][1] + G[2][2]
+    lam, p = FLOAT(lame), FLOAT(pore)
+
+    def dP(i, a):
+        return G[i][a] + G[a][i] + p * G[a][i] + ((lam - p) * tr if i == a else 0)
+
+    # (i, a): current component i, reference direction a (the traction on R = const is a = R)
+    S_RR, S_RT, S_RZ = dP(0, 0), dP(1, 0), dP(2, 0)
+    P_TR, P_TT, P_ZT, P_RZ, P_TZ, P_ZZ = dP(0, 1), dP(1, 1), dP(2, 1), dP(0, 2), dP(1, 2), dP(2, 2)
+    E_R, E_T, E_Z = _equilibrium(Dfun, invR, m, k, S_RR, S_RT, S_RZ, P_TR, P_TT, P_ZT, P_RZ, P_TZ, P_ZZ)
+    out = {"U": U, "W": W, "S_RR": S_RR, "S_RZ": S_RZ, "E_R": E_R, "E_Z": E_Z}
     if with_v:
         out.update(V=V, S_RT=S_RT, E_T=E_T)
     return out
@@ -146,16 +205,21 @@ def _system(axon: Axon, k: float, m: int, mu: float, gamma: float, n_core: int, 
     with_v = m != 0
     k, rho, mu, gamma = FLOAT(k), FLOAT(axon.rho), FLOAT(mu), FLOAT(gamma)
     state = BaseState(rho, active_metric(FLOAT(axon.lambda_theta), FLOAT(axon.lambda_z)), mu, gamma)
-    # axoplasm: c = d_T = d_Z = 1, p = C1
+    drained = axon.poisson is not None
     Rc, Dc = _core_grid(rho, n_core)
-    core = _layer_equations(Rc, lambda s: Dc[s], m, k, state.axoplasm_moduli(), with_v)
+    if drained:  # the network: Lame constants (Lambda, 1), the pore pressure p' = C1 - 1, no pressure unknown
+        nu = FLOAT(axon.poisson)
+        core = _drained_core_equations(Rc, lambda s: Dc[s], m, k, 2 * nu / (1 - 2 * nu), state.pore_pressure(), with_v)
+    else:  # axoplasm: c = d_T = d_Z = 1, p = C1
+        core = _layer_equations(Rc, lambda s: Dc[s], m, k, state.axoplasm_moduli(), with_v)
     # cortex on [rho, 1], node 0 at R = 1, last node at R = rho
     x, D = cheb(n_cortex - 1)
     Ro = rho + (1.0 - rho) * (x + 1.0) / 2.0
     Do = D * 2.0 / (1.0 - rho)
     cortex = _layer_equations(Ro, lambda s: Do, m, k, state.cortex_moduli(Ro), with_v)
 
-    nf = 4 if with_v else 3
+    nf = 4 if with_v else 3  # fields per node of the cortex
+    nfc = nf - 1 if drained else nf  # of the core
     nc, no = len(Rc), len(Ro)
     eqs = ["E_R", "E_T", "E_Z"] if with_v else ["E_R", "E_Z"]
     disp = ["U", "V", "W"] if with_v else ["U", "W"]
@@ -163,14 +227,15 @@ def _system(axon: Axon, k: float, m: int, mu: float, gamma: float, n_core: int, 
     rows = []
 
     def pad(block_core=None, block_cortex=None):
-        a = block_core if block_core is not None else np.zeros((block_cortex.shape[0], nf * nc), dtype=FLOAT)
+        a = block_core if block_core is not None else np.zeros((block_cortex.shape[0], nfc * nc), dtype=FLOAT)
         b = block_cortex if block_cortex is not None else np.zeros((a.shape[0], nf * no), dtype=FLOAT)
         return np.hstack([a, b])
 
-    # core: equilibrium at all but the interface node (index 0, R = rho); incompressibility everywhere
+    # core: equilibrium at all but the interface node (index 0, R = rho); incompressibility everywhere (undrained)
     for e in eqs:
         rows.append(pad(core[e][1:], None))
-    rows.append(pad(core["inc"], None))
+    if not drained:
+        rows.append(pad(core["inc"], None))
     # cortex: equilibrium at interior nodes; incompressibility everywhere
     for e in eqs:
         rows.append(pad(None, cortex[e][1:-1]))
@@ -227,12 +292,12 @@ def _refine(A0, A1, mu, iters: int = 8):
     return float(mu)
 
 
-def _candidates(axon, k, m, n_core, n_cortex, mu_max, solve_for="mu"):
+def _candidates(axon, k, m, n_core, n_cortex, mu_max, solve_for="mu", v_min=1e-6):
     A0, A1 = _pencil(axon, k, m, n_core, n_cortex, solve_for)
     ev = scipy.linalg.eigvals(A0.astype(float), -A1.astype(float))
     ev = ev[np.isfinite(ev)]
     real = ev[np.abs(ev.imag) <= 1e-6 * np.abs(ev)].real
-    real = np.sort(real[(real > 1e-6) & (real < mu_max)])
+    real = np.sort(real[(real > v_min) & (real < mu_max)])
     return A0, A1, real
 
 
@@ -244,8 +309,9 @@ def default_points(axon: Axon, mode: Mode) -> int:
 
 
 def neutral_values(axon: Axon, mode: Mode, solve_for: str = "mu", n_core: int = 20, n_cortex: int | None = None,
-                   v_max: float = 1e8) -> np.ndarray:
-    """Real neutral values ``0 < v < v_max`` of ``mu`` or ``gamma`` for the mode ``(k, m)`` (one wave number), sorted.
+                   v_max: float = 1e8, v_min: float = 1e-6) -> np.ndarray:
+    """Real neutral values ``v_min < v < v_max`` of ``mu`` or ``gamma`` for the mode ``(k, m)`` (one wave number), sorted.
+    (A negative ``v_min`` also returns the unphysical negative roots, to compare them with another route.)
 
     Candidates from the QZ algorithm at two resolutions; those that agree (to 1e-3)
     are kept, as spurious modes of the discretisation do not converge,
@@ -258,9 +324,9 @@ def neutral_values(axon: Axon, mode: Mode, solve_for: str = "mu", n_core: int = 
     k, m = float(mode.k), mode.m
     if n_cortex is None:
         n_cortex = default_points(axon, mode)
-    A0, A1, fine = _candidates(axon, k, m, n_core, n_cortex, v_max, solve_for)
-    _, _, coarse = _candidates(axon, k, m, n_core - 4, n_cortex - 6, v_max, solve_for)
-    keep = [v for v in fine if coarse.size and np.min(np.abs(coarse - v)) <= 1e-3 * v]
+    A0, A1, fine = _candidates(axon, k, m, n_core, n_cortex, v_max, solve_for, v_min)
+    _, _, coarse = _candidates(axon, k, m, n_core - 4, n_cortex - 6, v_max, solve_for, v_min)
+    keep = [v for v in fine if coarse.size and np.min(np.abs(coarse - v)) <= 1e-3 * abs(v)]
     return np.array(sorted(_refine(A0, A1, v) for v in keep))
 
 

@@ -30,8 +30,8 @@ from ..model import Axon, Mode, active_strain, check_m
 from ..parameters import PARAMETERS, ParameterError
 from .condition import RiccatiError, determinant, determinant_coefficients, finite, interface_matrix, pencil, real_roots, smallest_above
 from .impedance import DEFAULT_RICCATI, RiccatiSettings, StiffnessError
-from .general import (check_solve_for, critical_newton, critical_newton_batch, long_wave_gamma, long_wave_mu, lower_bound,
-                      marginal_values, tension_crossings_odd, unstable_at)
+from .general import (check_solve_for, critical_newton, critical_newton_batch, long_wave_active_mu, long_wave_gamma, long_wave_mu,
+                      lower_bound, marginal_values, tension_crossings_odd, unstable_at)
 from .marginal import marginal_mu, pencil_slope
 
 __all__ = ["BelowMuMinError", "STATUSES", "K_GRID", "CriticalPoint", "CriticalPoints", "critical_points", "critical_point", "general_critical_point", "tethered_threshold", "k_max", "REGIMES",
@@ -137,7 +137,9 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
 
     All axons share each pass.  Returns ``CriticalPoints`` (statuses: module docstring).
     A minimum at ``k_floor`` (``mu(k)`` still decreasing towards long waves) is returned as
-    found on the grid.
+    found on the grid, except for a drained axoplasm (``Axon.poisson``, m = 0), whose ``mu(k)`` has the
+    exact limit ``general.long_wave_active_mu`` as ``k -> 0``: where the curve's minimum is not below
+    that limit, the critical point is ``k_cr = 0``, ``mu_cr`` the limit (the long-wave regime).
     """
     axons = list(axons)
     if not all(a.affine_in("mu") for a in axons):
@@ -148,7 +150,22 @@ def critical_points(axons, m: int = 0, mu_min: float = 1.0, k_grid=None, k_floor
     act = np.flatnonzero(np.isfinite(lo))
     if act.size:
         _refine_minima(state, m, mu_min, settings, out, act, lo[act], hi[act])
+    if m == 0 and state.poisson is not None:
+        _drained_long_wave(axons, mu_min, k_floor, out)
     return out
+
+
+def _drained_long_wave(axons, mu_min: float, k_floor: float, out: CriticalPoints) -> None:
+    """The drained axons' long-wave limit (``general.long_wave_active_mu``) replaces a minimum that is not below it, or
+    that sits at ``k_floor`` (still decreasing towards it); ``below_mu_min`` if the limit is at or below ``mu_min``."""
+    k_cr, mu_cr, status, below = out
+    lw = np.array([np.nan if (v := long_wave_active_mu(a)) is None else v for a in axons])
+    open_ = np.isin(status, ("ok", "stable")) & np.isfinite(lw)
+    wins = open_ & ((status == "stable") | (mu_cr >= lw) | (k_cr <= k_floor))
+    low = wins & (lw <= mu_min)
+    status[low], below[low], k_cr[low], mu_cr[low] = "below_mu_min", lw[low], np.nan, np.nan
+    wins &= ~low
+    k_cr[wins], mu_cr[wins], status[wins] = 0.0, lw[wins], "ok"
 
 
 def _bracket_minima(state, m, mu_min, grid, k_floor, k_limit, settings):
@@ -267,11 +284,11 @@ def _seeded_minima(axons, m, seeds, mu_min, settings):
     stable just below it: the first destabilising ``mu`` at ``k_cr``.  Returns ``(k, mu)`` arrays, NaN where not accepted."""
     first = axons[0]
     rho = np.array([a.rho for a in axons], dtype=float)
-    metric, gamma = active_metric(first.lambda_theta, first.lambda_z), first.gamma
+    metric, gamma, poisson = active_metric(first.lambda_theta, first.lambda_z), first.gamma, first.poisson
 
     def determinant_at(g):
         def D(vv, kk, idx):
-            state = BaseState(np.broadcast_to(rho[idx], vv.shape), metric, vv, g)
+            state = BaseState(np.broadcast_to(rho[idx], vv.shape), metric, vv, g, poisson)
             with np.errstate(all="ignore"):
                 return determinant(interface_matrix(state, kk, m, settings))
         return D
@@ -293,11 +310,11 @@ def _seeded_minima(axons, m, seeds, mu_min, settings):
         grid = np.exp(np.log(lower[idx]) + t * (np.log(mu[idx] * (1 - 1e-6)) - np.log(lower[idx])))
         d = D(grid, np.broadcast_to(k[idx], grid.shape), idx)
         crossings = np.sum(np.sign(d[:-1]) * np.sign(d[1:]) < 0, axis=0)
-        M0, M1 = pencil(BaseState(rho[idx], metric, 1.0), k[idx], m, settings)
+        M0, M1 = pencil(BaseState(rho[idx], metric, 1.0, 0.0, poisson), k[idx], m, settings)
         roots = real_roots(determinant_coefficients(M0, M1))
         unstable = (np.sum((roots > 0) & (roots < lower[idx, None]), axis=-1) % 2) == 1
         if gamma:
-            unstable ^= tension_crossings_odd(rho[idx], metric, gamma, k[idx], lower[idx], m, settings)
+            unstable ^= tension_crossings_odd(rho[idx], metric, gamma, k[idx], lower[idx], m, settings, poisson=poisson)
         good = np.all(np.isfinite(d), axis=0) & finite(M0, M1) & ~(unstable ^ (crossings % 2 == 1))
         ok[idx[~good]] = False
     return np.where(ok, k, np.nan), np.where(ok, mu, np.nan)

@@ -26,7 +26,10 @@ The long-wave limit ``k -> 0`` of the axisymmetric mode is known in closed form
 
 loses convexity at ``lambda = 1`` when ``Gamma = 6 rho^2 + 2 (1 - rho^2) mu (B_RR + B_TT + B_ZZ)``
 (``6`` for the homogeneous cylinder: Mora et al. 2010).  The capillary (Rayleigh-Plateau)
-instability of the axon is this long-wave mode; activity ``mu B`` stabilises it.
+instability of the axon is this long-wave mode; activity ``mu B`` stabilises it.  With a drained
+axoplasm (``Axon.poisson``) the core's slices also change their volume, ``F = diag(a, a, lambda)``,
+and the limit is where the 2x2 Hessian of the slice's Lagrangian in ``(a, lambda)`` (``long_wave_hessian``)
+stops being positive definite.
 """
 
 from __future__ import annotations
@@ -40,7 +43,8 @@ from ..parameters import PARAMETERS, ParameterError
 from .condition import determinant, interface_matrix, neutral_mus
 from .impedance import DEFAULT_RICCATI, RiccatiSettings
 
-__all__ = ["SOLVABLE", "states_along", "determinant_along", "neutral_table", "long_wave_gamma", "long_wave_mu",
+__all__ = ["SOLVABLE", "states_along", "determinant_along", "neutral_table", "long_wave_hessian", "long_wave_gamma", "long_wave_mu",
+           "long_wave_active_mu",
            "lower_bound", "marginal_values", "unstable_without_tension", "unstable_at", "tension_crossings_odd",
            "first_destabilising", "critical_newton", "critical_newton_batch", "MAX_TENSION_RATIO"]
 
@@ -72,12 +76,12 @@ def states_along(axon: Axon, solve_for: str, values) -> BaseState:
     values = np.asarray(values)
     metric = active_metric(axon.lambda_theta, axon.lambda_z)
     if solve_for == "mu":
-        return BaseState(axon.rho, metric, values, axon.gamma)
+        return BaseState(axon.rho, metric, values, axon.gamma, axon.poisson)
     if solve_for == "gamma":
-        return BaseState(axon.rho, metric, axon.mu, values)
+        return BaseState(axon.rho, metric, axon.mu, values, axon.poisson)
     lt = values if solve_for in ("lambda_a", "lambda_theta") else np.full(values.shape, axon.lambda_theta)
     lz = values if solve_for in ("lambda_a", "lambda_z") else np.full(values.shape, axon.lambda_z)
-    return BaseState(axon.rho, active_metric(lt, lz), axon.mu, axon.gamma)
+    return BaseState(axon.rho, active_metric(lt, lz), axon.mu, axon.gamma, axon.poisson)
 
 
 def determinant_along(axon: Axon, solve_for: str, values, k, m: int, settings: RiccatiSettings = DEFAULT_RICCATI):
@@ -180,14 +184,73 @@ def sum_metric(axon: Axon) -> float:
     return float(sum(active_metric(axon.lambda_theta, axon.lambda_z)))
 
 
+def long_wave_hessian(axon: Axon, mu, gamma) -> np.ndarray:
+    """The drained axon's long-wave Hessian: ``d^2 L / d(a, lambda)^2`` at ``a = lambda = 1`` (docs/derivations.md,
+    "The drained axoplasm").  ``L`` is the energy per radian and unit reference length of a slice whose core is stretched
+    homogeneously, ``F = diag(a, a, lambda)``, with the incompressible cortex around it and the pore pressure
+    ``p' = mu A log(rho) + Gamma`` as the multiplier of the water's volume; with ``c = 1 - rho^2``, ``L = log(rho)``::
+
+        H_aa = rho^2 (2 + 2 Lambda + 2 c mu B_RR - Gamma rho^2)
+        H_al = rho^2 (Lambda + c mu B_RR - mu A L + Gamma c/2)
+        H_ll = rho^2 (Lambda + 2)/2 + mu (c (B_TT + B_ZZ) + (1 - rho^4) B_RR)/2 - mu rho^2 A L - Gamma c^2/4.
+
+    Along ``a = lambda^-1/2`` (``(-1/2, 1) H (-1/2, 1)``) it is the undrained ``e''(1)``."""
+    B_rr, B_tt, B_zz = active_metric(axon.lambda_theta, axon.lambda_z)
+    lam = BaseState.of(axon, mu=1.0).axoplasm_lame[0]
+    rho, c, L, A = axon.rho, 1.0 - axon.rho**2, np.log(axon.rho), B_rr - B_tt
+    h_aa = rho**2 * (2.0 + 2.0 * lam + 2.0 * c * mu * B_rr - gamma * rho**2)
+    h_al = rho**2 * (lam + c * mu * B_rr - mu * A * L + gamma * c / 2.0)
+    h_ll = rho**2 * (lam + 2.0) / 2.0 + mu * (c * (B_tt + B_zz) + (1.0 - rho**4) * B_rr) / 2.0 - mu * rho**2 * A * L - gamma * c**2 / 4.0
+    return np.array([[h_aa, h_al], [h_al, h_ll]])
+
+
 def long_wave_gamma(axon: Axon, mu=None) -> float:
-    """``Gamma`` at which the axisymmetric mode is neutral as ``k -> 0``: ``6 rho^2 + 2 (1 - rho^2) mu (B_RR + B_TT + B_ZZ)``."""
+    """``Gamma`` at which the axisymmetric mode is neutral as ``k -> 0``: ``6 rho^2 + 2 (1 - rho^2) mu (B_RR + B_TT + B_ZZ)``.
+
+    Drained (``axon.poisson``): the zero of ``det long_wave_hessian``, which is linear in ``Gamma`` (its ``Gamma^2`` terms
+    cancel)."""
     mu = axon.mu if mu is None else mu
+    if axon.poisson is not None:
+        c0, c1, _ = _det_coefficients(long_wave_hessian(axon, mu, 0.0), long_wave_hessian(axon, mu, 1.0))
+        return float(-c0 / c1)
     return 6.0 * axon.rho**2 + 2.0 * (1.0 - axon.rho**2) * mu * sum_metric(axon)
 
 
+def _det_coefficients(H0, H1):
+    """``(c0, c1, c2)`` of ``det(H0 + t (H1 - H0)) = c0 + c1 t + c2 t^2`` for 2x2 ``H0, H1``."""
+    D = H1 - H0
+    return (np.linalg.det(H0), H0[0, 0] * D[1, 1] + D[0, 0] * H0[1, 1] - 2.0 * H0[0, 1] * D[0, 1], np.linalg.det(D))
+
+
+def _long_wave_mu_roots(axon: Axon):
+    """The positive zeros in ``mu`` of the drained ``det long_wave_hessian`` at the axon's tension (sorted), whether the
+    Hessian is indefinite at ``mu = 0`` and the sign of the ``mu^2`` coefficient."""
+    H0, H1 = long_wave_hessian(axon, 0.0, axon.gamma), long_wave_hessian(axon, 1.0, axon.gamma)
+    c0, c1, c2 = _det_coefficients(H0, H1)
+    roots = np.roots([c2, c1, c0])
+    roots = np.sort(roots[np.isreal(roots) & (roots.real > 0)].real)
+    return roots, bool(c0 < 0 or H0[0, 0] < 0), np.sign(c2)
+
+
+def long_wave_active_mu(axon: Axon) -> float | None:
+    """Drained axoplasm (``axon.poisson``): ``mu`` above which the axisymmetric mode is unstable as ``k -> 0``, the
+    largest positive zero of ``det long_wave_hessian`` when its ``mu^2`` coefficient is negative (a contracted cortex:
+    the pore pressure ``mu A log(rho)`` outgrows the network's stiffness); ``None`` otherwise and for the undrained axon.
+    The undrained axon has no such limit: its long-wave mode is stable without a tension (``e''(1) > 0``)."""
+    if axon.poisson is None:
+        return None
+    roots, _, sign = _long_wave_mu_roots(axon)
+    return float(roots[-1]) if sign < 0 and roots.size else None
+
+
 def long_wave_mu(axon: Axon) -> float | None:
-    """``mu`` below which the axon is unstable at long waves (capillary): ``(Gamma - 6 rho^2) / (2 (1 - rho^2) sum B)``, ``None`` if none."""
+    """``mu`` below which the axon is unstable at long waves (capillary): ``(Gamma - 6 rho^2) / (2 (1 - rho^2) sum B)``, ``None`` if none.
+
+    Drained (``axon.poisson``): where the capillary band ends, the smallest positive zero of ``det long_wave_hessian``
+    (quadratic in ``mu``) if the axon is unstable at long waves as ``mu -> 0``."""
+    if axon.poisson is not None:
+        roots, unstable_at_0, _ = _long_wave_mu_roots(axon)
+        return float(roots[0]) if unstable_at_0 and roots.size else None
     mu = (axon.gamma - 6.0 * axon.rho**2) / (2.0 * (1.0 - axon.rho**2) * sum_metric(axon))
     return mu if mu > 0 else None
 
@@ -240,15 +303,16 @@ def unstable_at(axon: Axon, mode: Mode, mu, settings: RiccatiSettings = DEFAULT_
         return out
     rho = np.full(mode.ks.shape, axon.rho)
     return out ^ tension_crossings_odd(rho, active_metric(axon.lambda_theta, axon.lambda_z), axon.gamma, mode.ks, mu, mode.m,
-                                       settings, samples)
+                                       settings, samples, axon.poisson)
 
 
 def tension_crossings_odd(rho, metric, gamma: float, k, mu, m: int, settings: RiccatiSettings = DEFAULT_RICCATI,
-                          samples: int = 48) -> np.ndarray:
-    """Per point ``(rho, k, mu)`` (1-D arrays): whether ``D`` changes sign an odd number of times on ``[0, Gamma]``."""
+                          samples: int = 48, poisson: float | None = None) -> np.ndarray:
+    """Per point ``(rho, k, mu)`` (1-D arrays): whether ``D`` changes sign an odd number of times on ``[0, Gamma]``
+    (``poisson``: the drained axoplasm's Poisson ratio, ``None``: undrained)."""
     g = np.concatenate([[0.0], np.geomspace(1e-8 * gamma, gamma, samples)])
     shape = (g.size, np.size(k))
-    state = BaseState(np.broadcast_to(rho, shape), metric, np.broadcast_to(mu, shape), np.broadcast_to(g[:, None], shape))
+    state = BaseState(np.broadcast_to(rho, shape), metric, np.broadcast_to(mu, shape), np.broadcast_to(g[:, None], shape), poisson)
     with np.errstate(all="ignore"):
         d = determinant(interface_matrix(state, np.broadcast_to(k, shape), m, settings))
     ok = np.isfinite(d[:-1]) & np.isfinite(d[1:])

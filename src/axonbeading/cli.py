@@ -125,7 +125,7 @@ def _out(p, resume: bool = True, json_flag: bool = True, help: str = "run folder
 def _axon(a, mu=None) -> Axon:
     """The axon of the options ``--rho``, the active strain and ``--gamma`` (the strain rule in the options' words)."""
     return Axon.from_parameters({"rho": a.rho, "lambda_a": a.lambda_a, "lambda_theta": a.lambda_theta, "lambda_z": a.lambda_z,
-                                 "gamma": a.gamma}, mu=mu, names=STRAIN_FLAGS)
+                                 "gamma": a.gamma, "poisson": getattr(a, "poisson", None)}, mu=mu, names=STRAIN_FLAGS)
 
 
 # -- the commands: their options ---------------------------------------------------------------------
@@ -134,6 +134,7 @@ def _linear_options(p):
     option(p, "m")
     option(p, "mu_min")
     option(p, "solve_for")
+    option(p, "poisson")
     option(p, "mu", help="stiffness ratio mu_o/mu_i (the fixed one with --solve-for gamma)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
@@ -347,8 +348,8 @@ def _fmt(x, spec=".10g"):
 
 
 REGIME_WORDS = {"finite-wavelength": "finite wavelength: periodic beads (the active mechanism)",
-                "long-wave": "long-wave (capillary, Rayleigh-Plateau): k_cr = 0, infinite wavelength; a localised bulge, "
-                             "not periodic beads"}
+                "long-wave": "long-wave (capillary, Rayleigh-Plateau: a localised bulge; drained: the core's water "
+                             "redistributed along the axon): k_cr = 0, infinite wavelength, not periodic beads"}
 
 
 def _solved_axon(a) -> Axon:

@@ -165,6 +165,13 @@ class Axon:
         fields.update(changes)
         return Axon(fields.pop("rho"), **fields)
 
+    def require_undrained(self, what: str) -> "Axon":
+        """``ParameterError`` for a drained axoplasm (``poisson``) where ``what`` models only the undrained one."""
+        if self.poisson is not None:
+            raise ParameterError(f"{what} models the undrained (incompressible) axoplasm: poisson = {self.poisson:g} is for the "
+                                 "linear stability only (leave poisson out)")
+        return self
+
     def affine_in(self, name: str) -> bool:
         """Whether the incremental problem is affine in the parameter ``name``.
 

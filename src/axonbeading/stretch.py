@@ -37,6 +37,7 @@ __all__ = ["stretch_energy", "stretch_tension", "stretch_stiffness", "convexity_
 
 def _energy(axon: Axon, lam, gamma: float) -> Jet:
     """``e`` and its first two derivatives at the stretches ``lam``."""
+    axon.require_undrained("the homogeneous stretch (r = R / sqrt(lambda))")
     x = Jet(np.asarray(lam, dtype=float), 1.0, 0.0)
     s = x ** -0.5
     F = np.array([[s, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, x]], dtype=object)

@@ -183,6 +183,7 @@ class AxonForms:
 
     def __init__(self, W, axon: Axon, chi, outer_facets, quadrature_degree: int = 4, augmentation: float = 1.0,
                  axoplasm_modulus=None, field_parameters=None, variable_strain: bool = False):
+        axon.require_undrained("the finite elements")
         msh = W.mesh
         self.w = fem.Function(W)
         self.constants = {"mu": fem.Constant(msh, PETSc.ScalarType(1.0 if axon.mu is None else axon.mu)),

@@ -89,7 +89,7 @@ class Cell3D:
     3-D; ``spectrum(n)`` the ``n`` smallest eigenvalues."""
 
     def __init__(self, axon: Axon, mode: Mode, disc: Discretisation = Discretisation(h=0.3), prefix: str = "cell3d_"):
-        self.axon, self.mode, self.disc = axon, mode, disc
+        self.axon, self.mode, self.disc = axon.require_undrained("the 3-D cell"), mode, disc
         self.domain = Domain.cell(mode)
         L = self.L = self.domain.length
         comm = self.comm = MPI.COMM_SELF

@@ -175,3 +175,21 @@ def test_long_wave_limit():
     assert cp.regime == "long-wave" and cp.mu_cr == pytest.approx(27.84751879, rel=1e-8)
     cp = critical_point(paper.replace(poisson=0.49))
     assert (cp.k_cr, cp.mu_cr) == pytest.approx((0.57525614, 382.97303316), rel=1e-8)
+
+
+def test_general_path_and_command_line(capsys):
+    """With a vanishing tension the general path meets the pencil (finite k and long-wave); ``--poisson`` reaches the
+    linear commands; the finite-element side refuses a drained axon."""
+    import json
+
+    from axonbeading.cli import main
+    from axonbeading.stretch import stretch_energy
+
+    for nu, ref in ((0.46, (0.22962983, 153.55550496)), (0.3, (0.0, 27.847518788))):
+        cp = critical_point(Axon(0.9, 0.5, gamma=1e-9, poisson=nu))
+        assert cp.k_cr == pytest.approx(ref[0], rel=1e-7) and cp.mu_cr == pytest.approx(ref[1], rel=1e-7)
+    assert main(["critical", "--rho", "0.9", "--lambda-a", "0.5", "--poisson", "0.49", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["poisson"] == 0.49 and out["k_cr"] == pytest.approx(0.57525614, rel=1e-8)
+    with pytest.raises(ParameterError, match="undrained"):
+        stretch_energy(Axon(0.8, 0.5, mu=2.0, poisson=0.3), 1.0)

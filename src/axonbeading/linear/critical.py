@@ -334,8 +334,22 @@ def general_critical_point(axon: Axon, m: int = 0, solve_for: str = "mu", mu_min
 
     Solving for ``mu`` with a tension, Newton starts first from the tension-free critical point
     (``seed``, default: the pencil's; ``False``: scan only), and the scan runs only if that is not confirmed.
+    A drained axoplasm (``Axon.poisson``, m = 0) has the long-wave limit ``general.long_wave_active_mu``: where the
+    minimum found is not below it (or sits at ``k_floor``), the critical point is that limit at ``k_cr = 0``.
     """
     check_solve_for(axon, solve_for)
+    cp = _general_critical_point(axon, m, solve_for, mu_min, k_floor, k_limit, settings, seed)
+    act = long_wave_active_mu(axon) if solve_for == "mu" and m == 0 else None
+    if act is None or cp.status not in ("ok", "stable") or act <= lower_bound(axon, m, "mu", mu_min):
+        return cp
+    if cp.k_cr is None or cp.mu_cr >= act or cp.k_cr <= k_floor:
+        return CriticalPoint(axon, m, 0.0, act, "ok", mu_long_wave=cp.mu_long_wave)
+    return cp
+
+
+def _general_critical_point(axon: Axon, m: int, solve_for: str, mu_min: float, k_floor: float, k_limit: float, settings,
+                            seed) -> CriticalPoint:
+    """``general_critical_point`` before the drained long-wave limit."""
     mu_lw = long_wave_mu(axon) if solve_for == "mu" and m == 0 else None
     v_lw = long_wave_gamma(axon) if solve_for == "gamma" and m == 0 else None
 
@@ -374,8 +388,8 @@ def _seeded_critical(axon: Axon, m: int, mu_min: float, settings, seed):
     the first destabilising value (``_seeded_minima``); None if not confirmed."""
     if seed is None:
         k0, mu0, st0, _ = critical_points([axon.replace(gamma=0.0)], m, mu_min, settings=settings)
-        seed = (k0[0], mu0[0]) if st0[0] == "ok" else None
-    if seed is None:
+        seed = (k0[0], mu0[0]) if st0[0] == "ok" and k0[0] > 0 else None  # not from a long-wave (drained) point
+    if seed is None or not seed[0] > 0:
         return None
     k1, mu1 = _seeded_minima([axon], m, (np.array([seed[0]]), np.array([seed[1]])), mu_min, settings)
     return (float(k1[0]), float(mu1[0])) if np.isfinite(k1[0]) else None

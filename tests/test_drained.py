@@ -20,7 +20,7 @@ from axonbeading.model import Axon, Mode
 from axonbeading.parameters import PARAMETERS, ParameterError
 
 #: Parameters that appear nowhere in the paper.
-ODD = dict(rho=0.83, lambda_a=0.41, poisson=0.27)
+ODD = {"rho": 0.83, "lambda_a": 0.41, "poisson": 0.27}
 
 
 def test_parameter_described_once():
@@ -44,7 +44,7 @@ def test_network_linearisation():
     Fsym = sp.Matrix(3, 3, sp.symbols("F:9"))
     Wf = mu_i / 2 * ((Fsym.T * Fsym).trace() - 3 - 2 * sp.log(Fsym.det())) + lam / 2 * sp.log(Fsym.det()) ** 2 - p * (Fsym.det() - 1)
     P = sp.Matrix(3, 3, lambda i, a: sp.diff(Wf, Fsym[i, a]))
-    at = lambda e: e.subs(dict(zip(Fsym, F)))  # noqa: E731
+    at = lambda e: e.subs(dict(zip(Fsym, F)))
     assert sp.simplify(at(P).subs(t, 0) + p * sp.eye(3)) == sp.zeros(3, 3)  # only the pore pressure at F = I
     dP = sp.diff(at(P), t).subs(t, 0)
     expected = mu_i * (G + G.T) + lam * G.trace() * sp.eye(3) - p * (G.trace() * sp.eye(3) - G.T)
@@ -71,7 +71,7 @@ def test_core_solutions_solve_navier():
         I, dI = sp.besseli(m, x), (sp.besseli(m - 1, x) + sp.besseli(m + 1, x)) / 2
         families = [(dI, -m * I / x, -I), (m * I / x, -dI, 0), (R * I, 0, -R * dI - 4 * (1 - nu) * I / k)]
         cols = [0, 2] if m == 0 else [0, 1, 2]
-        Om, S0, S1, _ = axoplasm_solutions(Rn, 0.7, m, 0.27)
+        _, S0, S1, _ = axoplasm_solutions(Rn, 0.7, m, 0.27)
         code = (S0 + 1.3 * S1) * np.exp(0.7 * Rn)  # undo the exponential scaling of ive
         factors = np.array([np.cos(m * Tn) * np.cos(0.7 * Zn), np.sin(m * Tn) * np.cos(0.7 * Zn), np.cos(m * Tn) * np.sin(0.7 * Zn)])
         rows = [0, 2] if m == 0 else [0, 1, 2]
@@ -149,7 +149,7 @@ def test_long_wave_limit():
     nu <= 0.45 and finite for nu = 0.49 (rho = 0.9, lambda_a = 0.5)."""
     axon = Axon(ODD["rho"], ODD["lambda_a"], poisson=ODD["poisson"])
     mu, gamma, h = 11.0, 2.0, 1e-4
-    L = lambda a, l: _slice_lagrangian(axon, mu, gamma, a, l)  # noqa: E731
+    L = lambda a, l: _slice_lagrangian(axon, mu, gamma, a, l)
     fd = np.array([[(L(1 + h, 1) - 2 * L(1, 1) + L(1 - h, 1)) / h**2,
                     (L(1 + h, 1 + h) - L(1 + h, 1 - h) - L(1 - h, 1 + h) + L(1 - h, 1 - h)) / (4 * h * h)],
                    [0.0, (L(1, 1 + h) - 2 * L(1, 1) + L(1, 1 - h)) / h**2]])

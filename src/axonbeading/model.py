@@ -165,7 +165,7 @@ class Axon:
         fields.update(changes)
         return Axon(fields.pop("rho"), **fields)
 
-    def require_undrained(self, what: str) -> "Axon":
+    def require_undrained(self, what: str) -> Axon:
         """``ParameterError`` for a drained axoplasm (``poisson``) where ``what`` models only the undrained one."""
         if self.poisson is not None:
             raise ParameterError(f"{what} models the undrained (incompressible) axoplasm: poisson = {self.poisson:g} is for the "

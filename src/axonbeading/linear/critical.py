@@ -57,7 +57,8 @@ class CriticalPoint:
 
     Solved for ``Gamma`` (``gamma_cr`` set, ``mu_cr`` the axon's ``mu``) the minimum may sit at
     ``k -> 0``: ``k_cr = 0``, regime ``"long-wave"`` (the capillary instability), wavelength
-    infinite.  ``mu_long_wave``: with ``Gamma > 6 rho^2`` the axon is also unstable at long waves
+    infinite.  A drained axoplasm (``Axon.poisson``) has a long-wave critical point in ``mu`` too (``k_cr = 0``,
+    ``general.long_wave_active_mu``).  ``mu_long_wave``: with ``Gamma > 6 rho^2`` the axon is also unstable at long waves
     for ``mu`` below it (the stable window is ``(mu_long_wave, mu_cr)``).
     """
 

@@ -149,6 +149,7 @@ def _map_options(p):
     option(p, "rho", grids=True, required=True)
     _strain(p, grids=True)
     option(p, "mu", grids=True, help="stiffness ratio (with --solve-for gamma)")
+    option(p, "poisson", grids=True)
     option(p, "solve_for")
     option(p, "m")
     option(p, "mu_min")

@@ -593,7 +593,7 @@ class CriticalMap:
         return dict(zip(values.tolist(), counts.tolist()))
 
 
-MAP_AXES = ("rho", "lambda_a", "lambda_theta", "lambda_z", "gamma", "mu")
+MAP_AXES = ("rho", "lambda_a", "lambda_theta", "lambda_z", "gamma", "mu", "poisson")
 
 
 def map_axes(given: dict, solve_for: str = "mu") -> tuple:

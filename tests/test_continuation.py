@@ -405,6 +405,46 @@ def test_non_convergence_stops_with_every_point_kept(tmp_path):
     assert len(read_rows(tmp_path / "branch.csv")) == len(branch.points)
 
 
+class _Window(Pitchfork):
+    """From a point with 10 <= lam < 12 a Jacobian is refused (ConvergenceError) at a state between 1e-12 and 0.13 or beyond
+    0.19 (in the arclength norm) from it: Newton converges only from predictions in that window, the shape of issue 20's
+    long axon at mu_d = 1768, where short steps and long steps fail and middle ones converge.  The point is the state of
+    the last ``stability()`` (called at every converged point)."""
+
+    def __init__(self, eps=0.0):
+        super().__init__(eps)
+        self.lam, self.last = 1.0, None
+
+    def residual(self, lam):
+        self.lam = lam
+        return super().residual(lam)
+
+    def factorize(self, lam):
+        if self.last is not None and 10.0 <= self.last[1] < 12.0:
+            d = math.hypot(float(np.linalg.norm(self.x - self.last[0])), math.log(lam / self.last[1]))
+            if 1e-12 < d and not 0.13 < d < 0.19:
+                raise ConvergenceError(f"outside the window at {lam}")
+        super().factorize(lam)
+
+    def stability(self):
+        self.last = (self.x.copy(), self.lam)
+        return super().stability()
+
+
+def test_a_jump_crosses_where_short_steps_fail(tmp_path):
+    """The halvings of the step (0.2, 0.1, ...) miss the window and fail down to ``ds_min``; ``Settings.jump`` then tries the
+    tangent alone at 3/4 of the longest recent step, which converges, and the run goes on to the end on the branch."""
+    kw = dict(stop=14.0, method="arclength", ds=0.2, ds_max=0.2, ds_min=0.004)
+    with pytest.raises(ContinuationError, match=r"smallest step"):
+        continuation(_Window(eps=1e-3), settings(jump=False, **kw), tmp_path / "off")
+    branch = continuation(_Window(eps=1e-3), settings(**kw), tmp_path / "on")
+    lam, a, steps = branch.column("lam"), branch.column("amplitude"), branch.column("step")
+    assert lam[-1] == pytest.approx(14.0, rel=1e-12)
+    assert np.max(np.abs((1 - lam / LAM_C) * a + a ** 3 - 1e-3)) < 1e-10  # every point on the imperfect branch
+    i = int(np.argmax(lam >= 10.0)) + 1  # the point after the first one past lam = 10: the jump
+    assert steps[i] == pytest.approx(0.75 * 0.2, rel=1e-12)
+
+
 def test_other_errors_are_not_taken_for_non_convergence(tmp_path):
     class Broken(_Wall):
         failure = RuntimeError  # e.g. petsc4py.PETSc.Error: not a reason to shrink the step

@@ -111,6 +111,13 @@ class Settings:
     # issue 20's long axon, docs/architecture.md)
     curvature: str = "half-step"
     curvature_step: float = 0.05
+    # arclength: where a step has failed at ds_min, up to three more (with the Taylor predictor: from the tangent alone),
+    # with the full corrector, of
+    # 3/4, 1/2 and 1/4 of the longest of the last five accepted steps (between the halvings that failed), before the run
+    # stops (issue 20's long axon at mu_d = 1768: from one point steps of 1e-4 and 5e-4 fail, 0.005 to 0.022 converge from
+    # the tangent, 0.03 fails, and the Taylor polynomial is worse than the tangent); a run that would not have stopped is
+    # unchanged
+    jump: bool = True
 
     def __post_init__(self):
         problems = []
@@ -240,6 +247,8 @@ class _Engine:
         self.dir = 1.0 if self.s_stop > self.s_start else -1.0
         self.rows: list[dict] = []
         self._retry = False  # the last step from the current point failed
+        self._jumped = False  # a jump (Settings.jump) is under way from the current point
+        self._jumps: list = []  # the lengths of the jumps still to try from it
         self._jet = None  # the Taylor coefficients at the last point: ((row count, s), (tx, ts, kx, ks))
 
     # -- the run ---------------------------------------------------------------------------
@@ -356,8 +365,14 @@ class _Engine:
                 if located is None:
                     ok, refine = False, True  # the stability changes over a long step: refine before accepting
         if not ok:
-            if ds <= cfg.ds_min * 1.0001:
+            if self._jumped and not refine or ds <= cfg.ds_min * 1.0001:
                 p.set_state(cur.x)
+                if arclength and cfg.jump and not self._jumped:
+                    self._jumps = self._jump_lengths()
+                if self._jumps:
+                    self._jumped = self._retry = True
+                    cur.ds = self._jumps.pop(0)
+                    return
                 raise ContinuationError(f"no convergence at {self.par.name} = {self.par.from_s(s_new):.6g} with the smallest step "
                                         f"(ds = {cfg.ds_min:g}); {len(self.rows)} points kept in {self.store.dir}", self._branch(cur))
             factor = cfg.shrink
@@ -368,7 +383,7 @@ class _Engine:
             self._retry = not refine
             p.set_state(cur.x)
             return
-        self._retry = False
+        self._retry = self._jumped = False
         x0, s0, n0 = cur.x, cur.s, cur.n_unstable
         cur.x_prev2, cur.s_prev2 = cur.x_prev, cur.s_prev
         cur.x_prev, cur.s_prev, cur.x, cur.s = cur.x, cur.s, p.get_state(), s_new
@@ -522,6 +537,8 @@ class _Engine:
         if self.cfg.predictor == "taylor":
             tx, ts, kx, ks = self._jet_at(cur)
             x_pred, s_pred = cur.x + delta * tx + (0.5 * delta * delta) * kx, cur.s + delta * ts + 0.5 * delta * delta * ks
+            if self._jumped:  # a jump (Settings.jump): from the tangent alone
+                x_pred, s_pred = cur.x + delta * tx, cur.s + delta * ts
         else:
             a2 = self._dist(w, cur.x_prev, cur.s_prev, cur.x, cur.s)
             a1 = 0.0 if cur.x_prev2 is None else self._dist(w, cur.x_prev2, cur.s_prev2, cur.x_prev, cur.s_prev)
@@ -546,6 +563,12 @@ class _Engine:
         # the corrector gives up early only at the first attempt from this point: a retry (a shorter step) runs it in full
         abort = self.cfg.step_control == "contraction" and not self._retry
         return self.newton.bordered(cur.x, cur.s, tx, ts, delta, s_pred, abort=abort)
+
+    def _jump_lengths(self) -> list:
+        """The steps of the jumps (``Settings.jump``): 3/4, 1/2 and 1/4 of the longest of the last five accepted steps
+        (within ``ds_max``), those above ``4 ds_min``."""
+        longest = min(self.cfg.ds_max, max((float(r["step"]) for r in self.rows[-5:] if r.get("step")), default=0.0))
+        return [longest * f for f in (0.75, 0.5, 0.25) if longest * f > 4.0 * self.cfg.ds_min]
 
     def _jet_at(self, cur):
         """``(tx, ts, kx, ks)``: the unit tangent ``t`` of the branch at the last point (in the arclength norm, oriented

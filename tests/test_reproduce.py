@@ -20,7 +20,7 @@ TINY = replace(QUICK, name="tiny", h=0.2, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3
                tension_lambda_a=(0.3, 1.0, 3), tension_mus=(2.0, 300.0), strain_grid=(0.3, 1.0, 4), capillary_h=0.4,
                azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.2, 0.3), error_mus=(1000.0,), frames=6,
                criticality_h=0.3, criticality_gammas=(120.0, 140.0, 2), states_steps=0,  # states: test_deflation
-               bending_hs=(0.2, 0.3), bending_mus=(700.0,))
+               bending_hs=(0.2, 0.3), bending_mus=(700.0,), drained_poissons=(0.3, 0.49))
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +43,10 @@ def test_every_step_and_the_report(tiny):
     assert 0.45 < res["postbuckle_rho0.9"]["final"]["delta_r"] < 0.55
     assert 0.45 < res["pitchfork"]["beta"] < 0.55
     verdicts = {c.statement: c.holds for c in checks(res)}
-    assert len(verdicts) == 19 and all(v is True for v in verdicts.values()), verdicts
+    assert len(verdicts) == 20 and all(v is True for v in verdicts.values()), verdicts
+    drained = {r["poisson"]: r for r in res["drained"]["rows"]}  # issue 23: the long-wave and the finite-wavelength regimes
+    assert drained[0.3]["regime"] == "long-wave" and drained[0.3]["mu_cr"] == pytest.approx(27.84751879, rel=1e-8)
+    assert drained[0.49]["k_cr"] == pytest.approx(0.57525614, rel=1e-7) and res["drained"]["routes_worst"] < 1e-8
     bend = {r["h"]: r for r in res["bending"]["rows"]}  # issue 24: m = 1, 2 and the torsion of the state at mu = 700
     for h in (0.2, 0.3):
         assert bend[h]["negative_1"] == bend[h]["negative_2"] == 0 and bend[h]["theta_min_1"] == pytest.approx(math.pi / 2)
@@ -51,7 +54,7 @@ def test_every_step_and_the_report(tiny):
     assert bend[0.2]["min_2"] == pytest.approx(bend[0.3]["min_2"], rel=1e-2)
     assert bend[0.2]["negative_torsion"] == 0 and bend[0.3]["negative_torsion"] > 0  # the coarse mesh's axis (a resolution limit)
     md = (out / "report.md").read_text()
-    assert "## Do beaded axons bend, ovalise or twist?" in md
+    assert "## Do beaded axons bend, ovalise or twist?" in md and "## A drained axoplasm" in md
     assert "det(rho Sigma - Z Omega)" in md and "| 0.8 | 0.5 | 0.6915435833 |" in md
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64") >= 8 and "<table>" in html
@@ -91,7 +94,7 @@ def test_a_second_call_continues(tiny):
     lines = []
     again = reproduce(out, TINY, log=lines.append)
     assert any(line.startswith("map: ") and "kept" not in line for line in lines)
-    assert sum("kept" in line for line in lines) == 10
+    assert sum("kept" in line for line in lines) == 11
     assert again["postbuckle_rho0.8"] == json.loads(json.dumps(res["postbuckle_rho0.8"]))
 
 
@@ -111,12 +114,15 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     bad["map"]["k_cr_line_deviation"] = None  # too few points for the line fit
     del bad["pitchfork"]  # a plan without the pitchfork step
     bad["bending"]["rows"][0]["negative_1"] = 3  # a bending instability on the finest mesh
+    bad["drained"]["routes_worst"] = 1e-3  # the two routes of the drained thresholds apart
     cs = checks(bad)
 
     def find(prefix):
         return next(c for c in cs if c.statement.startswith(prefix))
 
-    assert len(cs) == 18
+    assert len(cs) == 19
+    drained = find("a drained axoplasm")
+    assert drained.holds is False and "Bessel at k = 0.6587: 1.0e-03" in drained.computed
     k = find("k_cr of the figures' parameters")
     assert k.holds is False and k.verdict == "does not hold" and "0.9000]" in k.computed
     assert find("k_cr depends (about) linearly on rho").verdict == "not checked"
@@ -125,5 +131,5 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     assert sum(c.holds is True for c in cs) == 15
     write_report(tmp_path, TINY, bad, {name: 60.0 for name in bad}, {"axonbeading": "test"})
     md = (tmp_path / "report.md").read_text()
-    assert "15 of 18 statements hold, the others are discussed below." in md
+    assert "15 of 19 statements hold, the others are discussed below." in md
     assert "| **does not hold** |" in md and "| **not checked** |" in md

@@ -138,7 +138,41 @@ def checks(results: dict) -> list[Check]:
         out.append(_states_check(results["states"]))
     if results.get("bending"):
         out.append(_bending_check(results["bending"]))
+    if results.get("drained"):
+        out.append(_drained_check(results["drained"]))
     return out
+
+
+def _drained_check(d: dict) -> Check:
+    """The statement of the drained step: every drained ratio lowers the threshold, nu -> 1/2 gives the paper's critical
+    point (1e-8), the collocation and the Bessel routes agree (1e-8)."""
+    und, lim = d["undrained"], d["limit"]
+    limit_error = max(abs(lim["k_cr"] / und["k_cr"] - 1), abs(lim["mu_cr"] / und["mu_cr"] - 1))
+    long_wave = [r["poisson"] for r in d["rows"] if r["regime"] == "long-wave"]
+    return Check("a drained axoplasm (the poroelastic one's long-time limit) beads at a lower stiffness ratio (beyond the "
+                 "paper)", "(beyond the paper)",
+                 f"rho = {d['rho']:g}, lambda_a = {d['lambda_a']:g}: mu_cr / undrained mu_cr = "
+                 + ", ".join(f"{r['ratio']:.4g} (nu = {r['poisson']:g})" for r in d["rows"])
+                 + (f"; long-wave (k_cr = 0) for nu = {', '.join(f'{n:g}' for n in long_wave)}" if long_wave else "")
+                 + f"; nu -> 1/2 gives the undrained critical point to {limit_error:.1e}; collocation against Bessel at "
+                 f"k = {d['k_check']:.4g}: {d['routes_worst']:.1e} (the section on the drained axoplasm)",
+                 all(r["ratio"] < 1 for r in d["rows"]) and limit_error < 1e-8 and d["routes_worst"] < 1e-8)
+
+
+def _drained_section(d: dict) -> list:
+    """The drained axoplasm (beyond the paper): its critical points against the Poisson ratio."""
+    return ["## A drained axoplasm: the long-time thresholds (beyond the paper)", "",
+            f"rho = {d['rho']:g}, lambda_a = {d['lambda_a']:g}. A poroelastic axoplasm whose water has redistributed "
+            "(no flux through the outer surface) is, incrementally, a compressible network of drained Poisson ratio nu "
+            "about the paper's base state, with a uniform pore pressure (`docs/derivations.md`, \"The drained axoplasm\"). "
+            f"The undrained (the paper's) critical point: k_cr = {d['undrained']['k_cr']:.8f}, mu_cr = "
+            f"{d['undrained']['mu_cr']:.8g}; nu = 1/2 - 1e-12: k_cr = {d['limit']['k_cr']:.8f}, mu_cr = {d['limit']['mu_cr']:.8g}. "
+            "k_cr = 0 is the long-wave limit: the first unstable mode has an infinite wavelength, the core's water "
+            "moving along the axon, not periodic beads.", "",
+            markdown_table([(f"{r['poisson']:g}", f"{r['k_cr']:.8f}", f"{r['mu_cr']:.8g}", r["regime"], f"{r['ratio']:.4f}",
+                             f"{r['mu_at_k_check']:.8g}") for r in d["rows"]],
+                           ["nu", "k_cr", "mu_cr", "regime", "mu_cr / undrained", f"mu at k = {d['k_check']:.4f}"]), "",
+            "Table: `tables/drained.csv`.", ""]
 
 
 def _bending_check(b: dict) -> Check:
@@ -324,6 +358,8 @@ def _markdown(plan, results, timings, versions) -> str:
         md += _states_section(results["states"])
     if results.get("bending"):
         md += _bending_section(results["bending"])
+    if results.get("drained"):
+        md += _drained_section(results["drained"])
     pr = lin["printed_a12"]
     md += ["## Errors in the printed formulas, and what was used instead", "",
            "* **Eq. (A12)** (with A11): the printed bifurcation condition det(Sigma - Z Omega) = 0 drops a factor rho. With the "

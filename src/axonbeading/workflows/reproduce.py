@@ -64,6 +64,7 @@ class Plan:
     bending_hs: tuple = (0.1, 0.0707)  # the bending and ovalling of beaded states (issue 24): the meshes (runs of error_hs) ...
     bending_mus: tuple = (2000.0,)  # ... the states of those runs ...
     bending_thetas: tuple = (0.0, math.pi / 2, math.pi)  # ... and the Bloch phases of m = 1 (m = 2 and the torsion: theta = 0)
+    drained_poissons: tuple = (0.0, 0.2, 0.3, 0.4, 0.45, 0.46, 0.49)  # the drained axoplasm's Poisson ratios (issue 23; rho 0.9)
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
@@ -411,8 +412,34 @@ def step_tension(plan: Plan, out: Path, progress) -> dict:
             "capillary": summary, "capillary_run_dir": str(run_dir.relative_to(out)), "files": files}
 
 
+def step_drained(plan: Plan, out: Path, progress) -> dict:
+    """A drained axoplasm (issue 23, beyond the paper): the long-time thresholds of the paper's axon (rho 0.9, lambda_a =
+    ``paper.LAMBDA_FEM``) against the drained Poisson ratio (``Axon.poisson``), the limit nu -> 1/2 against the undrained
+    (the paper's) critical point, and the collocation route against the Bessel route at one k and every drained ratio."""
+    from ..linear import collocation, neutral_mus
+
+    axon = Axon(0.9, paper.LAMBDA_FEM)
+    undrained = critical_point(axon)
+    limit = critical_point(axon.replace(poisson=0.5 - 1e-12))
+    rows, k_check, worst = [], undrained.k_cr, 0.0
+    for nu in plan.drained_poissons:
+        drained = axon.replace(poisson=nu)
+        cp = critical_point(drained)
+        bessel = neutral_mus(drained, Mode(np.array([k_check])))[0]
+        bessel = bessel[np.isfinite(bessel)]
+        colloc = collocation.neutral_values(drained, Mode(k_check), v_max=1e6, v_min=-1e6)
+        worst = max(worst, float(np.max(np.abs(colloc / bessel - 1))) if bessel.size == colloc.size else math.inf)
+        rows.append({"poisson": nu, "k_cr": cp.k_cr, "mu_cr": cp.mu_cr, "regime": cp.regime,
+                     "ratio": cp.mu_cr / undrained.mu_cr, "mu_at_k_check": float(marginal_mu(drained, Mode(np.array([k_check])))[0])})
+    write_csv(out / "tables" / "drained.csv", rows, list(rows[0]))
+    progress()
+    return {"rho": axon.rho, "lambda_a": axon.lambda_a, "undrained": {"k_cr": undrained.k_cr, "mu_cr": undrained.mu_cr},
+            "limit": {"k_cr": limit.k_cr, "mu_cr": limit.mu_cr}, "rows": rows, "k_check": k_check, "routes_worst": worst}
+
+
 def _steps(plan):
-    steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5)]
+    steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5),
+             ("drained", step_drained, 1)]
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("discretisation", step_discretisation, len(plan.error_hs) * len(plan.error_augmentations)),
               ("pitchfork", step_pitchfork, 1), ("criticality", step_criticality, 3)]

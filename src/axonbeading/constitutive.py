@@ -18,7 +18,7 @@ and stiffness from it, not from a hand derivation.
 
 from __future__ import annotations
 
-__all__ = ["active_metric", "strain_energy", "tangent_moduli", "Jet", "AXOPLASM_METRIC", "AXOPLASM_MODULUS"]
+__all__ = ["active_metric", "strain_energy", "network_energy", "lame_lambda", "tangent_moduli", "Jet", "AXOPLASM_METRIC", "AXOPLASM_MODULUS"]
 
 #: The passive axoplasm: no active strain, and its shear modulus ``mu_i`` is the unit of moduli.
 AXOPLASM_METRIC = (1.0, 1.0, 1.0)
@@ -33,6 +33,19 @@ def active_metric(lambda_theta, lambda_z) -> tuple:
 def strain_energy(F, B, mu):
     """``W = mu/2 (sum_a B_a sum_i F_ia^2 - 3)`` (eq. 2): ``F`` indexable as ``F[i, a]`` in (R, Theta, Z)."""
     return 0.5 * mu * (sum(B[a] * sum(F[i, a] ** 2 for i in range(3)) for a in range(3)) - 3)
+
+
+def lame_lambda(poisson, mu_i=AXOPLASM_MODULUS):
+    """``Lambda = 2 mu_i nu/(1 - 2 nu)``: the drained network's first Lame constant for its Poisson ratio ``nu``."""
+    return 2.0 * mu_i * poisson / (1.0 - 2.0 * poisson)
+
+
+def network_energy(F, J, Lambda, log, mu_i=AXOPLASM_MODULUS):
+    """``W_net = mu_i/2 (I1 - 3 - 2 ln J) + Lambda/2 (ln J)^2``: the compressible network of the poroelastic axoplasm
+    (docs/derivations.md, "The drained axoplasm"), stress-free at ``F = I``, Lame constants ``(Lambda, mu_i)`` there.
+    ``log``: ``np.log``, ``sympy.log`` or ``ufl.ln``."""
+    lnJ = log(J)
+    return strain_energy(F, AXOPLASM_METRIC, mu_i) - mu_i * lnJ + 0.5 * Lambda * lnJ**2
 
 
 def tangent_moduli(B, mu) -> tuple:

@@ -1,0 +1,107 @@
+"""Implicit time stepping with adaptive steps: a problem whose backward-Euler step is a nonlinear solve.
+
+Knows no physics.  A problem gives
+
+* ``get_state()``, ``set_state(x)``: the state (numpy array),
+* ``residual(dt)``, ``norm(r)``, ``factorize(dt)``, ``solve(r)``, optionally ``residual_scale(dt)``: the nonlinear
+  system ``F(x; x_n, dt) = 0`` of one step from the last accepted state ``x_n`` (the ``Correctors.natural`` protocol,
+  the step ``dt`` in the place of the parameter),
+* ``accept(dt)``: ``x_n := x`` and the time advanced by ``dt``,
+* ``observables()``: scalar functionals recorded at every accepted step.
+
+``march`` steps from the problem's time to ``t_end``: Newton (``Correctors.natural``) from the last state, the step
+grown by ``grow`` after a solve of at most ``easy_iterations`` iterations, halved (``shrink``) and retried on a
+``ConvergenceError``, landing exactly on ``t_end`` and on every time of ``land_on``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .newton import Correctors, NewtonSettings
+from .protocol import ConvergenceError, Parameter
+
+__all__ = ["TimeSettings", "Trajectory", "march"]
+
+
+@dataclass(frozen=True)
+class TimeSettings:
+    """``t_end``; the first step ``dt``, its bounds ``dt_min``, ``dt_max``; ``grow`` after an easy step (at most
+    ``easy_iterations`` Newton iterations), ``shrink`` on a failure; ``land_on``: times the march steps onto;
+    ``max_steps``: accepted steps at most."""
+
+    t_end: float
+    dt: float
+    dt_min: float = 1e-12
+    dt_max: float = np.inf
+    grow: float = 1.5
+    shrink: float = 0.5
+    easy_iterations: int = 4
+    land_on: tuple = ()
+    max_steps: int = 100000
+    newton: NewtonSettings = field(default_factory=NewtonSettings)
+
+    def __post_init__(self):
+        if not (self.t_end > 0 and 0 < self.dt_min <= self.dt <= self.dt_max and self.grow >= 1 and 0 < self.shrink < 1
+                and self.easy_iterations >= 1 and self.max_steps >= 1):
+            raise ValueError(f"invalid time settings: {self}")
+
+
+@dataclass
+class Trajectory:
+    """The accepted steps: ``times``, the observables (a dict of lists), the Newton ``iterations`` and the ``rejected``
+    step count."""
+
+    times: list = field(default_factory=list)
+    observables: dict = field(default_factory=dict)
+    iterations: list = field(default_factory=list)
+    rejected: int = 0
+
+    def record(self, t: float, values: dict, iterations: int) -> None:
+        self.times.append(float(t))
+        self.iterations.append(int(iterations))
+        for name, value in values.items():
+            self.observables.setdefault(name, []).append(value)
+
+    def __getitem__(self, name) -> np.ndarray:
+        return np.asarray(self.observables[name])
+
+
+def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Trajectory:
+    """Backward-Euler steps of ``problem`` from ``t0`` to ``settings.t_end`` (see the module); ``callback(t, problem)``
+    after every accepted step.  Returns the ``Trajectory`` (the state at ``t0`` first)."""
+    newton = Correctors(problem, Parameter("dt", "linear"), settings.newton)
+    out = Trajectory()
+    out.record(t0, problem.observables(), 0)
+    stops = sorted({float(s) for s in settings.land_on if t0 < s < settings.t_end} | {float(settings.t_end)})
+    t, dt = float(t0), float(settings.dt)
+    while stops and len(out.times) <= settings.max_steps:
+        target = stops[0]
+        step = min(dt, target - t)
+        if target - t - step < 1e-9 * max(1.0, target):
+            step = target - t
+        elif target - t < 2 * step:  # two nearly equal steps rather than a long one and a sliver
+            step = 0.5 * (target - t)
+        x_n = problem.get_state()
+        try:
+            iterations = newton.natural(step)
+        except ConvergenceError:
+            problem.set_state(x_n)
+            out.rejected += 1
+            dt = settings.shrink * step
+            if dt < settings.dt_min:
+                raise ConvergenceError(f"time step below dt_min = {settings.dt_min:g} at t = {t:g}")
+            continue
+        problem.accept(step)
+        t += step
+        if abs(t - target) <= 1e-12 * max(1.0, target):
+            t = target
+            stops.pop(0)
+        out.record(t, problem.observables(), iterations)
+        if callback is not None:
+            callback(t, problem)
+        if iterations <= settings.easy_iterations:  # the nominal step grows (a step cut to land on a time does not shrink it)
+            dt = min(settings.dt_max, settings.grow * dt)
+    return out

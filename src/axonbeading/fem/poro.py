@@ -1,0 +1,290 @@
+"""The poroelastic axoplasm in time (issue 23): between the undrained (instantaneous) and the drained (long-time) axon.
+
+docs/derivations.md, "The poroelastic axoplasm in time".  In the reference configuration ``(Z, R)``, per radian:
+
+* equilibrium ``Div P = 0``, ``P = dW/dF - p J F^-T`` in both layers: ``W`` the network's ``W_net`` (``Lambda``,
+  ``mu_i = 1``; ``constitutive.network_energy``) in the axoplasm, the active neo-Hookean cortex as in ``forms``;
+  ``p`` the pore pressure in the axoplasm, the incompressibility multiplier in the cortex;
+* the water's balance ``dJ/dt + Div Q = 0``, Darcy ``Q = -kappa J C^-1 Grad p`` in the axoplasm; the cortex holds no
+  water (``kappa = 0``) and stays incompressible (``J = 1``);
+
+Backward Euler from the last state ``w_n``: with the tests ``(v, q)`` of ``(u, p)`` the residual is
+
+    d/dw [ int (W(F) - p (J - 1)) R dx + Gamma area + P0 int_{R=1} u_R R dS ] . (v, q)
+      + int_axoplasm [ (J_n - 1) q - dt kappa J C^-1 Grad p . Grad q ] R dx,
+
+i.e. the Lagrangian of ``forms`` (without its augmentation) plus, in the pressure rows of the axoplasm, the old
+volume and the Darcy flux: ``-(J - J_n) - dt Div-weak(Q)``, the balance times ``-dt``.  ``dt -> 0`` is the undrained
+axon (``J = J_n``), ``dt -> infinity`` the drained one (``Grad p = 0``).  The pressure is ``p = p_base(R) + p_h``:
+``p_base`` the exact base state (``BaseState.pore_pressure`` in the axoplasm, ``cortex_pressure`` in the cortex), so
+that the straight axon is an exact discrete solution at all times.  ``pressure="jump"`` (default): ``p_h`` is two P1
+fields, one on the closed axoplasm and one on the closed cortex, free to differ at ``R = rho`` (the pore pressure and
+the cortex's multiplier are different physical fields: the interface carries the jump of their perturbations, and no
+water crosses it); ``"continuous"``: one P1 field over the whole domain (Taylor-Hood everywhere; the jump at the
+interface is then approximated by a layer one cell wide).  Displacements are P2 (Taylor-Hood in each layer).
+
+The Jacobian (``ufl.derivative``) is not symmetric (the flux depends on ``u``): MUMPS LU.  The stepping is generic
+(``continuation.timestep.march``): the problem gives the step's residual and solves in ``dt``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import basix.ufl
+import dolfinx.fem.petsc
+import dolfinx.mesh
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from ..basestate import BaseState
+from ..constitutive import active_metric, lame_lambda, network_energy
+from ..model import Axon
+from . import constraints
+from .forms import Density, Discretisation, kinematics, surface_area
+from .geometry import Domain, Imperfection, build_mesh
+from .observables import SurfaceCurves, delta_r
+from .solver import LDLSolver
+
+__all__ = ["PoroProblem", "LU_OPTIONS", "PRESSURES"]
+
+#: MUMPS LU: the step's Jacobian is not symmetric.
+LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps", "mat_mumps_icntl_14": 200,
+              "mat_mumps_icntl_7": 2}
+
+#: The pressure discretisations (see the module).
+PRESSURES = ("jump", "continuous")
+
+
+class PoroProblem:
+    """A poroelastic axoplasm (``poisson = nu``, permeability ``kappa``) in an active cortex, marched in time.
+
+    Build it with ``PoroProblem.cell`` (the axon's periodic cell) or ``PoroProblem.cylinder`` (a homogeneous
+    poroelastic cylinder, the consolidation check).  The time-step protocol of ``continuation.timestep``:
+    ``residual(dt)``, ``factorize(dt)``, ``solve``, ``accept(dt)``, ``get_state``/``set_state``, ``observables``.
+    """
+
+    def __init__(self, msh, rho: float, metric, mu: float, gamma: float, poisson: float, *, kappa: float = 1.0,
+                 period: float | None = None, drained: bool = False, axial_fixed: bool = False, traction: float = 0.0,
+                 pressure: str = "jump", quadrature_degree: int = 4, imperfection: Imperfection | None = None,
+                 prefix: str = "poro_"):
+        if pressure not in PRESSURES:
+            raise ValueError(f"pressure must be one of {', '.join(PRESSURES)}, got {pressure!r}")
+        if not (kappa >= 0 and 0 <= poisson < 0.5):
+            raise ValueError(f"need kappa >= 0 and 0 <= poisson < 1/2, got kappa = {kappa}, poisson = {poisson}")
+        self.mesh, self.comm, self.rho = msh, msh.comm, float(rho)
+        self.pressure_kind, self.time = pressure, 0.0
+        msh.topology.create_connectivity(msh.topology.dim - 1, msh.topology.dim)
+        P2 = basix.ufl.element("Lagrange", msh.basix_cell(), 2, shape=(2,))
+        P1 = basix.ufl.element("Lagrange", msh.basix_cell(), 1)
+        self.W = W = fem.functionspace(msh, basix.ufl.mixed_element([P2, P1, P1]))
+        self.chi = fem.Function(fem.functionspace(msh, ("DG", 0)))  # the cortex indicator, on the unperturbed mesh
+        self.chi.interpolate(lambda x: (x[1] > rho).astype(float))
+        self.disp = constraints.Displacement(W)
+        self.pressures = [constraints.collapse(W.sub(i)) for i in (1, 2)]  # (V, dofs) of p_axoplasm, p_cortex
+        self.red = self._reduction(period, drained, axial_fixed)
+        self.curves = SurfaceCurves(self.disp, {"outer": 1.0, "interface": min(rho, 1.0)}, self.comm)
+        self._axis_pressure = self._locate_pressure(lambda x: np.isclose(x[1], 0.0) & np.isclose(x[0], 0.0))
+        if imperfection is not None:
+            imperfection.apply(msh)
+            self.curves.record()
+        outer = dolfinx.mesh.locate_entities_boundary(msh, msh.topology.dim - 1, lambda x: np.isclose(x[1], 1.0, atol=1e-6)
+                                                      if imperfection is None else np.isclose(x[1], imperfection.factor(x[0])))
+        self._forms(metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer)
+        self.solver = LDLSolver(self.comm, prefix, LU_OPTIONS)
+        self.J = dolfinx.fem.petsc.create_matrix(self.J_form)
+        self._F = dolfinx.fem.petsc.create_vector(W)
+        self._dx = dolfinx.fem.petsc.create_vector(W)
+        # the residual's scale (Newton's absolute tolerance): the stresses, mu in the cortex, the load in the cylinder
+        self.scale = abs(traction) if traction else max(1.0, mu)
+
+    # -- construction ---------------------------------------------------------------------------
+    @classmethod
+    def cell(cls, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), kappa: float = 1.0,
+             pressure: str = "jump", comm=None, prefix: str = "poro_") -> "PoroProblem":
+        """The periodic cell ``domain`` of ``axon`` (``axon.poisson`` the network's, ``axon.mu`` set) with the cosine
+        imperfection of ``disc``; no water crosses ``R = 1`` (the cortex holds none)."""
+        if axon.poisson is None or axon.mu is None:
+            raise ValueError("the poroelastic axon needs the network's Poisson ratio (poisson) and mu")
+        if not domain.periodic:
+            raise ValueError("PoroProblem.cell takes a periodic cell (Domain.cell)")
+        msh = build_mesh(MPI.COMM_WORLD if comm is None else comm, axon.rho, domain, disc.h, disc.cortex_cells)
+        self = cls(msh, axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), axon.mu, axon.gamma, axon.poisson,
+                   kappa=kappa, period=domain.length, pressure=pressure, quadrature_degree=disc.quadrature_degree,
+                   imperfection=Imperfection(disc.imperfection, domain.k) if disc.imperfection else None, prefix=prefix)
+        self.axon, self.domain = axon, domain
+        return self
+
+    @classmethod
+    def cylinder(cls, poisson: float, h: float, length: float | None = None, traction: float = 1e-4, kappa: float = 1.0,
+                 comm=None, prefix: str = "cyl_") -> "PoroProblem":
+        """A homogeneous poroelastic cylinder ``R <= 1`` (no cortex), axially constrained (``u_Z = 0``), drained at
+        ``R = 1`` (``p = 0``), under the dead radial pressure ``traction`` from ``t = 0+`` (Terzaghi's step load, in a
+        cylinder: ``linear.consolidation``).  A strip of ``length`` along Z (default: one column of cells; the
+        solution does not depend on Z)."""
+        length = h / math.sqrt(2.0) if length is None else length
+        n = max(1, math.ceil(1.0 / (h / math.sqrt(2.0))))
+        nz = max(1, math.ceil(length / (h / math.sqrt(2.0))))
+        comm = MPI.COMM_WORLD if comm is None else comm
+        msh = dolfinx.mesh.create_rectangle(comm, [np.array([0.0, 0.0]), np.array([length, 1.0])], [nz, n],
+                                            dolfinx.mesh.CellType.triangle, diagonal=dolfinx.mesh.DiagonalType.right)
+        return cls(msh, 1.0, (1.0, 1.0, 1.0), 1.0, 0.0, poisson, kappa=kappa, drained=True, axial_fixed=True,
+                   traction=traction, prefix=prefix)
+
+    def _locate_pressure(self, marker, which: int = 0) -> np.ndarray:
+        sub = self.W.sub(1 + which)
+        return fem.locate_dofs_geometrical((sub, self.pressures[which][0]), marker)[0]
+
+    def _reduction(self, period, drained, axial_fixed):
+        d, rho, tol = self.disp, self.rho, 1e-9
+        fixed = [constraints.axis(d)]
+        if axial_fixed:
+            fixed.append(d.locate(0, lambda x: np.full(x.shape[1], True))[0])
+        elif period is not None:
+            fixed.append(constraints.section(d, 0.0))
+        # each pressure field lives on its layer's closed domain: its dofs elsewhere are fixed (they enter no cell)
+        if self.pressure_kind == "jump":
+            fixed.append(self._locate_pressure(lambda x: x[1] > rho + tol, 0))
+            fixed.append(self._locate_pressure(lambda x: (x[1] < rho - tol) | (rho >= 1.0), 1))
+        else:  # one continuous field: the axoplasm's, over the whole domain
+            fixed.append(self._locate_pressure(lambda x: np.full(x.shape[1], True), 1))
+        if drained:  # p = p_base (the drained outer surface)
+            fixed.append(self._locate_pressure(lambda x: np.isclose(x[1], 1.0), 0))
+        components = []
+        if period is not None:
+            L = period
+            components = constraints.periodic_faces(d, L)
+            for i, (V, _) in enumerate(self.pressures):
+                wd, vd = fem.locate_dofs_geometrical((self.W.sub(1 + i), V),
+                                                     lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], L))
+                components.append((wd, V.tabulate_dof_coordinates()[vd]))
+        self.period = period
+        return constraints.Reduction(self.W, components, np.concatenate(fixed), 1.0 if period is None else period)
+
+    def _forms(self, metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer):
+        msh, W, chi = self.mesh, self.W, self.chi
+        const = lambda value: fem.Constant(msh, PETSc.ScalarType(value))  # noqa: E731
+        self.constants = {"mu": const(mu), "gamma": const(gamma), "dt": const(1.0), "kappa": const(kappa),
+                          "traction": const(traction)}
+        mu_c, gamma_c, dt, kappa_c, traction_c = (self.constants[n] for n in ("mu", "gamma", "dt", "kappa", "traction"))
+        self.Lambda = lame_lambda(poisson)
+        self.w, self.w_n = fem.Function(W), fem.Function(W)
+        u, p_a, p_c = ufl.split(self.w)
+        R = ufl.SpatialCoordinate(msh)[1]
+        F, J = kinematics(u, R)
+        _, J_n = kinematics(ufl.split(self.w_n)[0], R)
+        base = BaseState(self.rho, tuple(metric), mu_c, gamma_c)
+        self.base_pressure = (1 - chi) * base.pore_pressure() + chi * base.cortex_pressure(R, log=ufl.ln)
+        split = chi if self.pressure_kind == "jump" else 0.0
+        p = self.base_pressure + (1 - split) * p_a + split * p_c
+        density = Density(self.rho, metric, chi, R, mu_c, gamma_c, augmentation=0.0)
+        # the blended cortex energy, and in the axoplasm the network's terms beyond (1/2)(I1 - 3)
+        W_el = density.elastic(F) + (1 - chi) * (network_energy(F, J, self.Lambda, ufl.ln) - density.elastic(F))
+        meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
+        dx = ufl.Measure("dx", domain=msh, metadata=meta)
+        facets = np.unique(np.asarray(outer, dtype=np.int32))
+        tags = dolfinx.mesh.meshtags(msh, msh.topology.dim - 1, facets, np.ones(facets.size, dtype=np.int32))
+        ds = ufl.Measure("ds", domain=msh, subdomain_data=tags, metadata=meta)(1)
+        Pi = (W_el - p * (J - 1)) * R * dx + gamma_c * surface_area(u, msh, ds) + traction_c * u[1] * R * ds
+        v, dw = ufl.TestFunction(W), ufl.TrialFunction(W)
+        q = ufl.split(v)[1]
+        Finv = ufl.inv(F)
+        mobility = kappa_c * J * Finv * Finv.T  # kappa J C^-1
+        def grad3(f):  # noqa: E306  the reference gradient in the basis (R, Theta, Z)
+            g = ufl.grad(f)
+            return ufl.as_vector([g[1], 0, g[0]])
+        flow = (1 - chi) * ((J_n - 1) * q - dt * ufl.inner(mobility * grad3(p_a), grad3(q))) * R * dx
+        residual = ufl.derivative(Pi, self.w, v) + flow
+        self.F_form = fem.form(residual)
+        self.J_form = fem.form(ufl.derivative(residual, self.w, dw))
+        axoplasm = (1 - chi) * R
+        self._volume = {name: fem.form(form * dx) for name, form in {
+            "axoplasm": axoplasm, "cortex": chi * R, "water": (J - 1) * axoplasm,
+            "axoplasm_dJ2": (J - 1) ** 2 * axoplasm, "cortex_dJ2": (J - 1) ** 2 * chi * R}.items()}
+        self._sizes = {name: self._integral(name) for name in ("axoplasm", "cortex")}
+
+    # -- the time-step protocol -------------------------------------------------------------------
+    def get_state(self) -> np.ndarray:
+        return self.w.x.array.copy()
+
+    def set_state(self, x: np.ndarray) -> None:
+        self.w.x.array[:] = x
+        self.w.x.scatter_forward()
+
+    def residual_scale(self, dt: float) -> float:
+        return self.scale
+
+    def _assemble_reduced(self, form):
+        with self._F.localForm() as f:
+            f.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(self._F, form)
+        self._F.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return self.red.reduce_vector(self._F)
+
+    def residual(self, dt: float):
+        self.constants["dt"].value = dt
+        return self._assemble_reduced(self.F_form)
+
+    def norm(self, r) -> float:
+        return r.norm()
+
+    def jacobian(self, dt: float):
+        self.constants["dt"].value = dt
+        self.J.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(self.J, self.J_form)
+        self.J.assemble()
+        return self.red.reduce_matrix(self.J, "J")
+
+    def factorize(self, dt: float) -> None:
+        self.solver.factorize(self.jacobian(dt))
+
+    def solve(self, r) -> np.ndarray:
+        x_r = self.red.vector()
+        self.solver.solve(r, x_r)
+        self.red.expand(x_r, self._dx)
+        with self._dx.localForm() as loc:
+            return loc.array.copy()
+
+    def accept(self, dt: float) -> None:
+        """The current state becomes the last one (``w_n``); the time advances by ``dt``."""
+        self.w_n.x.array[:] = self.w.x.array
+        self.w_n.x.scatter_forward()
+        self.time += dt
+
+    def set_load(self, traction: float) -> None:
+        self.constants["traction"].value = traction
+
+    # -- measurements ----------------------------------------------------------------------------------
+    def _integral(self, name) -> float:
+        return self.comm.allreduce(fem.assemble_scalar(self._volume[name]), op=MPI.SUM)
+
+    def curve(self, name: str = "outer") -> np.ndarray:
+        return self.curves.curve(self.w.x.array, name)
+
+    def observables(self) -> dict:
+        """``delta_r`` (the beading amplitude), ``water`` (``int (J - 1)`` over the axoplasm: 0 while no water leaves),
+        ``dJ_axoplasm``, ``dJ_cortex`` (RMS of ``J - 1`` in each layer), ``p_axis`` (the pore pressure's perturbation
+        on the axis at ``Z = 0``)."""
+        out = {"delta_r": delta_r(self.curve("outer")), "water": self._integral("water")}
+        for layer in ("axoplasm", "cortex"):
+            size = self._sizes[layer]
+            out[f"dJ_{layer}"] = math.sqrt(self._integral(f"{layer}_dJ2") / size) if size > 0 else 0.0
+        values = self.w.x.array[self._axis_pressure]
+        out["p_axis"] = self.comm.allreduce(float(values[0]) if values.size else -np.inf, op=MPI.MAX)
+        return out
+
+    def pore_pressure(self, which: int = 0):
+        """``(R, Z, p_h)`` of the pressure dofs of the axoplasm (``which = 0``) or of the cortex (1), owned ones."""
+        V, dofs = self.pressures[which]
+        n_owned = V.dofmap.index_map.size_local
+        X = V.tabulate_dof_coordinates()[:n_owned]
+        return X[:, 1], X[:, 0], self.w.x.array[dofs[:n_owned]]
+
+    def radial_displacement(self, R0: float = 1.0) -> np.ndarray:
+        """``u_R`` at the vertices of the curve ``R = R0`` (``"outer"`` for 1)."""
+        curve = self.curve("outer" if R0 == 1.0 else "interface")
+        return curve[:, 1] - R0

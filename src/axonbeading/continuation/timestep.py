@@ -4,14 +4,17 @@ Knows no physics.  A problem gives
 
 * ``get_state()``, ``set_state(x)``: the state (numpy array),
 * ``residual(dt)``, ``norm(r)``, ``factorize(dt)``, ``solve(r)``, optionally ``residual_scale(dt)``: the nonlinear
-  system ``F(x; x_n, dt) = 0`` of one step from the last accepted state ``x_n`` (the ``Correctors.natural`` protocol,
-  the step ``dt`` in the place of the parameter),
+  system ``F(x; x_n, dt) = 0`` of one step from the last accepted state ``x_n`` (the protocol of the continuation's
+  correctors, the step ``dt`` in the place of the parameter),
 * ``accept(dt)``: ``x_n := x`` and the time advanced by ``dt``,
 * ``observables()``: scalar functionals recorded at every accepted step.
 
-``march`` steps from the problem's time to ``t_end``: Newton (``Correctors.natural``) from the last state, the step
-grown by ``grow`` after a solve of at most ``easy_iterations`` iterations, halved (``shrink``) and retried on a
-``ConvergenceError``, landing exactly on ``t_end`` and on every time of ``land_on``.
+``march`` steps from the problem's time to ``t_end``: Newton from the last state, the step grown by ``grow`` after a
+solve of at most ``easy_iterations`` iterations, halved (``shrink``) and retried on a ``ConvergenceError``, landing
+exactly on ``t_end`` and on every time of ``land_on``.  A step's Newton takes at least one iteration and stops when
+the residual has fallen by ``rtol`` from its value at ``x_n`` (or below ``atol * residual_scale``, the round-off
+floor): the residual at ``x_n`` is the step's own change (``dt`` times a rate), so that a slow evolution of a small
+perturbation is solved as accurately as a fast one (an absolute tolerance alone would take ``x_n`` as converged).
 """
 
 from __future__ import annotations
@@ -20,17 +23,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .newton import Correctors, NewtonSettings
-from .protocol import ConvergenceError, Parameter
+from .protocol import ConvergenceError
 
-__all__ = ["TimeSettings", "Trajectory", "march"]
+__all__ = ["TimeSettings", "Trajectory", "march", "newton_step"]
 
 
 @dataclass(frozen=True)
 class TimeSettings:
     """``t_end``; the first step ``dt``, its bounds ``dt_min``, ``dt_max``; ``grow`` after an easy step (at most
     ``easy_iterations`` Newton iterations), ``shrink`` on a failure; ``land_on``: times the march steps onto;
-    ``max_steps``: accepted steps at most."""
+    ``max_steps``: accepted steps at most; Newton's ``rtol``, ``atol``, ``max_iterations``, ``line_search_steps``."""
 
     t_end: float
     dt: float
@@ -41,7 +43,10 @@ class TimeSettings:
     easy_iterations: int = 4
     land_on: tuple = ()
     max_steps: int = 100000
-    newton: NewtonSettings = field(default_factory=NewtonSettings)
+    rtol: float = 1e-8
+    atol: float = 1e-12
+    max_iterations: int = 15
+    line_search_steps: int = 6
 
     def __post_init__(self):
         if not (self.t_end > 0 and 0 < self.dt_min <= self.dt <= self.dt_max and self.grow >= 1 and 0 < self.shrink < 1
@@ -69,10 +74,34 @@ class Trajectory:
         return np.asarray(self.observables[name])
 
 
+def newton_step(problem, dt: float, settings: TimeSettings) -> int:
+    """One step's Newton (at least one iteration, backtracking on the residual norm); the iterations, or
+    ``ConvergenceError``."""
+    r = problem.residual(dt)
+    r0 = rn = problem.norm(r)
+    tol = max(settings.rtol * r0, settings.atol * getattr(problem, "residual_scale", lambda dt: 1.0)(dt))
+    for iteration in range(1, settings.max_iterations + 1):
+        problem.factorize(dt)
+        dx = problem.solve(r)
+        x_old, step = problem.get_state(), 1.0
+        for _ in range(settings.line_search_steps):
+            problem.set_state(x_old - step * dx)
+            r = problem.residual(dt)
+            merit = problem.norm(r)
+            if np.isfinite(merit) and (merit < rn or merit <= tol):
+                break
+            step *= 0.5
+        else:
+            raise ConvergenceError(f"time step {dt:g}: line search failed (residual {rn:.3e})")
+        rn = merit
+        if rn <= tol:
+            return iteration
+    raise ConvergenceError(f"time step {dt:g}: Newton did not converge in {settings.max_iterations} iterations")
+
+
 def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Trajectory:
     """Backward-Euler steps of ``problem`` from ``t0`` to ``settings.t_end`` (see the module); ``callback(t, problem)``
     after every accepted step.  Returns the ``Trajectory`` (the state at ``t0`` first)."""
-    newton = Correctors(problem, Parameter("dt", "linear"), settings.newton)
     out = Trajectory()
     out.record(t0, problem.observables(), 0)
     stops = sorted({float(s) for s in settings.land_on if t0 < s < settings.t_end} | {float(settings.t_end)})
@@ -86,7 +115,7 @@ def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Tr
             step = 0.5 * (target - t)
         x_n = problem.get_state()
         try:
-            iterations = newton.natural(step)
+            iterations = newton_step(problem, step, settings)
         except ConvergenceError:
             problem.set_state(x_n)
             out.rejected += 1

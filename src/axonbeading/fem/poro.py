@@ -201,6 +201,7 @@ class PoroProblem:
         residual = ufl.derivative(Pi, self.w, v) + flow
         self.F_form = fem.form(residual)
         self.J_form = fem.form(ufl.derivative(residual, self.w, dw))
+        self._history = ufl.derivative(residual, self.w_n, dw)  # d residual / d w_n (growth_rates; compiled there)
         axoplasm = (1 - chi) * R
         self._volume = {name: fem.form(form * dx) for name, form in {
             "axoplasm": axoplasm, "cortex": chi * R, "water": (J - 1) * axoplasm,
@@ -257,6 +258,37 @@ class PoroProblem:
 
     def set_load(self, traction: float) -> None:
         self.constants["traction"].value = traction
+
+    # -- the linearised growth -------------------------------------------------------------------------
+    def growth_rates(self, n: int = 6, sigma: float = 1.0) -> np.ndarray:
+        """The ``n`` growth rates ``s`` nearest ``sigma`` of perturbations ``exp(s t) phi`` of the current state, taken as
+        an equilibrium of the time-continuous problem (one process; SciPy).
+
+        Backward Euler is ``R(w; w_n, dt) = C(w) - (H(w) - H(w_n)) - dt D(w)``: ``C`` the mechanics and the cortex's
+        constraint, ``H`` the axoplasm's volume ``int (J - 1) q``, ``D`` its Darcy flux (the last two in the
+        axoplasm's pressure rows only, which may be divided by ``dt``).  Linearised, ``(C' - D') phi = s H' phi`` with
+        ``H' = dR/dw_n`` and ``C' - D' = dR/dw`` at ``dt = 1`` plus ``H'``.  Sorted by decreasing real part."""
+        import scipy.sparse as sp
+        import scipy.sparse.linalg as spla
+
+        if self.comm.size > 1:
+            raise NotImplementedError("growth_rates runs on one process")
+        if isinstance(self._history, ufl.Form):
+            self._history = fem.form(self._history)
+
+        def scipy_matrix(A):
+            indptr, indices, values = A.getValuesCSR()
+            return sp.csr_matrix((values, indices, indptr), shape=A.getSize())
+
+        H = dolfinx.fem.petsc.assemble_matrix(self._history)
+        H.assemble()
+        Hr = scipy_matrix(self.red.reduce_matrix(H, "H"))
+        A = scipy_matrix(self.jacobian(1.0)) + Hr
+        lu = spla.splu((A - sigma * Hr).tocsc())
+        op = spla.LinearOperator(A.shape, matvec=lambda x: lu.solve(Hr @ x), dtype=float)
+        nu = spla.eigs(op, k=n, which="LM", return_eigenvectors=False, ncv=max(2 * n + 1, 20))
+        s = sigma + 1.0 / nu
+        return s[np.argsort(-s.real)]
 
     # -- measurements ----------------------------------------------------------------------------------
     def _integral(self, name) -> float:

@@ -95,3 +95,66 @@ def test_consolidation_of_a_drained_cylinder():
     assert max(abs(e) for e in p_err) < 6e-3
     length = problem.mesh.geometry.x[:, 0].max()  # the water that left: int (J - 1) R dR dZ = L u(1)
     assert abs(tr["water"][-1] / length - surface[0.3]) < 1e-3 * u_final * P0
+
+
+K, H = 0.6915, 0.3  # the paper's k_cr at rho = 0.8, lambda_a = 0.5; a coarse mesh
+
+
+def _cell(mu, imperfection=2.5e-5, quadrature_degree=4):
+    from axonbeading import Axon, Mode
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.poro import PoroProblem
+
+    axon = Axon(0.8, 0.5, poisson=0.3, mu=mu)
+    return PoroProblem.cell(axon, Domain.cell(Mode(K)), Discretisation(h=H, imperfection=imperfection,
+                                                                     quadrature_degree=quadrature_degree))
+
+
+def test_straight_axon_is_exact():
+    """The base-pressure split: the straight axon's residual is the quadrature error of log R (0 at degree 8)."""
+    problem = _cell(100.0, imperfection=0.0, quadrature_degree=8)
+    assert problem.norm(problem.residual(1.0)) < 1e-10 * 100
+
+
+def test_fast_step_is_the_undrained_axon():
+    """One step of 1e-8: no water moves, the axoplasm as incompressible as the cortex (Taylor-Hood's weak constraint
+    in both), and Delta r that of the undrained P2/P0 axon to 2 % at h = 0.3 (1.3 % measured)."""
+    from axonbeading import Axon, Mode
+    from axonbeading.continuation import NewtonSettings
+    from axonbeading.continuation.newton import Correctors
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.problem import AxonProblem
+
+    problem = _cell(100.0)
+    fast = march(problem, TimeSettings(t_end=1e-8, dt=1e-8)).observables
+    undrained = AxonProblem(Axon(0.8, 0.5, mu=100.0), Domain.cell(Mode(K)), Discretisation(h=H))
+    Correctors(undrained, undrained.parameter, NewtonSettings()).natural(100.0)
+    assert abs(fast["delta_r"][-1] / undrained.delta_r() - 1) < 0.02
+    assert abs(fast["water"][-1]) < 1e-14 and fast["dJ_axoplasm"][-1] < fast["dJ_cortex"][-1]
+
+
+def test_growth_rate_vanishes_at_the_drained_threshold():
+    """The linearised growth rate of the cell's mode changes sign at the drained linear threshold (linear.marginal_mu
+    with poisson = 0.3: 26.566 against 361.49 undrained), its zero within 2e-4 of it at h = 0.3."""
+    from axonbeading import Axon, Mode
+    from axonbeading.linear import marginal_mu
+
+    mu_d = float(marginal_mu(Axon(0.8, 0.5, poisson=0.3), Mode(K)))
+    below, above = (_cell(f * mu_d, imperfection=0.0).growth_rates(4, 0.3)[0].real for f in (0.99, 1.01))
+    assert below < 0 < above
+    zero = 0.99 * mu_d - 0.02 * mu_d * below / (above - below)
+    assert abs(zero / mu_d - 1) < 2e-4
+
+
+def test_imperfection_grows_at_the_linear_rate():
+    """Between the thresholds (mu = 100) the imperfect cell's Delta r grows from its undrained value; by t = 1 its
+    rate per step is backward Euler's of the leading growth rate, -log(1 - s dt)/dt, to 3 % (dt = 0.02; the second
+    mode, s = 3.55, still fades)."""
+    problem, dt = _cell(100.0), 0.02
+    s = _cell(100.0, imperfection=0.0).growth_rates(2, 0.3)[0].real
+    tr = march(problem, TimeSettings(t_end=1.0, dt=dt, dt_max=dt))
+    d = tr["delta_r"]
+    assert 4.0 < s < 4.2 and d[-1] > 100 * d[1]
+    assert abs(np.log(d[-1] / d[-2]) / dt / (-np.log(1 - s * dt) / dt) - 1) < 0.03

@@ -31,11 +31,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 import basix.ufl
 import dolfinx.fem.petsc
 import dolfinx.mesh
+import numpy as np
 import ufl
 from dolfinx import fem
 from mpi4py import MPI
@@ -50,7 +49,7 @@ from .geometry import Domain, Imperfection, build_mesh
 from .observables import SurfaceCurves, delta_r
 from .solver import LDLSolver
 
-__all__ = ["PoroProblem", "LU_OPTIONS", "PRESSURES"]
+__all__ = ["LU_OPTIONS", "PRESSURES", "PoroProblem"]
 
 #: MUMPS LU: the step's Jacobian is not symmetric.
 LU_OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps", "mat_mumps_icntl_14": 200,
@@ -104,10 +103,11 @@ class PoroProblem:
 
     # -- construction ---------------------------------------------------------------------------
     @classmethod
-    def cell(cls, axon: Axon, domain: Domain, disc: Discretisation = Discretisation(), kappa: float = 1.0,
-             pressure: str = "jump", comm=None, prefix: str = "poro_") -> "PoroProblem":
+    def cell(cls, axon: Axon, domain: Domain, disc: Discretisation | None = None, kappa: float = 1.0,
+             pressure: str = "jump", comm=None, prefix: str = "poro_") -> PoroProblem:
         """The periodic cell ``domain`` of ``axon`` (``axon.poisson`` the network's, ``axon.mu`` set) with the cosine
         imperfection of ``disc``; no water crosses ``R = 1`` (the cortex holds none)."""
+        disc = Discretisation() if disc is None else disc
         if axon.poisson is None or axon.mu is None:
             raise ValueError("the poroelastic axon needs the network's Poisson ratio (poisson) and mu")
         if not domain.periodic:
@@ -121,7 +121,7 @@ class PoroProblem:
 
     @classmethod
     def cylinder(cls, poisson: float, h: float, length: float | None = None, traction: float = 1e-4, kappa: float = 1.0,
-                 comm=None, prefix: str = "cyl_") -> "PoroProblem":
+                 comm=None, prefix: str = "cyl_") -> PoroProblem:
         """A homogeneous poroelastic cylinder ``R <= 1`` (no cortex), axially constrained (``u_Z = 0``), drained at
         ``R = 1`` (``p = 0``), under the dead radial pressure ``traction`` from ``t = 0+`` (Terzaghi's step load, in a
         cylinder: ``linear.consolidation``).  A strip of ``length`` along Z (default: one column of cells; the
@@ -167,7 +167,7 @@ class PoroProblem:
 
     def _forms(self, metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer):
         msh, W, chi = self.mesh, self.W, self.chi
-        const = lambda value: fem.Constant(msh, PETSc.ScalarType(value))  # noqa: E731
+        const = lambda value: fem.Constant(msh, PETSc.ScalarType(value))
         self.constants = {"mu": const(mu), "gamma": const(gamma), "dt": const(1.0), "kappa": const(kappa),
                           "traction": const(traction)}
         mu_c, gamma_c, dt, kappa_c, traction_c = (self.constants[n] for n in ("mu", "gamma", "dt", "kappa", "traction"))
@@ -194,7 +194,7 @@ class PoroProblem:
         q = ufl.split(v)[1]
         Finv = ufl.inv(F)
         mobility = kappa_c * J * Finv * Finv.T  # kappa J C^-1
-        def grad3(f):  # noqa: E306  the reference gradient in the basis (R, Theta, Z)
+        def grad3(f):
             g = ufl.grad(f)
             return ufl.as_vector([g[1], 0, g[0]])
         flow = (1 - chi) * ((J_n - 1) * q - dt * ufl.inner(mobility * grad3(p_a), grad3(q))) * R * dx
@@ -267,7 +267,10 @@ class PoroProblem:
         Backward Euler is ``R(w; w_n, dt) = C(w) - (H(w) - H(w_n)) - dt D(w)``: ``C`` the mechanics and the cortex's
         constraint, ``H`` the axoplasm's volume ``int (J - 1) q``, ``D`` its Darcy flux (the last two in the
         axoplasm's pressure rows only, which may be divided by ``dt``).  Linearised, ``(C' - D') phi = s H' phi`` with
-        ``H' = dR/dw_n`` and ``C' - D' = dR/dw`` at ``dt = 1`` plus ``H'``.  Sorted by decreasing real part."""
+        ``H' = dR/dw_n`` and ``C' - D' = dR/dw`` at ``dt = 1`` plus ``H'``.  Sorted by decreasing real part, without the
+        neutral mode of the water content (``s = 0`` exactly: the constant pressure test makes ``int (J - 1)`` a
+        conserved quantity, a uniform swelling at another water content is a drained equilibrium too): its
+        ``|s| < 1e-9``."""
         import scipy.sparse as sp
         import scipy.sparse.linalg as spla
 
@@ -286,8 +289,9 @@ class PoroProblem:
         A = scipy_matrix(self.jacobian(1.0)) + Hr
         lu = spla.splu((A - sigma * Hr).tocsc())
         op = spla.LinearOperator(A.shape, matvec=lambda x: lu.solve(Hr @ x), dtype=float)
-        nu = spla.eigs(op, k=n, which="LM", return_eigenvectors=False, ncv=max(2 * n + 1, 20))
+        nu = spla.eigs(op, k=n + 1, which="LM", return_eigenvectors=False, ncv=max(2 * n + 1, 20))
         s = sigma + 1.0 / nu
+        s = s[np.abs(s) > 1e-9]
         return s[np.argsort(-s.real)]
 
     # -- measurements ----------------------------------------------------------------------------------

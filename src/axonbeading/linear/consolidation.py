@@ -17,14 +17,14 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import j0, j1
 
-__all__ = ["cylinder_roots", "cylinder_pressure", "cylinder_displacement"]
+__all__ = ["cylinder_displacement", "cylinder_pressure", "cylinder_roots"]
 
 
 def cylinder_roots(Lambda: float, n: int = 400) -> np.ndarray:
     """The first ``n`` positive roots of ``M a J0(a) = 2 J1(a)`` (``M = Lambda + 2``), one in each interval between
     consecutive zeros of ``J1`` (bracketed on a grid of step 0.05)."""
     M = Lambda + 2.0
-    f = lambda a: M * a * j0(a) - 2.0 * j1(a)  # noqa: E731
+    f = lambda a: M * a * j0(a) - 2.0 * j1(a)
     grid = np.arange(0.05, np.pi * (n + 2), 0.05)
     values = f(grid)
     roots = [brentq(f, a, b, xtol=1e-14) for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:]) if fa * fb < 0]
@@ -47,5 +47,5 @@ def cylinder_pressure(r, t, Lambda: float, kappa: float = 1.0, P0: float = 1.0, 
 
 def cylinder_displacement(t, Lambda: float, kappa: float = 1.0, P0: float = 1.0, roots=None) -> np.ndarray:
     """``u(1, t)``: the radial displacement of the surface (see the module)."""
-    M, a, decay, denominator = _decay(Lambda, kappa, t, roots)
+    M, _, decay, denominator = _decay(Lambda, kappa, t, roots)
     return P0 * (-0.5 / (M - 1.0) + decay @ (2.0 / denominator))

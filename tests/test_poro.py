@@ -158,3 +158,31 @@ def test_imperfection_grows_at_the_linear_rate():
     d = tr["delta_r"]
     assert 4.0 < s < 4.2 and d[-1] > 100 * d[1]
     assert abs(np.log(d[-1] / d[-2]) / dt / (-np.log(1 - s * dt) / dt) - 1) < 0.03
+
+
+def test_jacobian_is_the_derivative_of_the_residual():
+    """The step's Jacobian (ufl.derivative, not symmetric: the Darcy flux depends on u) against central differences of
+    the assembled residual, at a random state with a random history, in a random reduced direction."""
+    problem, dt = _cell(100.0), 0.05
+    rng = np.random.default_rng(7)
+
+    def admissible(scale):  # P x_r: a state that satisfies the constraints, and x_r
+        x_r = problem.red.vector()
+        x_r.setArray(scale * rng.standard_normal(x_r.getLocalSize()))
+        return problem.red.expand(x_r, problem._dx).getArray().copy(), x_r
+
+    problem.w_n.x.array[:] = admissible(1e-3)[0]
+    problem.set_state(admissible(1e-3)[0])
+    x0 = problem.get_state()
+    dx, direction = admissible(1.0)
+    J = problem.jacobian(dt)
+    exact = J.createVecLeft()
+    J.mult(direction, exact)
+    eps = 1e-6
+    problem.set_state(x0 + eps * dx)
+    plus = problem.residual(dt).getArray().copy()
+    problem.set_state(x0 - eps * dx)
+    minus = problem.residual(dt).getArray().copy()
+    fd = (plus - minus) / (2 * eps)
+    assert np.abs(fd - exact.getArray()).max() < 1e-6 * np.abs(exact.getArray()).max()
+    assert J.isSymmetric(1e-8) is False

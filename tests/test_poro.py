@@ -186,3 +186,22 @@ def test_jacobian_is_the_derivative_of_the_residual():
     fd = (plus - minus) / (2 * eps)
     assert np.abs(fd - exact.getArray()).max() < 1e-6 * np.abs(exact.getArray()).max()
     assert J.isSymmetric(1e-8) is False
+
+
+def test_poro_command(tmp_path, capsys):
+    """The command: the cell's two thresholds, the undrained response first, growth into beads, the run folder."""
+    import json
+
+    from axonbeading.cli import main
+
+    out = tmp_path / "poro"
+    assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "100", "--h", "0.4", "--t-end", "2", "--out", str(out),
+                 "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert abs(summary["undrained_threshold"] - 361.48753) < 1e-4 and abs(summary["drained_threshold"] - 26.568771) < 1e-5
+    assert abs(summary["k"] - 0.69154358) < 1e-7 and summary["poisson"] == 0.3 and summary["error"] is None
+    assert 4.0 < summary["growth_rate"] < 4.2 and 0.8 < summary["onset_time"] < 1.3
+    assert summary["delta_r_undrained"] < 1e-4 < 0.3 < summary["delta_r_final"] and abs(summary["water_final"]) < 1e-6
+    assert 0 < summary["J_min"] < 0.9 < 1.1 < summary["J_max"]  # the core drained at the necks, swollen at the bulges
+    rows = (out / "trajectory.csv").read_text().splitlines()
+    assert len(rows) == summary["steps"] + 2 and (out / "summary.json").exists() and (out / "profiles.npz").exists()

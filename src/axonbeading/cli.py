@@ -338,6 +338,19 @@ def _sweep_options(p):
     p.add_argument("--no-progress", dest="no_progress", action="store_true", help="hide the progress bar")
 
 
+def _poro_options(p):
+    _axon_options(p)
+    option(p, "poisson", default=0.3, help="drained Poisson ratio nu of the axoplasm's network")
+    option(p, "mu", help="stiffness ratio mu_o/mu_i (default: the geometric mean of the cell's drained and undrained thresholds)")
+    option(p, "k", help="wave number of the cell (default: the undrained k_cr of the linear analysis)")
+    option(p, "t_end")
+    option(p, "kappa")
+    option(p, "h", default=0.2, help="maximum cell diameter in Ro")
+    option(p, "imperfection")
+    option(p, "onset_delta_r")
+    _out(p, resume=False)
+
+
 def _postbuckle_figures_options(p):
     p.add_argument("runs", type=Path, nargs="+", help="run folders (e.g. rho = 0.8 and 0.9)")
     p.add_argument("--out", type=_folder, required=True, help="output folder")
@@ -656,6 +669,22 @@ def cmd_damage(a):
                                     "end_beads", "bead_spacings", "branch_csv", "beads_csv", "figures", "report"))
 
 
+def cmd_poro(a):
+    from .workflows.poro import run_poro
+
+    if a.gamma:
+        raise ParameterError("poro: surface tension is not supported here yet (omit --gamma)")
+
+    def progress(t, obs):
+        if not a.json:
+            print(f"t = {t:.6g}  delta_r = {obs['delta_r']:.4g}  J in [{obs['J_min']:.3f}, {obs['J_max']:.3f}]", flush=True)
+
+    summary = run_poro(_axon(a, a.mu), a.out, a.k, a.t_end, a.kappa, a.h, a.imperfection, onset_delta_r=a.onset_delta_r,
+                       progress=progress)
+    _print_summary(a, summary, ("k", "mu", "undrained_threshold", "drained_threshold", "growth_rate", "delta_r_undrained",
+                                "delta_r_final", "onset_time", "J_min", "J_max", "steps", "trajectory_csv"))
+
+
 def cmd_postbuckle_figures(a):
     from .workflows.postbuckle import postbuckle_figures
 
@@ -866,6 +895,8 @@ COMMANDS = {
     "balloon": ("the stability balloon: beaded branches at several k with their Bloch stability, the band of stable bead "
                 "spacings", _balloon_options, cmd_balloon),
     "units": ("bead spacing, critical moduli and stability of an axon in physical units", _units_options, cmd_units),
+    "poro": ("the poroelastic axoplasm in time: one cell from its undrained to its drained response (FEM, backward Euler)",
+             _poro_options, cmd_poro),
 }
 
 

@@ -160,6 +160,10 @@ _SPECS = [
     Spec("poisson", "drained Poisson ratio nu of the axoplasm's network (absent: the incompressible, undrained axoplasm)", 0.0,
          0.5, low_open=False, high_open=True, label=r"$\nu$"),
     Spec("k", "axial wave number (units 1/Ro)", 0.0, label="k"),
+    Spec("kappa", "permeability of the axoplasm, in units of k_perm (time in tau = eta Ro^2/(k_perm mu_i))", 0.0, default=1.0,
+         label=r"$\kappa$", scale="log"),
+    Spec("t_end", "end of the march in time, in units of tau = eta Ro^2/(k_perm mu_i)", 0.0, default=10.0, label=r"$t/\tau$"),
+    Spec("onset_delta_r", "the onset time is when Delta r first reaches this (Ro)", 0.0, default=0.01),
     Spec("m", "azimuthal number", 0, low_open=False, integer=True, default=0, label="m"),
     # the linear analysis
     Spec("mu_min", "the threshold is the smallest neutral mu above this", 0.0, low_open=False, default=1.0),

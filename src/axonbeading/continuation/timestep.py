@@ -101,7 +101,8 @@ def newton_step(problem, dt: float, settings: TimeSettings) -> int:
 
 def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Trajectory:
     """Backward-Euler steps of ``problem`` from ``t0`` to ``settings.t_end`` (see the module); ``callback(t, problem)``
-    after every accepted step.  Returns the ``Trajectory`` (the state at ``t0`` first)."""
+    after every accepted step.  Returns the ``Trajectory`` (the state at ``t0`` first); a ``ConvergenceError`` (the
+    step below ``dt_min``) carries the one until then as ``trajectory``."""
     out = Trajectory()
     out.record(t0, problem.observables(), 0)
     stops = sorted({float(s) for s in settings.land_on if t0 < s < settings.t_end} | {float(settings.t_end)})
@@ -121,7 +122,9 @@ def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Tr
             out.rejected += 1
             dt = settings.shrink * step
             if dt < settings.dt_min:
-                raise ConvergenceError(f"time step below dt_min = {settings.dt_min:g} at t = {t:g}")
+                error = ConvergenceError(f"time step below dt_min = {settings.dt_min:g} at t = {t:g}")
+                error.trajectory = out  # the steps accepted until then
+                raise error
             continue
         problem.accept(step)
         t += step

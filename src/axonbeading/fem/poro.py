@@ -207,6 +207,12 @@ class PoroProblem:
             "axoplasm": axoplasm, "cortex": chi * R, "water": (J - 1) * axoplasm,
             "axoplasm_dJ2": (J - 1) ** 2 * axoplasm, "cortex_dJ2": (J - 1) ** 2 * chi * R}.items()}
         self._sizes = {name: self._integral(name) for name in ("axoplasm", "cortex")}
+        # J at the three Gauss points of each cell of the axoplasm (its range: how far the network swells and drains;
+        # interior points: F_TT = 1 + u_R/R is 0/0 on the axis)
+        tdim = msh.topology.dim
+        cells = np.arange(msh.topology.index_map(tdim).size_local, dtype=np.int32)
+        self._core_cells = cells[chi.x.array[cells] < 0.5]
+        self._J_vertices = fem.Expression(J, np.array([[1 / 6, 1 / 6], [2 / 3, 1 / 6], [1 / 6, 2 / 3]]))
 
     # -- the time-step protocol -------------------------------------------------------------------
     def get_state(self) -> np.ndarray:
@@ -304,11 +310,14 @@ class PoroProblem:
     def observables(self) -> dict:
         """``delta_r`` (the beading amplitude), ``water`` (``int (J - 1)`` over the axoplasm: 0 while no water leaves),
         ``dJ_axoplasm``, ``dJ_cortex`` (RMS of ``J - 1`` in each layer), ``p_axis`` (the pore pressure's perturbation
-        on the axis at ``Z = 0``)."""
+        on the axis at ``Z = 0``), ``J_min``, ``J_max`` (``J`` at the Gauss points of the axoplasm's cells)."""
         out = {"delta_r": delta_r(self.curve("outer")), "water": self._integral("water")}
         for layer in ("axoplasm", "cortex"):
             size = self._sizes[layer]
             out[f"dJ_{layer}"] = math.sqrt(self._integral(f"{layer}_dJ2") / size) if size > 0 else 0.0
+        J = self._J_vertices.eval(self.mesh, self._core_cells)
+        out["J_min"] = self.comm.allreduce(float(J.min(initial=np.inf)), op=MPI.MIN)
+        out["J_max"] = self.comm.allreduce(float(J.max(initial=-np.inf)), op=MPI.MAX)
         values = self.w.x.array[self._axis_pressure]
         out["p_axis"] = self.comm.allreduce(float(values[0]) if values.size else -np.inf, op=MPI.MAX)
         return out

@@ -1,0 +1,112 @@
+"""The poroelastic axon in time (issue 23): one periodic cell marched from its undrained to its drained response.
+
+``run_poro`` builds the cell of ``axon`` (``poisson`` the network's, ``mu`` between or beyond the thresholds) at the
+wave number ``k`` (default: the undrained ``k_cr``, the paper's pattern; the drained critical point is long-wave for
+``nu <= 0.45``, which no cell holds), gives it the linear context (the cell's undrained and drained thresholds,
+``linear.marginal_mu``, and the FEM's leading linearised growth rate, ``PoroProblem.growth_rates``), marches it
+(``continuation.timestep.march``) to ``t_end`` and writes the run folder::
+
+    params.json        the parameters, the size and the versions (runfolder.RunFolder)
+    trajectory.csv     t, Delta r, the water moved, RMS(J - 1) in each layer, J's range in the core (Gauss points), p on the axis,
+                       the Newton iterations of each accepted step
+    profiles.npz       t and the outer surface (z, r) at every accepted step
+    summary.json       the thresholds, the growth rate, Delta r undrained (after a first step of 1e-8) and final, the
+                       onset time (Delta r reaches onset_delta_r), the steps
+
+Time is in units of ``tau = eta Ro^2/(k_perm mu_i)`` (docs/derivations.md, "The poroelastic axoplasm in time").
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..continuation import ConvergenceError
+from ..continuation.timestep import TimeSettings, march
+from ..fem.forms import Discretisation
+from ..fem.geometry import Domain
+from ..fem.poro import PoroProblem
+from ..io import save_npz, write_csv
+from ..linear import critical_point, marginal_mu
+from ..model import Axon, Mode, ParameterError
+from ..parameters import PARAMETERS
+from ..runfolder import RunFolder
+
+__all__ = ["run_poro", "poro_thresholds", "COLUMNS"]
+
+#: The columns of trajectory.csv.
+COLUMNS = ("t", "delta_r", "water", "dJ_axoplasm", "dJ_cortex", "J_min", "J_max", "p_axis", "iterations")
+
+
+def poro_thresholds(axon: Axon, k: float | None = None) -> tuple:
+    """``(k, undrained, drained)``: the cell's wave number (default the undrained ``k_cr``) and its thresholds
+    (``marginal_mu`` of the undrained axon and of the drained one, ``axon.poisson``)."""
+    undrained_axon = axon.replace(poisson=None, mu=None)
+    if k is None:
+        k = float(critical_point(undrained_axon).k_cr)
+    mode = Mode(k)
+    return k, float(marginal_mu(undrained_axon, mode)), float(marginal_mu(axon.replace(mu=None), mode))
+
+
+def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None, kappa: float | None = None,
+             h: float = 0.2, imperfection: float | None = None, dt_max: float | None = None,
+             onset_delta_r: float | None = None, progress=None) -> dict:
+    """March the cell of ``axon`` in time into the folder ``out`` (see the module); returns the summary.
+
+    ``axon.poisson`` is required; ``axon.mu`` defaults to the geometric mean of the cell's drained and undrained
+    thresholds.  ``t_end``, ``kappa``, ``imperfection``, ``onset_delta_r``: ``parameters.PARAMETERS`` defaults.
+    ``dt_max``: default a tenth of the e-folding time ``1/s`` of the leading growth rate (unbounded when it decays).
+    ``progress(t, observables)`` after every step."""
+    if axon.poisson is None:
+        raise ParameterError("poro needs the network's Poisson ratio (--poisson)")
+    defaults = {name: PARAMETERS[name].default for name in ("t_end", "kappa", "imperfection", "onset_delta_r")}
+    t_end = defaults["t_end"] if t_end is None else PARAMETERS["t_end"].check(t_end)
+    kappa = defaults["kappa"] if kappa is None else PARAMETERS["kappa"].check(kappa)
+    imperfection = defaults["imperfection"] if imperfection is None else imperfection
+    onset_delta_r = defaults["onset_delta_r"] if onset_delta_r is None else onset_delta_r
+    k, undrained, drained = poro_thresholds(axon, k)
+    if axon.mu is None:
+        axon = axon.replace(mu=math.sqrt(undrained * drained))
+    start = time.time()
+    folder = RunFolder(Path(out))
+    folder.path.mkdir(parents=True, exist_ok=True)
+    mode, disc = Mode(k), Discretisation(h=h, imperfection=imperfection)
+    rate = float(PoroProblem.cell(axon, Domain.cell(mode), Discretisation(h=h, imperfection=0.0), kappa).growth_rates(2, 0.3)[0].real)
+    problem = PoroProblem.cell(axon, Domain.cell(mode), disc, kappa)
+    folder.write_parameters({**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection,
+                             "t_end": t_end, "onset_delta_r": onset_delta_r}, problem.W.dofmap.index_map.size_global * 3)
+    if dt_max is None:
+        dt_max = 0.1 / rate if rate > 0 else np.inf
+    outer = [problem.curve("outer")]
+
+    def record(t, prob):
+        outer.append(prob.curve("outer"))
+        if progress is not None:
+            progress(t, prob.observables())
+
+    # the undrained response first (one step of 1e-8, landed on), then steps from 1e-3 tau growing by 1.2 when easy
+    settings = TimeSettings(t_end=t_end, dt=min(1e-3, t_end), grow=1.2, dt_max=min(dt_max, t_end), land_on=(1e-8,))
+    error = None
+    try:
+        tr = march(problem, settings, callback=record)
+    except ConvergenceError as exc:  # a failed march still writes what it has
+        tr, error = exc.trajectory, f"{exc}"
+    times = np.array(tr.times)
+    rows = [{"t": t, **{name: tr[name][i] for name in COLUMNS[1:-1]}, "iterations": tr.iterations[i]} for i, t in enumerate(times)]
+    write_csv(folder.path / "trajectory.csv", rows, COLUMNS)
+    save_npz(folder.path / "profiles.npz", t=times, outer=np.array(outer))
+    delta = tr["delta_r"]
+    reached = np.flatnonzero(delta >= onset_delta_r)
+    summary = {"k": k, "mu": axon.mu, "poisson": axon.poisson, "kappa": kappa, "h": h,
+               "undrained_threshold": undrained, "drained_threshold": drained, "growth_rate": rate,
+               "delta_r_undrained": float(delta[1]), "delta_r_final": float(delta[-1]), "t_final": float(times[-1]),
+               "onset_time": float(times[reached[0]]) if reached.size else None, "onset_delta_r": onset_delta_r,
+               "water_final": float(tr["water"][-1]), "J_min": float(tr["J_min"].min()), "J_max": float(tr["J_max"].max()),
+               "steps": len(times) - 1, "rejected": tr.rejected, "seconds": time.time() - start,
+               "trajectory_csv": str(folder.path / "trajectory.csv"), "error": error}
+    folder.write_summary(summary)
+    return summary
+

@@ -148,6 +148,24 @@ def test_growth_rate_vanishes_at_the_drained_threshold():
     assert abs(zero / mu_d - 1) < 2e-4
 
 
+def test_growth_rates_scale_with_kappa_and_diverge_at_the_undrained_threshold():
+    """kappa only rescales time (the Darcy block is the only kappa and H' shares its rows): s(2 kappa) = 2 s(kappa).
+    Towards the undrained threshold (361.49) the leading rate diverges (the mode needs no water to move)."""
+    from axonbeading import Axon, Mode
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.poro import PoroProblem
+
+    def cell(mu, kappa=1.0):
+        return PoroProblem.cell(Axon(0.8, 0.5, poisson=0.3, mu=mu), Domain.cell(Mode(K)), Discretisation(h=H, imperfection=0.0),
+                                kappa=kappa)
+
+    slow, fast = cell(100.0).growth_rates(2, 0.3)[0].real, cell(100.0, 2.0).growth_rates(2, 0.6)[0].real
+    assert abs(fast / slow - 2) < 1e-9
+    rates = [cell(mu).leading_growth_rate() for mu in (300.0, 355.0)]
+    assert 50 < rates[0] < 80 and rates[1] > 500
+
+
 def test_imperfection_grows_at_the_linear_rate():
     """Between the thresholds (mu = 100) the imperfect cell's Delta r grows from its undrained value; by t = 1 its
     rate per step is backward Euler's of the leading growth rate, -log(1 - s dt)/dt, to 3 % (dt = 0.02; the second

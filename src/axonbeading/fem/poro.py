@@ -266,9 +266,10 @@ class PoroProblem:
         self.constants["traction"].value = traction
 
     # -- the linearised growth -------------------------------------------------------------------------
-    def growth_rates(self, n: int = 6, sigma: float = 1.0) -> np.ndarray:
+    def growth_rates(self, n: int = 6, sigma=1.0) -> np.ndarray:
         """The ``n`` growth rates ``s`` nearest ``sigma`` of perturbations ``exp(s t) phi`` of the current state, taken as
-        an equilibrium of the time-continuous problem (one process; SciPy).
+        an equilibrium of the time-continuous problem (one process; SciPy).  ``sigma`` may be a sequence: the union of
+        the rates nearest each (``leading_growth_rate`` probes a ladder of them).
 
         Backward Euler is ``R(w; w_n, dt) = C(w) - (H(w) - H(w_n)) - dt D(w)``: ``C`` the mechanics and the cortex's
         constraint, ``H`` the axoplasm's volume ``int (J - 1) q``, ``D`` its Darcy flux (the last two in the
@@ -293,12 +294,29 @@ class PoroProblem:
         H.assemble()
         Hr = scipy_matrix(self.red.reduce_matrix(H, "H"))
         A = scipy_matrix(self.jacobian(1.0)) + Hr
-        lu = spla.splu((A - sigma * Hr).tocsc())
-        op = spla.LinearOperator(A.shape, matvec=lambda x: lu.solve(Hr @ x), dtype=float)
-        nu = spla.eigs(op, k=n + 1, which="LM", return_eigenvectors=False, ncv=max(2 * n + 1, 20))
-        s = sigma + 1.0 / nu
+        found = []
+        for shift in np.atleast_1d(sigma):
+            lu = spla.splu((A - shift * Hr).tocsc())
+            op = spla.LinearOperator(A.shape, matvec=lambda x, lu=lu: lu.solve(Hr @ x), dtype=float)
+            nu = spla.eigs(op, k=n + 1, which="LM", return_eigenvectors=False, ncv=max(2 * n + 1, 20))
+            found.extend(shift + 1.0 / nu)
+        s = np.array(found)
         s = s[np.abs(s) > 1e-9]
-        return s[np.argsort(-s.real)]
+        s = s[np.argsort(-s.real)]
+        keep = np.ones(s.size, dtype=bool)  # one copy of a rate found from several shifts
+        for i in range(1, s.size):
+            keep[i] = np.min(np.abs(s[i] - s[:i][keep[:i]])) > 1e-8 * max(1.0, abs(s[i]))
+        return s[keep]
+
+    #: the shifts ``leading_growth_rate`` probes: the rates span the diffusive -1/(drainage time) to the undrained
+    #: threshold's infinity
+    SHIFTS = (0.3, 3.0, 30.0, 300.0, 3000.0)
+
+    def leading_growth_rate(self, n: int = 4) -> float:
+        """The largest real growth rate found from the shifts ``SHIFTS`` (``growth_rates``): nearest one shift only,
+        a fast unstable mode can hide behind slow diffusive ones (at mu = 340 the three rates nearest 0.3 are all
+        negative)."""
+        return float(self.growth_rates(n, self.SHIFTS)[0].real)
 
     # -- measurements ----------------------------------------------------------------------------------
     def _integral(self, name) -> float:

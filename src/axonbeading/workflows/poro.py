@@ -74,7 +74,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     folder = RunFolder(Path(out))
     folder.path.mkdir(parents=True, exist_ok=True)
     mode, disc = Mode(k), Discretisation(h=h, imperfection=imperfection)
-    rate = float(PoroProblem.cell(axon, Domain.cell(mode), Discretisation(h=h, imperfection=0.0), kappa).growth_rates(2, 0.3)[0].real)
+    rate = PoroProblem.cell(axon, Domain.cell(mode), Discretisation(h=h, imperfection=0.0), kappa).leading_growth_rate()
     problem = PoroProblem.cell(axon, Domain.cell(mode), disc, kappa)
     folder.write_parameters({**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection,
                              "t_end": t_end, "onset_delta_r": onset_delta_r}, problem.W.dofmap.index_map.size_global * 3)

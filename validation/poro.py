@@ -8,9 +8,10 @@
    growth rate against the drained linear threshold (h = 0.2, 0.1); the fast step against the undrained P2/P0 axon,
    for both pressure discretisations; below the drained threshold (mu = 20) the march's approach to the drained state
    against the leading rate and against one step of dt = 1e8; between the thresholds (mu = 100) the growth rate of
-   Delta r against the leading rate and the saturated bead.
+   Delta r against the leading rate and the saturated bead; the leading rates from one threshold to the other; the
+   onset time and the saturated beads of the poro workflow from mu = 30 to 300.
 
-Run: .venv/bin/python validation/poro.py [--quick]   (about 10 min; --quick: the cylinder's ladders shortened)
+Run: .venv/bin/python validation/poro.py [--quick]   (about 12 min; --quick: the cylinder's ladders shortened)
 Prints markdown tables.
 """
 
@@ -126,6 +127,32 @@ def between(mu=100.0, h=0.2, dt=0.005, t_end=10.0):
         print(f"| {t[i]:.3f} | {d[i]:.4e} | {rate[i]:.4f} | {tr['dJ_axoplasm'][i]:.3e} | {tr['dJ_cortex'][i]:.2e} |")
 
 
+def rates(h=0.2):
+    print(f"\n## The leading growth rates from one threshold to the other (h = {h}, k = k_cr)\n")
+    print("| mu | s_1 | s_2 | largest imaginary part |")
+    print("|---|---|---|---|")
+    for mu in (20, 30, 50, 100, 200, 300, 340, 355, 360, 361, 365):
+        problem = cell(float(mu), h, imperfection=0.0)
+        s = problem.growth_rates(4, problem.SHIFTS)
+        print(f"| {mu} | {s[0].real:.5g} | {s[1].real:.5g} | {np.abs(s.imag).max():.1e} |", flush=True)
+
+
+def onsets(h=0.2):
+    """``run_poro`` (the command) at k = k_cr from mu = 30 to 300, each to 25 e-foldings of its leading rate."""
+    import tempfile
+
+    from axonbeading.workflows.poro import run_poro
+
+    print(f"\n## Onset time (Delta r = 0.01) and the saturated beads (the poro workflow, h = {h}, k = k_cr)\n")
+    print("| mu | growth rate | onset time | Delta r final | J in the core | steps |")
+    print("|---|---|---|---|---|---|")
+    for mu, s in ((30, 0.15), (50, 1.09), (100, 4.08), (200, 15.6), (300, 65.2)):
+        with tempfile.TemporaryDirectory() as folder:
+            r = run_poro(AXON.replace(mu=float(mu)), folder, h=h, t_end=25 / s)
+        print(f"| {mu} | {r['growth_rate']:.5g} | {r['onset_time']:.5g} | {r['delta_r_final']:.5g} | "
+              f"[{r['J_min']:.3f}, {r['J_max']:.3f}] | {r['steps']} |", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
@@ -133,6 +160,9 @@ def main():
     start = time.time()
     thresholds()
     fast_step()
+    fast_step(h=0.1)
+    rates()
+    onsets()
     between()
     below(t_end=15.0 if args.quick else 30.0)
     cylinder(args.quick)

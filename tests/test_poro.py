@@ -219,7 +219,7 @@ def test_poro_command(tmp_path, capsys):
     assert abs(summary["undrained_threshold"] - 361.48753) < 1e-4 and abs(summary["drained_threshold"] - 26.568771) < 1e-5
     assert abs(summary["k"] - 0.69154358) < 1e-7 and summary["poisson"] == 0.3 and summary["error"] is None
     assert 4.0 < summary["growth_rate"] < 4.2 and 0.8 < summary["onset_time"] < 1.3
-    assert summary["delta_r_undrained"] < 1e-4 < 0.3 < summary["delta_r_final"] and abs(summary["water_final"]) < 1e-6
-    assert 0 < summary["J_min"] < 0.9 < 1.1 < summary["J_max"]  # the core drained at the necks, swollen at the bulges
+    assert summary["delta_r_undrained"] < 1e-4 and summary["delta_r_final"] > 0.3 and abs(summary["water_final"]) < 1e-6
+    assert 0 < summary["J_min"] < 0.9 and summary["J_max"] > 1.1  # the core drained at the necks, swollen at the bulges
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert len(rows) == summary["steps"] + 2 and (out / "summary.json").exists() and (out / "profiles.npz").exists()

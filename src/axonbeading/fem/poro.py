@@ -71,6 +71,11 @@ class PoroProblem:
                  period: float | None = None, drained: bool = False, axial_fixed: bool = False, traction: float = 0.0,
                  pressure: str = "jump", quadrature_degree: int = 4, imperfection: Imperfection | None = None,
                  prefix: str = "poro_"):
+        """On the mesh ``msh`` of ``(Z, R)`` in ``[0, L] x [0, 1]`` (the cortex ``R > rho``; ``rho = 1``: none), with
+        the cortex metric ``metric``, ``mu``, ``gamma`` and the network's ``poisson``.  ``period``: ``Z = L`` tied to
+        ``Z = 0`` (every field) and ``u_Z = 0`` on ``Z = 0``; ``axial_fixed``: ``u_Z = 0`` everywhere instead;
+        ``drained``: ``p = p_base`` on ``R = 1`` (where the core reaches it; no flux otherwise); ``traction``: a dead
+        radial pressure on ``R = 1``; ``imperfection``: applied to the mesh after everything located on it."""
         if pressure not in PRESSURES:
             raise ValueError(f"pressure must be one of {', '.join(PRESSURES)}, got {pressure!r}")
         if not (kappa >= 0 and 0 <= poisson < 0.5):

@@ -35,7 +35,7 @@ from ..model import Axon, Mode, ParameterError
 from ..parameters import PARAMETERS
 from ..runfolder import RunFolder
 
-__all__ = ["run_poro", "poro_thresholds", "COLUMNS"]
+__all__ = ["COLUMNS", "poro_thresholds", "run_poro"]
 
 #: The columns of trajectory.csv.
 COLUMNS = ("t", "delta_r", "water", "dJ_axoplasm", "dJ_cortex", "J_min", "J_max", "p_axis", "iterations")

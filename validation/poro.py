@@ -37,6 +37,7 @@ from axonbeading.linear.consolidation import cylinder_displacement, cylinder_pre
 TIMES = (0.01, 0.03, 0.1, 0.3)
 P0, NU = 1e-4, 0.3
 AXON, K = Axon(0.8, 0.5, poisson=NU), 0.6915
+K_CR = 0.69154358  # critical_point(Axon(0.8, 0.5)).k_cr, the poro workflow's default
 
 
 def cylinder_errors(h, dt):
@@ -63,9 +64,9 @@ def cylinder(quick):
               flush=True)
 
 
-def cell(mu, h=0.2, **kw):
+def cell(mu, h=0.2, k=K, **kw):
     imperfection = kw.pop("imperfection", 2.5e-5)
-    return PoroProblem.cell(AXON.replace(mu=mu), Domain.cell(Mode(K)), Discretisation(h=h, imperfection=imperfection), **kw)
+    return PoroProblem.cell(AXON.replace(mu=mu), Domain.cell(Mode(k)), Discretisation(h=h, imperfection=imperfection), **kw)
 
 
 def thresholds():
@@ -132,7 +133,7 @@ def rates(h=0.2):
     print("| mu | s_1 | s_2 | largest imaginary part |")
     print("|---|---|---|---|")
     for mu in (20, 30, 50, 100, 200, 300, 340, 355, 360, 361, 365):
-        problem = cell(float(mu), h, imperfection=0.0)
+        problem = cell(float(mu), h, K_CR, imperfection=0.0)
         s = problem.growth_rates(4, problem.SHIFTS)
         print(f"| {mu} | {s[0].real:.5g} | {s[1].real:.5g} | {np.abs(s.imag).max():.1e} |", flush=True)
 

@@ -1,0 +1,225 @@
+"""The poroelastic axoplasm in time (fem/poro.py): the consolidation of a drained cylinder against its exact Bessel
+series, the march's step control, and the two limits on the axon's cell (undrained: a fast step; drained: growth)."""
+
+import numpy as np
+import pytest
+
+from axonbeading.continuation import ConvergenceError
+from axonbeading.continuation.timestep import TimeSettings, march
+from axonbeading.linear.consolidation import cylinder_displacement, cylinder_pressure, cylinder_roots
+
+
+def test_consolidation_series_limits():
+    """t = 0+: the undrained response (p = P0 inside, u = 0); the series against its Laplace transform (Talbot)."""
+    mp = pytest.importorskip("mpmath")
+    Lam = 1.5  # nu = 0.3
+    M, c = Lam + 2, Lam + 2
+    early = cylinder_pressure([0.0, 0.5], 1e-6, Lam, roots=cylinder_roots(Lam, 2000))[0]
+    assert np.abs(early - 1).max() < 1.5e-3  # 1 + O(sqrt(t)): the Mandel-Cryer rise
+    assert cylinder_pressure(0.0, 0.01, Lam)[0, 0] > 1.1
+    assert abs(cylinder_displacement(0.0, Lam)[0]) < 1e-3 * 0.5 / (M - 1)
+    assert abs(cylinder_displacement(50.0, Lam)[0] + 0.5 / (Lam + 1)) < 1e-14
+
+    def pbar(s):
+        q = mp.sqrt(s / c)
+        return -M * (mp.besseli(0, 0) - mp.besseli(0, q)) / (s * (M * mp.besseli(0, q) - 2 * mp.besseli(1, q) / q))
+
+    roots = cylinder_roots(Lam)
+    for t in (0.01, 0.1):
+        assert abs(cylinder_pressure(0.0, t, Lam, roots=roots)[0, 0] - float(mp.invertlaplace(pbar, t, method="talbot"))) < 1e-10
+
+
+class _Decay:
+    """dx/dt = -x by backward Euler; Newton fails for steps above ``fail_above``."""
+
+    def __init__(self, fail_above=np.inf):
+        self.x, self.x_n, self.fail_above = np.array([1.0]), np.array([1.0]), fail_above
+
+    def get_state(self):
+        return self.x.copy()
+
+    def set_state(self, x):
+        self.x = np.array(x)
+
+    def residual(self, dt):
+        return self.x - self.x_n + dt * self.x
+
+    def norm(self, r):
+        return float(np.abs(r).max())
+
+    def factorize(self, dt):
+        if dt > self.fail_above:
+            raise ConvergenceError("too long a step")
+        self.dt = dt
+
+    def solve(self, r):
+        return r / (1 + self.dt)
+
+    def accept(self, dt):
+        self.x_n = self.x.copy()
+
+    def observables(self):
+        return {"x": float(self.x[0])}
+
+
+def test_march_grows_shrinks_and_lands():
+    problem = _Decay(fail_above=0.3)
+    tr = march(problem, TimeSettings(t_end=2.0, dt=0.1, grow=2.0, land_on=(0.55,)))
+    assert tr.times[0] == 0.0 and tr.times[-1] == 2.0 and 0.55 in tr.times
+    steps = np.diff(tr.times)
+    assert tr.rejected >= 1 and steps.max() <= 0.3
+    exact = np.prod(1 / (1 + steps))  # backward Euler, step by step
+    assert abs(tr["x"][-1] - exact) < 1e-12
+
+
+fem = pytest.importorskip("dolfinx_solver")
+
+
+def test_consolidation_of_a_drained_cylinder():
+    """Radial pressure P0 on a drained, axially constrained cylinder (nu = 0.3): the surface displacement u(1, t) to
+    1e-3 of its final value, and the pore pressure on the axis (its Mandel-Cryer rise above P0 included) to 6e-3 of
+    P0, at h = 0.1 with steps from 1e-5 growing by 1.05 up to 2e-4 (validation/poro.py: the convergence in h, dt)."""
+    from axonbeading.fem.poro import PoroProblem
+
+    P0, times = 1e-4, (0.01, 0.03, 0.1, 0.3)
+    problem = PoroProblem.cylinder(0.3, h=0.1, traction=P0)
+    surface = {}
+    tr = march(problem, TimeSettings(t_end=0.3, dt=1e-5, grow=1.05, dt_max=2e-4, land_on=times),
+               callback=lambda t, p: surface.__setitem__(round(t, 12), p.radial_displacement().mean()))
+    T = np.array(tr.times)
+    Lam = problem.Lambda
+    p_err = [tr["p_axis"][int(np.argmin(abs(T - t)))] / P0 - cylinder_pressure(0.0, t, Lam)[0, 0] for t in times]
+    u_err = [surface[round(t, 12)] / P0 - cylinder_displacement(t, Lam)[0] for t in times]
+    u_final = 0.5 / (Lam + 1)
+    assert max(abs(e) for e in u_err) < 1e-3 * u_final
+    assert max(abs(e) for e in p_err) < 6e-3
+    length = problem.mesh.geometry.x[:, 0].max()  # the water that left: int (J - 1) R dR dZ = L u(1)
+    assert abs(tr["water"][-1] / length - surface[0.3]) < 1e-3 * u_final * P0
+
+
+K, H = 0.6915, 0.3  # the paper's k_cr at rho = 0.8, lambda_a = 0.5; a coarse mesh
+
+
+def _cell(mu, imperfection=2.5e-5, quadrature_degree=4):
+    from axonbeading import Axon, Mode
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.poro import PoroProblem
+
+    axon = Axon(0.8, 0.5, poisson=0.3, mu=mu)
+    return PoroProblem.cell(axon, Domain.cell(Mode(K)), Discretisation(h=H, imperfection=imperfection,
+                                                                     quadrature_degree=quadrature_degree))
+
+
+def test_straight_axon_is_exact():
+    """The base-pressure split: the straight axon's residual is the quadrature error of log R (0 at degree 8)."""
+    problem = _cell(100.0, imperfection=0.0, quadrature_degree=8)
+    assert problem.norm(problem.residual(1.0)) < 1e-10 * 100
+
+
+def test_fast_step_is_the_undrained_axon():
+    """One step of 1e-8: no water moves, the axoplasm as incompressible as the cortex (Taylor-Hood's weak constraint
+    in both), and Delta r that of the undrained P2/P0 axon to 2 % at h = 0.3 (1.3 % measured)."""
+    from axonbeading import Axon, Mode
+    from axonbeading.continuation import NewtonSettings
+    from axonbeading.continuation.newton import Correctors
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.problem import AxonProblem
+
+    problem = _cell(100.0)
+    fast = march(problem, TimeSettings(t_end=1e-8, dt=1e-8)).observables
+    undrained = AxonProblem(Axon(0.8, 0.5, mu=100.0), Domain.cell(Mode(K)), Discretisation(h=H))
+    Correctors(undrained, undrained.parameter, NewtonSettings()).natural(100.0)
+    assert abs(fast["delta_r"][-1] / undrained.delta_r() - 1) < 0.02
+    assert abs(fast["water"][-1]) < 1e-14 and fast["dJ_axoplasm"][-1] < fast["dJ_cortex"][-1]
+
+
+def test_growth_rate_vanishes_at_the_drained_threshold():
+    """The linearised growth rate of the cell's mode changes sign at the drained linear threshold (linear.marginal_mu
+    with poisson = 0.3: 26.566 against 361.49 undrained), its zero within 2e-4 of it at h = 0.3."""
+    from axonbeading import Axon, Mode
+    from axonbeading.linear import marginal_mu
+
+    mu_d = float(marginal_mu(Axon(0.8, 0.5, poisson=0.3), Mode(K)))
+    below, above = (_cell(f * mu_d, imperfection=0.0).growth_rates(4, 0.3)[0].real for f in (0.99, 1.01))
+    assert below < 0 < above
+    zero = 0.99 * mu_d - 0.02 * mu_d * below / (above - below)
+    assert abs(zero / mu_d - 1) < 2e-4
+
+
+def test_growth_rates_scale_with_kappa_and_diverge_at_the_undrained_threshold():
+    """kappa only rescales time (the Darcy block is the only kappa and H' shares its rows): s(2 kappa) = 2 s(kappa).
+    Towards the undrained threshold (361.49) the leading rate diverges (the mode needs no water to move)."""
+    from axonbeading import Axon, Mode
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.poro import PoroProblem
+
+    def cell(mu, kappa=1.0):
+        return PoroProblem.cell(Axon(0.8, 0.5, poisson=0.3, mu=mu), Domain.cell(Mode(K)), Discretisation(h=H, imperfection=0.0),
+                                kappa=kappa)
+
+    slow, fast = cell(100.0).growth_rates(2, 0.3)[0].real, cell(100.0, 2.0).growth_rates(2, 0.6)[0].real
+    assert abs(fast / slow - 2) < 1e-9
+    rates = [cell(mu).leading_growth_rate() for mu in (300.0, 355.0)]
+    assert 50 < rates[0] < 80 and rates[1] > 500
+
+
+def test_imperfection_grows_at_the_linear_rate():
+    """Between the thresholds (mu = 100) the imperfect cell's Delta r grows from its undrained value; by t = 1 its
+    rate per step is backward Euler's of the leading growth rate, -log(1 - s dt)/dt, to 3 % (dt = 0.02; the second
+    mode, s = 3.55, still fades)."""
+    problem, dt = _cell(100.0), 0.02
+    s = _cell(100.0, imperfection=0.0).growth_rates(2, 0.3)[0].real
+    tr = march(problem, TimeSettings(t_end=1.0, dt=dt, dt_max=dt))
+    d = tr["delta_r"]
+    assert 4.0 < s < 4.2 and d[-1] > 100 * d[1]
+    assert abs(np.log(d[-1] / d[-2]) / dt / (-np.log(1 - s * dt) / dt) - 1) < 0.03
+
+
+def test_jacobian_is_the_derivative_of_the_residual():
+    """The step's Jacobian (ufl.derivative, not symmetric: the Darcy flux depends on u) against central differences of
+    the assembled residual, at a random state with a random history, in a random reduced direction."""
+    problem, dt = _cell(100.0), 0.05
+    rng = np.random.default_rng(7)
+
+    def admissible(scale):  # P x_r: a state that satisfies the constraints, and x_r
+        x_r = problem.red.vector()
+        x_r.setArray(scale * rng.standard_normal(x_r.getLocalSize()))
+        return problem.red.expand(x_r, problem._dx).getArray().copy(), x_r
+
+    problem.w_n.x.array[:] = admissible(1e-3)[0]
+    problem.set_state(admissible(1e-3)[0])
+    x0 = problem.get_state()
+    dx, direction = admissible(1.0)
+    J = problem.jacobian(dt)
+    exact = J.createVecLeft()
+    J.mult(direction, exact)
+    eps = 1e-6
+    problem.set_state(x0 + eps * dx)
+    plus = problem.residual(dt).getArray().copy()
+    problem.set_state(x0 - eps * dx)
+    minus = problem.residual(dt).getArray().copy()
+    fd = (plus - minus) / (2 * eps)
+    assert np.abs(fd - exact.getArray()).max() < 1e-6 * np.abs(exact.getArray()).max()
+    assert J.isSymmetric(1e-8) is False
+
+
+def test_poro_command(tmp_path, capsys):
+    """The command: the cell's two thresholds, the undrained response first, growth into beads, the run folder."""
+    import json
+
+    from axonbeading.cli import main
+
+    out = tmp_path / "poro"
+    assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "100", "--h", "0.4", "--t-end", "2", "--out", str(out),
+                 "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert abs(summary["undrained_threshold"] - 361.48753) < 1e-4 and abs(summary["drained_threshold"] - 26.568771) < 1e-5
+    assert abs(summary["k"] - 0.69154358) < 1e-7 and summary["poisson"] == 0.3 and summary["error"] is None
+    assert 4.0 < summary["growth_rate"] < 4.2 and 0.8 < summary["onset_time"] < 1.3
+    assert summary["delta_r_undrained"] < 1e-4 and summary["delta_r_final"] > 0.3 and abs(summary["water_final"]) < 1e-6
+    assert 0 < summary["J_min"] < 0.9 and summary["J_max"] > 1.1  # the core drained at the necks, swollen at the bulges
+    rows = (out / "trajectory.csv").read_text().splitlines()
+    assert len(rows) == summary["steps"] + 2 and (out / "summary.json").exists() and (out / "profiles.npz").exists()

@@ -20,7 +20,8 @@ TINY = replace(QUICK, name="tiny", h=0.2, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3
                tension_lambda_a=(0.3, 1.0, 3), tension_mus=(2.0, 300.0), strain_grid=(0.3, 1.0, 4), capillary_h=0.4,
                azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.2, 0.3), error_mus=(1000.0,), frames=6,
                criticality_h=0.3, criticality_gammas=(120.0, 140.0, 2), states_steps=0,  # states: test_deflation
-               bending_hs=(0.2, 0.3), bending_mus=(700.0,), drained_poissons=(0.3, 0.49))
+               bending_hs=(0.2, 0.3), bending_mus=(700.0,), drained_poissons=(0.3, 0.49),
+               poro_h=0.4)
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +44,11 @@ def test_every_step_and_the_report(tiny):
     assert 0.45 < res["postbuckle_rho0.9"]["final"]["delta_r"] < 0.55
     assert 0.45 < res["pitchfork"]["beta"] < 0.55
     verdicts = {c.statement: c.holds for c in checks(res)}
-    assert len(verdicts) == 20 and all(v is True for v in verdicts.values()), verdicts
+    assert len(verdicts) == 21 and all(v is True for v in verdicts.values()), verdicts
+    poro = res["poro"]  # issue 23: the FEM growth rate's zero against the drained linear threshold; beads in time
+    assert poro["rates"][0] < 0 < poro["rates"][1]
+    assert poro["fem_threshold"] == pytest.approx(poro["summary"]["drained_threshold"], rel=1e-4)
+    assert 1.0 < poro["summary"]["onset_time"] < 1.2 and 0.5 < poro["summary"]["delta_r_final"] < 0.6
     drained = {r["poisson"]: r for r in res["drained"]["rows"]}  # issue 23: the long-wave and the finite-wavelength regimes
     assert drained[0.3]["regime"] == "long-wave" and drained[0.3]["mu_cr"] == pytest.approx(27.84751879, rel=1e-8)
     assert drained[0.49]["k_cr"] == pytest.approx(0.57525614, rel=1e-7) and res["drained"]["routes_worst"] < 1e-8
@@ -55,6 +60,7 @@ def test_every_step_and_the_report(tiny):
     assert bend[0.2]["negative_torsion"] == 0 and bend[0.3]["negative_torsion"] > 0  # the coarse mesh's axis (a resolution limit)
     md = (out / "report.md").read_text()
     assert "## Do beaded axons bend, ovalise or twist?" in md and "## A drained axoplasm" in md
+    assert "## A poroelastic axoplasm: beads in time" in md
     assert "det(rho Sigma - Z Omega)" in md and "| 0.8 | 0.5 | 0.6915435833 |" in md
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64") >= 8 and "<table>" in html
@@ -94,7 +100,7 @@ def test_a_second_call_continues(tiny):
     lines = []
     again = reproduce(out, TINY, log=lines.append)
     assert any(line.startswith("map: ") and "kept" not in line for line in lines)
-    assert sum("kept" in line for line in lines) == 11
+    assert sum("kept" in line for line in lines) == 12
     assert again["postbuckle_rho0.8"] == json.loads(json.dumps(res["postbuckle_rho0.8"]))
 
 
@@ -120,7 +126,7 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     def find(prefix):
         return next(c for c in cs if c.statement.startswith(prefix))
 
-    assert len(cs) == 19
+    assert len(cs) == 20
     drained = find("a drained axoplasm")
     assert drained.holds is False and "Bessel at k = 0.6587: 1.0e-03" in drained.computed
     k = find("k_cr of the figures' parameters")
@@ -128,8 +134,8 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     assert find("k_cr depends (about) linearly on rho").verdict == "not checked"
     bending = find("beaded axons neither bend")
     assert bending.holds is False and "on h = 0.2 m = 1: 3 negative" in bending.computed and "on h = 0.3: m = 1: 0 negative" in bending.computed
-    assert sum(c.holds is True for c in cs) == 15
+    assert sum(c.holds is True for c in cs) == 16
     write_report(tmp_path, TINY, bad, {name: 60.0 for name in bad}, {"axonbeading": "test"})
     md = (tmp_path / "report.md").read_text()
-    assert "15 of 19 statements hold, the others are discussed below." in md
+    assert "16 of 20 statements hold, the others are discussed below." in md
     assert "| **does not hold** |" in md and "| **not checked** |" in md

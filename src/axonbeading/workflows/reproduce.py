@@ -65,6 +65,8 @@ class Plan:
     bending_mus: tuple = (2000.0,)  # ... the states of those runs ...
     bending_thetas: tuple = (0.0, math.pi / 2, math.pi)  # ... and the Bloch phases of m = 1 (m = 2 and the torsion: theta = 0)
     drained_poissons: tuple = (0.0, 0.2, 0.3, 0.4, 0.45, 0.46, 0.49)  # the drained axoplasm's Poisson ratios (issue 23; rho 0.9)
+    poro_h: float = 0.2  # the poroelastic cell in time (issue 23; rho 0.9, nu = poro_poisson): its mesh (0: no such step)
+    poro_poisson: float = 0.3
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
@@ -74,7 +76,7 @@ QUICK = Plan("quick", h=DEFAULT_H, pitchfork_h=0.2, map_rho=(0.7, 0.95, 11), map
              azimuthal_points=40, expected_minutes=6)
 FULL = Plan("full", h=paper.PAPER_H, pitchfork_h=0.05, map_rho=(0.7, 0.95, 26), map_lambda_a=(0.2, 0.6, 21), curve_points=200,
             azimuthal_points=150, tension_lambda_a=(0.2, 1.0, 17), tension_mus=(2.0, 5.0, 20.0, 50.0, 300.0), strain_grid=(0.3, 1.0, 15),
-            capillary_length=40.0, capillary_h=0.2, error_hs=(0.1, 0.05, 0.0354, 0.025), error_augmentations=(1.0, 0.0),
+            capillary_length=40.0, capillary_h=0.2, poro_h=0.1, error_hs=(0.1, 0.05, 0.0354, 0.025), error_augmentations=(1.0, 0.0),
             criticality_h=0.1, states_length=40.0, states_h=0.2, states_steps=16, bending_hs=(0.1, 0.05),
             bending_mus=(700.0, 2000.0), bending_thetas=tuple(np.linspace(0.0, math.pi, 5)), expected_minutes=70)
 
@@ -437,9 +439,32 @@ def step_drained(plan: Plan, out: Path, progress) -> dict:
             "limit": {"k_cr": limit.k_cr, "mu_cr": limit.mu_cr}, "rows": rows, "k_check": k_check, "routes_worst": worst}
 
 
+def step_poro(plan: Plan, out: Path, progress) -> dict:
+    """The poroelastic axoplasm in time (issue 23, beyond the paper): the paper's cell (rho 0.9, lambda_a =
+    ``paper.LAMBDA_FEM``, k_cr) with a network of Poisson ratio ``poro_poisson``, marched from its undrained to its drained
+    response at the geometric mean of its two thresholds (``workflows.poro.run_poro``), and the sign of its FEM growth rate
+    at 0.99 and 1.01 times the drained linear threshold (the zero between them against the linear value)."""
+    from ..fem.forms import Discretisation
+    from ..fem.geometry import Domain
+    from ..fem.poro import PoroProblem
+    from .poro import poro_thresholds, run_poro
+
+    axon = Axon(0.9, paper.LAMBDA_FEM, poisson=plan.poro_poisson)
+    run_dir = out / "runs" / "poro"
+    summary = run_poro(axon, run_dir, h=plan.poro_h)
+    progress()
+    k, _, drained = poro_thresholds(axon)
+    rates = [float(PoroProblem.cell(axon.replace(mu=f * drained), Domain.cell(Mode(k)),
+                                    Discretisation(h=plan.poro_h, imperfection=0.0)).growth_rates(4, 0.3)[0].real) for f in (0.99, 1.01)]
+    zero = drained * (0.99 - 0.02 * rates[0] / (rates[1] - rates[0]))
+    progress()
+    return {"summary": summary, "rates": rates, "fem_threshold": zero, "run_dir": str(run_dir.relative_to(out))}
+
+
 def _steps(plan):
     steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5),
              ("drained", step_drained, 1)]
+    steps += [("poro", step_poro, 2)] if plan.poro_h else []
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("discretisation", step_discretisation, len(plan.error_hs) * len(plan.error_augmentations)),
               ("pitchfork", step_pitchfork, 1), ("criticality", step_criticality, 3)]

@@ -1,9 +1,12 @@
 """The poroelastic axoplasm in time (fem/poro.py): the consolidation of a drained cylinder against its exact Bessel
 series, the march's step control, and the two limits on the axon's cell (undrained: a fast step; drained: growth)."""
 
+import math
+
 import numpy as np
 import pytest
 
+from axonbeading import Axon
 from axonbeading.continuation import ConvergenceError
 from axonbeading.continuation.timestep import TimeSettings, march
 from axonbeading.linear.consolidation import cylinder_displacement, cylinder_pressure, cylinder_roots
@@ -223,3 +226,24 @@ def test_poro_command(tmp_path, capsys):
     assert 0 < summary["J_min"] < 0.9 and summary["J_max"] > 1.1  # the core drained at the necks, swollen at the bulges
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert len(rows) == summary["steps"] + 2 and (out / "summary.json").exists() and (out / "profiles.npz").exists()
+
+
+def test_onset_time_interpolates_the_exponential_growth():
+    """``onset_time``: log Delta r linear between the two steps around the level (exact for an exponential), not the
+    first step past it."""
+    from axonbeading.workflows.poro import onset_time
+
+    t = np.array([0.0, 0.5, 1.0, 2.0, 3.0])
+    assert onset_time(t, 1e-3 * np.exp(2.0 * t), 1e-3 * math.exp(2.0 * 1.7)) == pytest.approx(1.7, rel=1e-12)
+    assert onset_time(t, np.full(5, 1e-4), 1e-2) is None
+
+
+def test_a_fast_mode_bounds_the_first_step(tmp_path):
+    """Near the undrained threshold the leading rate exceeds 100 (215 at mu = 340 at rho = 0.8, h = 0.2): the march's
+    largest step, a tenth of 1/s, is below the usual first step 1e-3, which then starts at it."""
+    from axonbeading.workflows.poro import run_poro
+
+    s = run_poro(Axon(0.8, 0.5, poisson=0.3, mu=340.0), tmp_path, k=K, t_end=2e-3, h=0.4)
+    assert s["error"] is None and s["growth_rate"] > 100.0 and s["t_final"] == pytest.approx(2e-3)
+    t = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1, usecols=0)
+    assert np.max(np.diff(t)) <= 0.1 / s["growth_rate"] * (1 + 1e-9)

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, strain_energy, tangent_moduli
+from .constitutive import AXOPLASM_METRIC, AXOPLASM_MODULUS, active_metric, lame_lambda, strain_energy, tangent_moduli
 from .model import Axon
 
 __all__ = ["BaseState", "AXOPLASM_TANGENT"]
@@ -131,7 +131,7 @@ class BaseState:
         (``ValueError`` for the undrained axoplasm, ``poisson = None``)."""
         if self.poisson is None:
             raise ValueError("the undrained axoplasm is incompressible: it has no Lame constant Lambda (set poisson)")
-        return 2.0 * AXOPLASM_MODULUS * self.poisson / (1.0 - 2.0 * self.poisson), AXOPLASM_MODULUS
+        return lame_lambda(self.poisson), AXOPLASM_MODULUS
 
     def pressure(self, R):
         """The Lagrange multiplier ``p(R)`` of the base state, eq. (9)."""

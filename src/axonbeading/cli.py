@@ -672,9 +672,6 @@ def cmd_damage(a):
 def cmd_poro(a):
     from .workflows.poro import run_poro
 
-    if a.gamma:
-        raise ParameterError("poro: surface tension is not supported here yet (omit --gamma)")
-
     def progress(t, obs):
         if not a.json:
             print(f"t = {t:.6g}  delta_r = {obs['delta_r']:.4g}  J in [{obs['J_min']:.3f}, {obs['J_max']:.3f}]", flush=True)

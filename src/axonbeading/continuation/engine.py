@@ -363,6 +363,7 @@ class _Engine:
                     located, s_new, stab = self._locate_ahead(cur, s_new, stab, n_new, f0)
                 if located is None:
                     ok, refine = False, True  # the stability changes over a long step: refine before accepting
+                    self._jumps = []  # a jump that converged over it: refined by halving from here, no longer jump
         if not ok:
             if self._jumped and not refine or ds <= cfg.ds_min * 1.0001:
                 p.set_state(cur.x)
@@ -372,8 +373,10 @@ class _Engine:
                     self._jumped = self._retry = True
                     cur.ds = self._jumps.pop(0)
                     return
+                tried = " nor with the jumps (Settings.jump)" if self._jumped else ""
                 raise ContinuationError(f"no convergence at {self.par.name} = {self.par.from_s(s_new):.6g} with the smallest step "
-                                        f"(ds = {cfg.ds_min:g}); {len(self.rows)} points kept in {self.store.dir}", self._branch(cur))
+                                        f"(ds = {cfg.ds_min:g}){tried}; {len(self.rows)} points kept in {self.store.dir}",
+                                        self._branch(cur))
             factor = cfg.shrink
             if arclength and not refine and cfg.step_control == "contraction":
                 factor = min(cfg.shrink, self._step_factor(self.newton.report.get("contraction"), cfg.shrink))

@@ -102,7 +102,7 @@ def newton_step(problem, dt: float, settings: TimeSettings) -> int:
 def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Trajectory:
     """Backward-Euler steps of ``problem`` from ``t0`` to ``settings.t_end`` (see the module); ``callback(t, problem)``
     after every accepted step.  Returns the ``Trajectory`` (the state at ``t0`` first); a ``ConvergenceError`` (the
-    step below ``dt_min``) carries the one until then as ``trajectory``."""
+    step below ``dt_min``, or ``max_steps`` accepted before ``t_end``) carries the one until then as ``trajectory``."""
     out = Trajectory()
     out.record(t0, problem.observables(), 0)
     stops = sorted({float(s) for s in settings.land_on if t0 < s < settings.t_end} | {float(settings.t_end)})
@@ -136,4 +136,8 @@ def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Tr
             callback(t, problem)
         if iterations <= settings.easy_iterations:  # the nominal step grows (a step cut to land on a time does not shrink it)
             dt = min(settings.dt_max, settings.grow * dt)
+    if stops:
+        error = ConvergenceError(f"max_steps = {settings.max_steps} accepted steps reached at t = {t:g}, before t = {stops[-1]:g}")
+        error.trajectory = out
+        raise error
     return out

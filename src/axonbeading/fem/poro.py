@@ -78,8 +78,9 @@ class PoroProblem:
         radial pressure on ``R = 1``; ``imperfection``: applied to the mesh after everything located on it."""
         if pressure not in PRESSURES:
             raise ValueError(f"pressure must be one of {', '.join(PRESSURES)}, got {pressure!r}")
-        if not (kappa >= 0 and 0 <= poisson < 0.5):
-            raise ValueError(f"need kappa >= 0 and 0 <= poisson < 1/2, got kappa = {kappa}, poisson = {poisson}")
+        from ..parameters import PARAMETERS
+
+        kappa, poisson = PARAMETERS["kappa"].check(kappa), PARAMETERS["poisson"].check(poisson)
         self.mesh, self.comm, self.rho = msh, msh.comm, float(rho)
         self.pressure_kind, self.time = pressure, 0.0
         msh.topology.create_connectivity(msh.topology.dim - 1, msh.topology.dim)

@@ -49,7 +49,7 @@ import numpy as np
 import scipy.linalg
 
 from ..basestate import BaseState
-from ..constitutive import active_metric
+from ..constitutive import active_metric, lame_lambda
 from ..model import Axon, Mode
 
 
@@ -209,7 +209,7 @@ def _system(axon: Axon, k: float, m: int, mu: float, gamma: float, n_core: int, 
     Rc, Dc = _core_grid(rho, n_core)
     if drained:  # the network: Lame constants (Lambda, 1), the pore pressure p' = C1 - 1, no pressure unknown
         nu = FLOAT(axon.poisson)
-        core = _drained_core_equations(Rc, lambda s: Dc[s], m, k, 2 * nu / (1 - 2 * nu), state.pore_pressure(), with_v)
+        core = _drained_core_equations(Rc, lambda s: Dc[s], m, k, lame_lambda(nu), state.pore_pressure(), with_v)
     else:  # axoplasm: c = d_T = d_Z = 1, p = C1
         core = _layer_equations(Rc, lambda s: Dc[s], m, k, state.axoplasm_moduli(), with_v)
     # cortex on [rho, 1], node 0 at R = 1, last node at R = rho

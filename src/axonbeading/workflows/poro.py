@@ -35,7 +35,7 @@ from ..model import Axon, Mode, ParameterError
 from ..parameters import PARAMETERS
 from ..runfolder import RunFolder
 
-__all__ = ["COLUMNS", "poro_thresholds", "run_poro"]
+__all__ = ["COLUMNS", "poro_thresholds", "fem_threshold", "onset_time", "run_poro"]
 
 #: The columns of trajectory.csv.
 COLUMNS = ("t", "delta_r", "water", "dJ_axoplasm", "dJ_cortex", "J_min", "J_max", "p_axis", "iterations")
@@ -51,6 +51,30 @@ def poro_thresholds(axon: Axon, k: float | None = None) -> tuple:
     return k, float(marginal_mu(undrained_axon, mode)), float(marginal_mu(axon.replace(mu=None), mode))
 
 
+def fem_threshold(axon: Axon, k: float, h: float, kappa: float = 1.0) -> tuple:
+    """``(mu_0, (s_below, s_above))``: the zero of the FEM cell's leading linearised growth rate
+    (``PoroProblem.growth_rates``) interpolated between 0.99 and 1.01 times the drained linear threshold of the cell
+    (``poro_thresholds``), and the two rates: the FEM's route to the drained threshold."""
+    _, _, drained = poro_thresholds(axon, k)
+    rates = tuple(float(PoroProblem.cell(axon.replace(mu=f * drained), Domain.cell(Mode(k)), Discretisation(h=h, imperfection=0.0),
+                                         kappa).growth_rates(4, 0.3)[0].real) for f in (0.99, 1.01))
+    return drained * (0.99 - 0.02 * rates[0] / (rates[1] - rates[0])), rates
+
+
+def onset_time(times, delta_r, level: float) -> float | None:
+    """The time at which ``delta_r`` first reaches ``level``, ``log delta_r`` interpolated linearly between the two
+    accepted steps around it (the growth is exponential there); None if it never does."""
+    times, delta_r = np.asarray(times, dtype=float), np.asarray(delta_r, dtype=float)
+    reached = np.flatnonzero(delta_r >= level)
+    if not reached.size:
+        return None
+    i = int(reached[0])
+    if i == 0 or not delta_r[i - 1] > 0:
+        return float(times[i])
+    a, b = math.log(delta_r[i - 1]), math.log(delta_r[i])
+    return float(times[i - 1] + (times[i] - times[i - 1]) * (math.log(level) - a) / (b - a))
+
+
 def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None, kappa: float | None = None,
              h: float = 0.2, imperfection: float | None = None, dt_max: float | None = None,
              onset_delta_r: float | None = None, progress=None) -> dict:
@@ -62,6 +86,8 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     ``progress(t, observables)`` after every step."""
     if axon.poisson is None:
         raise ParameterError("poro needs the network's Poisson ratio (--poisson)")
+    if axon.gamma:
+        raise ParameterError("poro: a surface tension is not supported yet (gamma must be 0)")
     defaults = {name: PARAMETERS[name].default for name in ("t_end", "kappa", "imperfection", "onset_delta_r")}
     t_end = defaults["t_end"] if t_end is None else PARAMETERS["t_end"].check(t_end)
     kappa = defaults["kappa"] if kappa is None else PARAMETERS["kappa"].check(kappa)
@@ -77,7 +103,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     rate = PoroProblem.cell(axon, Domain.cell(mode), Discretisation(h=h, imperfection=0.0), kappa).leading_growth_rate()
     problem = PoroProblem.cell(axon, Domain.cell(mode), disc, kappa)
     folder.write_parameters({**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection,
-                             "t_end": t_end, "onset_delta_r": onset_delta_r}, problem.W.dofmap.index_map.size_global * 3)
+                             "t_end": t_end, "onset_delta_r": onset_delta_r}, problem.W.dofmap.index_map.size_global)
     if dt_max is None:
         dt_max = 0.1 / rate if rate > 0 else np.inf
     outer = [problem.curve("outer")]
@@ -88,7 +114,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
             progress(t, prob.observables())
 
     # the undrained response first (one step of 1e-8, landed on), then steps from 1e-3 tau growing by 1.2 when easy
-    settings = TimeSettings(t_end=t_end, dt=min(1e-3, t_end), grow=1.2, dt_max=min(dt_max, t_end), land_on=(1e-8,))
+    settings = TimeSettings(t_end=t_end, dt=min(1e-3, dt_max, t_end), grow=1.2, dt_max=min(dt_max, t_end), land_on=(1e-8,))
     error = None
     try:
         tr = march(problem, settings, callback=record)
@@ -99,11 +125,11 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     write_csv(folder.path / "trajectory.csv", rows, COLUMNS)
     save_npz(folder.path / "profiles.npz", t=times, outer=np.array(outer))
     delta = tr["delta_r"]
-    reached = np.flatnonzero(delta >= onset_delta_r)
+    fast = np.flatnonzero(np.isclose(times, 1e-8, rtol=1e-9, atol=0.0))  # the landed-on time of the undrained step
     summary = {"k": k, "mu": axon.mu, "poisson": axon.poisson, "kappa": kappa, "h": h,
                "undrained_threshold": undrained, "drained_threshold": drained, "growth_rate": rate,
-               "delta_r_undrained": float(delta[1]), "delta_r_final": float(delta[-1]), "t_final": float(times[-1]),
-               "onset_time": float(times[reached[0]]) if reached.size else None, "onset_delta_r": onset_delta_r,
+               "delta_r_undrained": float(delta[fast[0]]) if fast.size else None, "delta_r_final": float(delta[-1]),
+               "t_final": float(times[-1]), "onset_time": onset_time(times, delta, onset_delta_r), "onset_delta_r": onset_delta_r,
                "water_final": float(tr["water"][-1]), "J_min": float(tr["J_min"].min()), "J_max": float(tr["J_max"].max()),
                "steps": len(times) - 1, "rejected": tr.rejected, "seconds": time.time() - start,
                "trajectory_csv": str(folder.path / "trajectory.csv"), "error": error}

@@ -152,23 +152,25 @@ def _poro_check(po: dict) -> Check:
     err = po["fem_threshold"] / s["drained_threshold"] - 1
     return Check("a poroelastic axoplasm beads in time between its drained and its undrained thresholds (beyond the paper)",
                  "(beyond the paper)",
-                 f"rho = 0.9, nu = {s['poisson']:g}, k = {s['k']:.4g} (h = {s['h']:g}): the FEM growth rate changes sign at "
+                 f"rho = {po['rho']:g}, lambda_a = {po['lambda_a']:g}, nu = {s['poisson']:g}, k = {s['k']:.4g} (h = {s['h']:g}): "
+                 f"the FEM growth rate changes sign at "
                  f"mu = {po['fem_threshold']:.7g}, the drained linear threshold {s['drained_threshold']:.7g} ({err:+.1e}; "
                  f"undrained {s['undrained_threshold']:.6g}); at mu = {s['mu']:.5g} Delta r reaches {s['onset_delta_r']:g} at "
                  f"t = {_f(s['onset_time'], '.4g')} tau (growth rate {s['growth_rate']:.4g}/tau) and {s['delta_r_final']:.4f} at "
                  f"t = {s['t_final']:g}, the water conserved to {abs(s['water_final']):.1e} (the section on the poroelastic axoplasm)",
-                 abs(err) < 1e-3 and s["onset_time"] is not None and abs(s["water_final"]) < 1e-8 and s["error"] is None)
+                 po["rates"][0] < 0 < po["rates"][1] and abs(err) < 1e-3 and s["onset_time"] is not None
+                 and abs(s["water_final"]) < 1e-8 and s["error"] is None)
 
 
 def _poro_section(po: dict) -> list:
     """The poroelastic axoplasm in time (beyond the paper): the run's summary."""
     s = po["summary"]
     return ["## A poroelastic axoplasm: beads in time (beyond the paper)", "",
-            f"rho = 0.9, lambda_a = 0.5, a network of drained Poisson ratio nu = {s['poisson']:g} saturated with water (no "
+            f"rho = {po['rho']:g}, lambda_a = {po['lambda_a']:g}, a network of drained Poisson ratio nu = {s['poisson']:g} saturated with water (no "
             f"flux through the outer surface), the cell of k = {s['k']:.6f} (h = {s['h']:g}), mu = {s['mu']:.6g} between its "
             f"drained ({s['drained_threshold']:.6g}) and undrained ({s['undrained_threshold']:.6g}) thresholds; time in units of "
             "tau = eta Ro^2 / (k_perm mu_i), backward Euler with adaptive steps (`docs/derivations.md`, \"The poroelastic "
-            f"axoplasm in time\"). Undrained response (t = 1e-8): Delta r {s['delta_r_undrained']:.3g}; the linearised growth "
+            f"axoplasm in time\"). Undrained response (t = 1e-8): Delta r {_f(s['delta_r_undrained'], '.3g')}; the linearised growth "
             f"rate {s['growth_rate']:.5g}/tau; Delta r = {s['onset_delta_r']:g} at t = {_f(s['onset_time'], '.5g')} tau; at "
             f"t = {s['t_final']:g} tau Delta r = {s['delta_r_final']:.5f}, J in the core from {s['J_min']:.3f} (necks) to "
             f"{s['J_max']:.3f} (bulges): the water has moved from the necks into the bulges; {s['steps']} steps. The FEM "

@@ -67,6 +67,7 @@ class Plan:
     drained_poissons: tuple = (0.0, 0.2, 0.3, 0.4, 0.45, 0.46, 0.49)  # the drained axoplasm's Poisson ratios (issue 23; rho 0.9)
     poro_h: float = 0.2  # the poroelastic cell in time (issue 23; rho 0.9, nu = poro_poisson): its mesh (0: no such step)
     poro_poisson: float = 0.3
+    poro_t_end: float = 10.0  # ... and the end of its march (tau)
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
@@ -444,21 +445,16 @@ def step_poro(plan: Plan, out: Path, progress) -> dict:
     ``paper.LAMBDA_FEM``, k_cr) with a network of Poisson ratio ``poro_poisson``, marched from its undrained to its drained
     response at the geometric mean of its two thresholds (``workflows.poro.run_poro``), and the sign of its FEM growth rate
     at 0.99 and 1.01 times the drained linear threshold (the zero between them against the linear value)."""
-    from ..fem.forms import Discretisation
-    from ..fem.geometry import Domain
-    from ..fem.poro import PoroProblem
-    from .poro import poro_thresholds, run_poro
+    from .poro import fem_threshold, run_poro
 
     axon = Axon(0.9, paper.LAMBDA_FEM, poisson=plan.poro_poisson)
     run_dir = out / "runs" / "poro"
-    summary = run_poro(axon, run_dir, h=plan.poro_h)
+    summary = run_poro(axon, run_dir, h=plan.poro_h, t_end=plan.poro_t_end)
     progress()
-    k, _, drained = poro_thresholds(axon)
-    rates = [float(PoroProblem.cell(axon.replace(mu=f * drained), Domain.cell(Mode(k)),
-                                    Discretisation(h=plan.poro_h, imperfection=0.0)).growth_rates(4, 0.3)[0].real) for f in (0.99, 1.01)]
-    zero = drained * (0.99 - 0.02 * rates[0] / (rates[1] - rates[0]))
+    zero, rates = fem_threshold(axon, summary["k"], plan.poro_h)
     progress()
-    return {"summary": summary, "rates": rates, "fem_threshold": zero, "run_dir": str(run_dir.relative_to(out))}
+    return {"rho": axon.rho, "lambda_a": axon.lambda_a, "summary": summary, "rates": list(rates), "fem_threshold": zero,
+            "run_dir": str(run_dir.relative_to(out))}
 
 
 def _steps(plan):

@@ -59,3 +59,18 @@ def test_units_cli(capsys):
     assert main(["units", "--radius", "400", "--cortex", "80nm", "--lambda-a", "0.5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "needs a unit of length" in err[0]
+
+
+def test_the_poroelastic_time_unit():
+    """tau = eta Ro^2/(k_perm mu_i) of `poro`, by hand: 0.69e-3 Pa s (0.5e-6 m)^2 / (1e-17 m^2 10 Pa) = 1.725 s; it needs
+    the axoplasm modulus, and a permeability is an area."""
+    from axonbeading.units import poroelastic_time
+
+    r = predict("0.5um", "50nm", 0.5, mu_axoplasm="10Pa", permeability="1e-17m^2")
+    assert r.poroelastic_time_s == pytest.approx(0.69e-3 * 0.25e-12 / (1e-17 * 10.0), rel=1e-12)
+    assert poroelastic_time("500nm", "1e-5um^2", "0.01kPa", "0.69mPa*s") == pytest.approx(1.725, rel=1e-12)
+    assert predict("0.5um", "50nm", 0.5).poroelastic_time_s is None
+    with pytest.raises(ParameterError, match="permeability needs the axoplasm modulus"):
+        predict("0.5um", "50nm", 0.5, permeability="1e-17m^2")
+    with pytest.raises(ParameterError, match="permeability must be a permeability"):
+        predict("0.5um", "50nm", 0.5, mu_axoplasm="10Pa", permeability="1e-17m")

@@ -308,6 +308,10 @@ def _units_options(p):
     p.add_argument("--mu-axoplasm", dest="mu_axoplasm", help="axoplasm shear modulus mu_i with a unit, e.g. 10Pa")
     p.add_argument("--mu-cortex", dest="mu_cortex", help="cortex shear modulus mu_o with a unit, e.g. 5kPa")
     option(p, "mu_ratio")
+    p.add_argument("--permeability", help="permeability of a poroelastic axoplasm with a unit, e.g. 1e-17m^2 (needs the "
+                   "axoplasm modulus): the time unit tau of `poro`")
+    p.add_argument("--viscosity", default=None, help="viscosity of the axoplasm's water with a unit (default: water at 37 C, "
+                   "0.69mPa*s)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
 
@@ -795,11 +799,12 @@ def cmd_balloon(a):
 
 def cmd_units(a):
     from .model import active_strain
-    from .units import predict
+    from .units import WATER_VISCOSITY, predict
 
     active_strain(a.lambda_a, a.lambda_theta, a.lambda_z, names=STRAIN_FLAGS)  # the rule in the options' words
     r = predict(a.radius, a.cortex, lambda_a=a.lambda_a, mu_axoplasm=a.mu_axoplasm, mu_cortex=a.mu_cortex, mu_ratio=a.mu_ratio,
-                tension=a.tension, lambda_theta=a.lambda_theta, lambda_z=a.lambda_z)
+                tension=a.tension, lambda_theta=a.lambda_theta, lambda_z=a.lambda_z, permeability=a.permeability,
+                viscosity=a.viscosity or WATER_VISCOSITY)
     if a.json:
         print(json.dumps(r.to_dict()))
         return
@@ -823,6 +828,8 @@ def cmd_units(a):
               f"regime {r.tension_regime}, spacing {wl}")
     if r.stable is not None:
         print(f"mu = {r.mu:.6g}: {'stable (straight)' if r.stable else 'unstable: ' + r.mechanism}")
+    if r.poroelastic_time_s is not None:
+        print(f"poroelastic time tau = eta Ro^2/(k_perm mu_i) = {r.poroelastic_time_s:.6g} s (the time unit of `poro`)")
 
 
 def cmd_sweep(a):

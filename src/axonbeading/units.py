@@ -39,10 +39,12 @@ ureg = pint.UnitRegistry()
 
 def quantity(value, kind: str, name: str) -> pint.Quantity:
     """``value`` (a string like ``"400nm"`` or a pint quantity) as a quantity of ``kind``
-    (``"length"``, ``"pressure"`` or ``"tension"``, a force per length); ``ParameterError`` if it has
-    no unit, the wrong one, or is not a finite positive number."""
-    dim = {"length": "[length]", "pressure": "[pressure]", "tension": "[force]/[length]"}[kind]
-    example = {"length": "400nm", "pressure": "100Pa", "tension": "50pN/um"}[kind]
+    (``"length"``, ``"pressure"``, ``"tension"``, a force per length, ``"permeability"``, an area, or ``"viscosity"``);
+    ``ParameterError`` if it has no unit, the wrong one, or is not a finite positive number."""
+    dim = {"length": "[length]", "pressure": "[pressure]", "tension": "[force]/[length]", "permeability": "[length]**2",
+           "viscosity": "[pressure]*[time]"}[kind]
+    example = {"length": "400nm", "pressure": "100Pa", "tension": "50pN/um", "permeability": "1e-17m^2",
+               "viscosity": "1mPa*s"}[kind]
     if isinstance(value, pint.Quantity):
         q = value
     else:
@@ -84,6 +86,7 @@ class BeadingPrediction:
     tension_regime: str | None = None  # of the tension threshold: finite-wavelength or long-wave
     tension_spacing_um: float | None = None  # its spacing (None: long-wave)
     mechanism: str | None = None  # if unstable: "active" (finite-wavelength beads) or "capillary" (long-wave)
+    poroelastic_time_s: float | None = None  # tau = eta Ro^2/(k_perm mu_i), the poroelastic axoplasm's time unit (poro)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -108,6 +111,25 @@ def moduli(mu_axoplasm=None, mu_cortex=None, mu_ratio=None) -> tuple:
     return mu_i, mu_o, mu
 
 
+#: The viscosity of the axoplasm's water by default: water at 37 C (0.69 mPa s).
+WATER_VISCOSITY = "0.69mPa*s"
+
+
+def poroelastic_time(radius, permeability, mu_axoplasm, viscosity=WATER_VISCOSITY) -> float:
+    """``tau = eta Ro^2 / (k_perm mu_i)`` in seconds: the unit of time of the poroelastic axoplasm (``fem.poro``,
+    ``axonbeading poro``; docs/derivations.md, "The poroelastic axoplasm in time"), from the radius, the permeability
+    of the axoplasm's network (an area), its drained shear modulus and the water's viscosity.
+
+    >>> round(poroelastic_time("1um", "1e-16m^2", "10Pa", "1mPa*s"), 12)
+    1.0
+    """
+    Ro = quantity(radius, "length", "radius")
+    k = quantity(permeability, "permeability", "permeability")
+    mu_i = quantity(mu_axoplasm, "pressure", "axoplasm modulus")
+    eta = quantity(viscosity, "viscosity", "viscosity")
+    return float((eta * Ro ** 2 / (k * mu_i)).to("s").magnitude)
+
+
 def dimensionless_tension(tension, mu_i, Ro) -> tuple:
     """``(Gamma, gamma)``: ``Gamma = gamma/(mu_i Ro)`` of a membrane tension (0 and None without one)."""
     if tension is None:
@@ -120,7 +142,7 @@ def dimensionless_tension(tension, mu_i, Ro) -> tuple:
 
 
 def predict(radius, cortex_thickness, lambda_a=None, mu_axoplasm=None, mu_cortex=None, mu_ratio=None, tension=None,
-            lambda_theta=None, lambda_z=None) -> BeadingPrediction:
+            lambda_theta=None, lambda_z=None, permeability=None, viscosity=WATER_VISCOSITY) -> BeadingPrediction:
     """Bead spacing, critical moduli and stability of an axon (see the module docstring).
 
     Parameters
@@ -134,6 +156,9 @@ def predict(radius, cortex_thickness, lambda_a=None, mu_axoplasm=None, mu_cortex
     tension : str or pint.Quantity, optional
         The membrane tension ``gamma`` (a force per length, e.g. ``"50pN/um"``), made dimensionless as
         ``Gamma = gamma/(mu_i Ro)``: it needs ``mu_i`` (given, or from ``mu_o`` and the ratio).
+    permeability, viscosity : str or pint.Quantity, optional
+        The permeability of a poroelastic axoplasm (an area, e.g. ``"1e-17m^2"``) and its water's viscosity (default
+        ``WATER_VISCOSITY``): with ``mu_i``, the time unit ``poroelastic_time`` of ``axonbeading poro``.
 
     Returns
     -------
@@ -158,6 +183,11 @@ def predict(radius, cortex_thickness, lambda_a=None, mu_axoplasm=None, mu_cortex
     cp, tcp = found.critical, found.tension
     Ro_um, mu_cr = float(Ro.to("um").magnitude), cp.mu_cr  # mu_cr None: stable for every mu
     tension_fields = {}
+    if permeability is not None:
+        if mu_i is None:
+            raise ParameterError("permeability needs the axoplasm modulus (--mu-axoplasm, or --mu-cortex with --mu-ratio): "
+                                 "tau = eta Ro^2/(k_perm mu_i)")
+        tension_fields["poroelastic_time_s"] = poroelastic_time(Ro, permeability, mu_i, viscosity)
     if tcp is not None:
         g_cr = tcp.gamma_cr
         tension_fields = dict(

@@ -226,6 +226,7 @@ def test_poro_command(tmp_path, capsys):
     assert 0 < summary["J_min"] < 0.9 and summary["J_max"] > 1.1  # the core drained at the necks, swollen at the bulges
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert len(rows) == summary["steps"] + 2 and (out / "summary.json").exists() and (out / "profiles.npz").exists()
+    assert (out / "kymograph.png").stat().st_size > 0 and (out / "kymograph.pdf").stat().st_size > 0
 
 
 def test_onset_time_interpolates_the_exponential_growth():

@@ -60,7 +60,7 @@ def test_every_step_and_the_report(tiny):
     assert bend[0.2]["negative_torsion"] == 0 and bend[0.3]["negative_torsion"] > 0  # the coarse mesh's axis (a resolution limit)
     md = (out / "report.md").read_text()
     assert "## Do beaded axons bend, ovalise or twist?" in md and "## A drained axoplasm" in md
-    assert "## A poroelastic axoplasm: beads in time" in md
+    assert "## A poroelastic axoplasm: beads in time" in md and "(runs/poro/kymograph.png)" in md
     assert "det(rho Sigma - Z Omega)" in md and "| 0.8 | 0.5 | 0.6915435833 |" in md
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64") >= 8 and "<table>" in html

@@ -12,6 +12,7 @@ wave number ``k`` (default: the undrained ``k_cr``, the paper's pattern; the dra
     profiles.npz       t and the outer surface (z, r) at every accepted step
     summary.json       the thresholds, the growth rate, Delta r undrained (after a first step of 1e-8) and final, the
                        onset time (Delta r reaches onset_delta_r), the steps
+    kymograph.png/pdf  the outer radius r(z) in colour against time, and Delta r(t) (plotting.poro)
 
 Time is in units of ``tau = eta Ro^2/(k_perm mu_i)`` (docs/derivations.md, "The poroelastic axoplasm in time").
 """
@@ -133,6 +134,12 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
                "water_final": float(tr["water"][-1]), "J_min": float(tr["J_min"].min()), "J_max": float(tr["J_max"].max()),
                "steps": len(times) - 1, "rejected": tr.rejected, "seconds": time.time() - start,
                "trajectory_csv": str(folder.path / "trajectory.csv"), "error": error}
+    if folder.rank == 0 and len(times) > 1:
+        from ..plotting.poro import plot_kymograph_in_time
+        from .figures import _save
+
+        fig = plot_kymograph_in_time(times, outer, delta, {**summary, "rho": axon.rho})
+        summary["figures"] = [str(f) for f in _save({"kymograph": fig}, folder.path)]
     folder.write_summary(summary)
     return summary
 

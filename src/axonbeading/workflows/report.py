@@ -175,6 +175,7 @@ def _poro_section(po: dict) -> list:
             f"t = {s['t_final']:g} tau Delta r = {s['delta_r_final']:.5f}, J in the core from {s['J_min']:.3f} (necks) to "
             f"{s['J_max']:.3f} (bulges): the water has moved from the necks into the bulges; {s['steps']} steps. The FEM "
             f"growth rate at 0.99 and 1.01 times the drained threshold: {po['rates'][0]:.4g}, {po['rates'][1]:.4g}/tau.", "",
+            f"![kymograph in time]({po['run_dir']}/kymograph.png)", "",
             f"Run folder: `{po['run_dir']}` (`trajectory.csv`, `profiles.npz`).", ""]
 
 

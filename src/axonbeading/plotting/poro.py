@@ -1,0 +1,41 @@
+"""Figures of a poroelastic run (``axonbeading poro``): the kymograph of the outer radius in time and the beading
+amplitude against time.  Draws the arrays the workflow (``workflows.poro``) gives; no DOLFINx."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["plot_kymograph_in_time"]
+
+
+def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
+    """The outer radius ``r(z)`` in colour against time (``outer[i]``: the ``(z, r)`` of the outer surface at
+    ``times[i]``, in units of tau), with ``delta_r(t)`` beside it on log axes (the first time, 0, drawn at half the
+    second), the undrained and drained thresholds and the onset time of ``summary`` (``run_poro``'s)."""
+    times, delta_r = np.asarray(times, dtype=float), np.asarray(delta_r, dtype=float)
+    t = times.copy()
+    t[0] = 0.5 * t[1] if t.size > 1 and t[0] <= 0 else t[0]
+    z = np.linspace(min(o[:, 0].min() for o in outer), max(o[:, 0].max() for o in outer), 400)
+    r = np.array([np.interp(z, o[:, 0], o[:, 1]) for o in outer])
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [3, 2]})
+    mesh = ax1.pcolormesh(z, times, r, shading="nearest", cmap="magma", rasterized=True)
+    fig.colorbar(mesh, ax=ax1, label=r"outer radius $r/R_o$")
+    ax1.set_xlabel(r"$z$ ($R_o$; one cell)")
+    ax1.set_ylabel(r"$t$ (units of $\tau = \eta R_o^2 / (k\, \mu_i)$)")
+    ax2.loglog(t, np.maximum(delta_r, 1e-16), color="k")
+    if summary.get("onset_time"):  # dashed: the onset (Delta r = onset_delta_r)
+        ax1.axhline(summary["onset_time"], color="w", ls="--", lw=0.8)
+        ax2.axvline(summary["onset_time"], color="tab:orange", ls="--", lw=0.8, label="onset")
+        ax2.legend(fontsize=8)
+    ax2.set_xlabel(r"$t/\tau$")
+    ax2.set_ylabel(r"$\Delta r / R_o$")
+    ax2.grid(alpha=0.3, which="both")
+    fig.suptitle(f"poroelastic axoplasm, rho = {summary.get('rho', float('nan')):g}, nu = {summary['poisson']:g}, "
+                 f"mu = {summary['mu']:.4g} (drained threshold {summary['drained_threshold']:.4g}, undrained "
+                 f"{summary['undrained_threshold']:.4g})", fontsize=9)
+    fig.tight_layout()
+    return fig

@@ -218,7 +218,7 @@ class PoroProblem:
         tdim = msh.topology.dim
         cells = np.arange(msh.topology.index_map(tdim).size_local, dtype=np.int32)
         self._core_cells = cells[chi.x.array[cells] < 0.5]
-        self._J_vertices = fem.Expression(J, np.array([[1 / 6, 1 / 6], [2 / 3, 1 / 6], [1 / 6, 2 / 3]]))
+        self._J_gauss = fem.Expression(J, np.array([[1 / 6, 1 / 6], [2 / 3, 1 / 6], [1 / 6, 2 / 3]]))
 
     # -- the time-step protocol -------------------------------------------------------------------
     def get_state(self) -> np.ndarray:
@@ -339,7 +339,7 @@ class PoroProblem:
         for layer in ("axoplasm", "cortex"):
             size = self._sizes[layer]
             out[f"dJ_{layer}"] = math.sqrt(self._integral(f"{layer}_dJ2") / size) if size > 0 else 0.0
-        J = self._J_vertices.eval(self.mesh, self._core_cells)
+        J = self._J_gauss.eval(self.mesh, self._core_cells)
         out["J_min"] = self.comm.allreduce(float(J.min(initial=np.inf)), op=MPI.MIN)
         out["J_max"] = self.comm.allreduce(float(J.max(initial=-np.inf)), op=MPI.MAX)
         values = self.w.x.array[self._axis_pressure]

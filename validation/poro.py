@@ -33,6 +33,7 @@ from axonbeading.fem.poro import PoroProblem
 from axonbeading.fem.problem import AxonProblem
 from axonbeading.linear import marginal_mu
 from axonbeading.linear.consolidation import cylinder_displacement, cylinder_pressure
+from axonbeading.workflows.poro import fem_threshold
 
 TIMES = (0.01, 0.03, 0.1, 0.3)
 P0, NU = 1e-4, 0.3
@@ -76,8 +77,7 @@ def thresholds():
     print("| h | s(0.99 mu_d) | s(1.01 mu_d) | zero of s | relative to mu_d |")
     print("|---|---|---|---|---|")
     for h in (0.2, 0.1):
-        s = [cell(f * mu_d, h, imperfection=0.0).growth_rates(4, 0.3)[0].real for f in (0.99, 1.01)]
-        zero = 0.99 * mu_d - 0.02 * mu_d * s[0] / (s[1] - s[0])
+        zero, s = fem_threshold(AXON, K, h)
         print(f"| {h} | {s[0]:+.6f} | {s[1]:+.6f} | {zero:.5f} | {zero / mu_d - 1:+.1e} |", flush=True)
     return mu_d
 

@@ -113,9 +113,9 @@ class Settings:
     curvature_step: float = 0.05
     # arclength: where a step has failed at ds_min, up to three more (with the Taylor predictor: from the tangent alone),
     # with the full corrector, of 3/4, 1/2 and 1/4 of the longest of the last five accepted steps (between the halvings
-    # that failed), before the run stops (issue 20's long axon at mu_d = 1768: from one point steps of 1e-4 and 5e-4 fail, 0.005 to 0.022 converge from
-    # the tangent, 0.03 fails, and the Taylor polynomial is worse than the tangent); a run that would not have stopped is
-    # unchanged
+    # that failed), before the run stops (issue 20's long axon at mu_d = 1768: from one point steps of 1e-4 and 5e-4
+    # fail, 0.005 to 0.022 converge from the tangent, 0.03 fails, and the Taylor polynomial is worse than the tangent);
+    # a run that would not have stopped is unchanged
     jump: bool = True
 
     def __post_init__(self):

@@ -2,6 +2,7 @@
 series, the march's step control, and the two limits on the axon's cell (undrained: a fast step; drained: growth)."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -73,6 +74,18 @@ def test_march_grows_shrinks_and_lands():
     assert tr.rejected >= 1 and steps.max() <= 0.3
     exact = np.prod(1 / (1 + steps))  # backward Euler, step by step
     assert abs(tr["x"][-1] - exact) < 1e-12
+
+
+def test_the_watch_bounds_the_relative_change_of_an_observable():
+    """``watch``: each step is at most the one that would change x by ``watch_change`` of its size at the last step's
+    rate (x decays by dt/(1 + dt) a step: 0.33, then 0.07, then the steps settle at 0.0526); with a floor above x,
+    relative to the floor instead."""
+    tr = march(_Decay(), TimeSettings(t_end=3.0, dt=0.5, grow=2.0, watch="x", watch_change=0.05))
+    x = tr["x"]
+    change = np.abs(np.diff(x)) / np.maximum(x[1:], x[:-1])
+    assert change[0] > 0.3 and change[1] < 0.075 and change[2:].max() < 0.05 * 1.03 and tr.times[-1] == 3.0 and tr.rejected == 0
+    floored = march(_Decay(), TimeSettings(t_end=3.0, dt=0.5, grow=2.0, watch="x", watch_change=0.05, watch_floor=10.0))
+    assert np.abs(np.diff(floored["x"]))[2:].max() < 0.5 * 1.03 and len(floored.times) < len(tr.times) / 5
 
 
 fem = pytest.importorskip("dolfinx_solver")
@@ -224,6 +237,7 @@ def test_poro_command(tmp_path, capsys):
     assert 4.0 < summary["growth_rate"] < 4.2 and 0.8 < summary["onset_time"] < 1.3
     assert summary["delta_r_undrained"] < 1e-4 and summary["delta_r_final"] > 0.3 and abs(summary["water_final"]) < 1e-6
     assert 0 < summary["J_min"] < 0.9 and summary["J_max"] > 1.1  # the core drained at the necks, swollen at the bulges
+    assert 0.2 < summary["water_moved_final"] < 0.4  # a fraction of the core's volume gathered in the bulges (0.30 at t = 3)
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert len(rows) == summary["steps"] + 2 and (out / "summary.json").exists() and (out / "profiles.npz").exists()
     assert (out / "kymograph.png").stat().st_size > 0 and (out / "kymograph.pdf").stat().st_size > 0
@@ -248,3 +262,139 @@ def test_a_fast_mode_bounds_the_first_step(tmp_path):
     assert s["error"] is None and s["growth_rate"] > 100.0 and s["t_final"] == pytest.approx(2e-3)
     t = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1, usecols=0)
     assert np.max(np.diff(t)) <= 0.1 / s["growth_rate"] * (1 + 1e-9)
+
+
+# -- a network depolymerising in time (damage.Depolymerisation) ------------------------------------------------------------
+
+def test_the_depolymerisation_law_and_its_crossing_times():
+    """m(t) of both laws, ``time_to`` its inverse through mu/m(t), and the one-line errors of bad laws."""
+    from axonbeading.damage import Depolymerisation
+    from axonbeading.parameters import ParameterError
+
+    exp, ramp = Depolymerisation(0.5, 0.2), Depolymerisation(0.25, 0.4, "ramp")
+    assert exp.modulus(0.0) == 1.0 and exp.modulus(2.0) == pytest.approx(0.2 + 0.8 * math.exp(-1.0), rel=1e-15)
+    assert ramp.modulus(2.0) == pytest.approx(0.5) and ramp.modulus(10.0) == 0.4
+    for law in (exp, ramp):
+        t = law.time_to(100.0, 180.0)
+        assert 100.0 / law.modulus(t) == pytest.approx(180.0, rel=1e-12)
+        assert law.time_to(100.0, 90.0) == 0.0 and law.time_to(100.0, 1000.0) is None  # below the start; beyond the floor
+    assert Depolymerisation().time_to(100.0, 200.0) is None and Depolymerisation().modulus(5.0) == 1.0
+    for args, word in (((-1.0,), "depolymerisation_rate must be >= 0"), ((1.0, 1.0), "modulus_floor must be in [0, 1)"),
+                       ((1.0, 0.0, "ramp"), "modulus_floor must be > 0 with the ramp law"), ((1.0, 0.0, "step"), "law must be")):
+        with pytest.raises(ParameterError, match=re.escape(word)):
+            Depolymerisation(*args)
+
+
+def test_a_softer_network_is_a_stiffer_cortex_in_a_slower_time():
+    """The exact scaling of a network of modulus m mu_i: stresses and pressure in units of m mu_i, time in tau/m, so
+    the growth rates are s(m; mu) = m s(1; mu/m) (the base pressure is the cortex's and does not change with m)."""
+    from axonbeading import Axon, Mode
+    from axonbeading.damage import Depolymerisation
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.poro import PoroProblem
+
+    law = Depolymerisation(1.0, 0.5, "ramp")  # m = 0.5 from t = 0.5 on
+    soft = PoroProblem.cell(Axon(0.8, 0.5, poisson=0.3, mu=60.0), Domain.cell(Mode(K)), Discretisation(h=0.4, imperfection=0.0),
+                            depolymerisation=law)
+    soft.time = 1.0
+    stiff = PoroProblem.cell(Axon(0.8, 0.5, poisson=0.3, mu=120.0), Domain.cell(Mode(K)), Discretisation(h=0.4, imperfection=0.0))
+    a, b = soft.growth_rates(3, 0.3), stiff.growth_rates(3, 0.6)
+    assert a[0].real > 0 and np.allclose(a[:3], 0.5 * b[:3], rtol=1e-9, atol=0)
+    soft.time = 0.0
+    soft.residual(0.75)  # backward Euler: the step's modulus is the one at its end
+    assert soft.constants["modulus"].value == pytest.approx(0.5)
+
+
+def _depolymerised(rates, targets, mu0, imperfection=1e-3):
+    """Delta r of the cell (h = 0.4) when ``mu/m(t)`` of exponential laws from ``mu0`` reaches each target (landed on)."""
+    from axonbeading import Axon, Mode
+    from axonbeading.damage import Depolymerisation
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.poro import PoroProblem
+
+    out = []
+    for r in rates:
+        law = Depolymerisation(r)
+        times = [law.time_to(mu0, x) for x in targets]
+        p = PoroProblem.cell(Axon(0.8, 0.5, poisson=0.3, mu=mu0), Domain.cell(Mode(K)),
+                             Discretisation(h=0.4, imperfection=imperfection), depolymerisation=law)
+        tr = march(p, TimeSettings(t_end=times[-1], dt=1e-3 / r, grow=1.5, dt_max=0.05 / r, land_on=tuple(times)))
+        assert tr.rejected == 0
+        out.append(np.array([tr["delta_r"][tr.times.index(t)] for t in times]))
+    return out
+
+
+def _equilibrium(mu, dt, imperfection=1e-3):
+    """Delta r of the cell (h = 0.4) after one step ``dt`` from its undrained reference: 1e6 drains it, 1e-8 does not."""
+    from axonbeading import Axon, Mode
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.geometry import Domain
+    from axonbeading.fem.poro import PoroProblem
+
+    p = PoroProblem.cell(Axon(0.8, 0.5, poisson=0.3, mu=mu), Domain.cell(Mode(K)), Discretisation(h=0.4, imperfection=imperfection))
+    return march(p, TimeSettings(t_end=dt, dt=dt))["delta_r"][-1]
+
+
+def test_a_slow_depolymerisation_follows_the_drained_equilibrium_and_a_fast_one_the_undrained():
+    """The two limits of a falling network modulus, each against equilibria at a fixed modulus (m = 1 at mu/m: the
+    scaling above): slowly (r = 1e-3, 1e-4 per tau) the cell tracks its drained equilibrium at mu/m(t), lagging by
+    O(r) (errors 3.1e-2, 3.3e-3 at 0.8 mu_d, measured); fast (r = 1e3, 1e4) its undrained one, off by O(1/r)
+    (4.9e-3, 4.9e-4 at 0.5 mu_u).  Richardson in r (or 1/r) removes most of the lag: 2.1e-4 and 1e-7 measured (the
+    slow marches' steps, 0.05/r, leave backward Euler's own lag, |s| dt/(1 + |s| dt) of the exact one)."""
+    from axonbeading.workflows.poro import poro_thresholds
+
+    _, undrained, drained = poro_thresholds(Axon(0.8, 0.5, poisson=0.3), K)
+    mu0 = 0.5 * drained
+    for rates, targets, dt in (((1e-3, 1e-4), (0.8 * drained,), 1e6), ((1e3, 1e4), (0.5 * undrained,), 1e-8)):
+        coarse, fine = _depolymerised(rates, targets, mu0)
+        exact = np.array([_equilibrium(x, dt) for x in targets])
+        ratio = (coarse / exact - 1) / (fine / exact - 1)
+        assert np.all(np.abs(fine / exact - 1) < 5e-3) and np.all((8 < ratio) & (ratio < 12)), (coarse, fine, exact)
+        assert np.all(np.abs((fine + (fine - coarse) / 9) / exact - 1) < 5e-4)
+
+
+def test_poro_command_with_a_depolymerisation_and_the_sweep_task(tmp_path, capsys):
+    """`poro --rate 10` (10 per tau, from the default mu = 0.8 mu_d): the times at which mu/m(t) crosses the two
+    thresholds, the modulus column following the law, mu_final; the sweep's poro task runs the same cell.  (When the
+    cells bead, slowly and fast: the reproduction's poro step, tests/test_reproduce.py.)"""
+    import json
+
+    from axonbeading.cli import main
+    from axonbeading.workflows.sweep import TASKS, SweepSpec, run_task
+
+    args = ["--rho", "0.8", "--lambda-a", "0.5", "--h", "0.4", "--t-end", "0.02"]
+    assert main(["poro", *args, "--rate", "10", "--out", str(tmp_path / "fast"), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["mu"] == pytest.approx(0.8 * s["drained_threshold"], rel=1e-12) and s["error"] is None
+    assert s["drained_time"] == pytest.approx(math.log(1.25) / 10, rel=1e-12)
+    assert s["undrained_time"] == pytest.approx(math.log(s["undrained_threshold"] / s["mu"]) / 10, rel=1e-12)
+    assert s["mu_final"] == pytest.approx(s["mu"] * math.exp(0.2), rel=1e-12) and s["t_final"] == pytest.approx(0.02)
+    t, m = np.loadtxt(tmp_path / "fast" / "trajectory.csv", delimiter=",", skiprows=1, usecols=(0, 2)).T
+    assert np.allclose(m, np.exp(-10 * t), rtol=1e-12, atol=0) and t.size > 5
+    grid = {"rho": [0.8], "lambda_a": [0.5], "h": [0.4], "t_end": [0.01], "depolymerisation_rate": [10.0]}
+    params = {**{name: default for name, default in TASKS["poro"].parameters.items()}, **{n: v[0] for n, v in grid.items()}}
+    record = run_task({"task": "poro", "grid": SweepSpec("poro", grid).grid, "delta_r_at": []}, params, str(tmp_path / "task"))
+    assert record["status"] == "ok" and record["numbers"]["undrained_time"] == s["undrained_time"]
+    assert record["numbers"]["mu_final"] == pytest.approx(s["mu"] * math.exp(0.1), rel=1e-12)
+
+
+def test_poro_sweep_figures_and_bad_input(tmp_path, capsys):
+    """The sweep's onset figure over the rate (from rows, no run) and one-line errors of a bad law."""
+    from axonbeading.cli import main
+    from axonbeading.plotting.sweep import write_phase_diagrams
+    from axonbeading.workflows.sweep import SweepSpec
+
+    spec = SweepSpec("poro", {"rho": [0.8], "lambda_a": [0.5], "depolymerisation_rate": [0.1, 10.0]})
+    rows = [{"depolymerisation_rate": r, "status": "ok", "onset_time": t, "drained_time": 2.23 / r / 10, "undrained_time": 2.83 / r,
+             "delta_r_final": 0.5} for r, t in ((0.1, 10.36), (10.0, 0.2815))]
+    names = sorted(p.name for p in write_phase_diagrams(tmp_path, spec, rows))
+    assert names == sorted(f"{stem}.{ext}" for stem in ("onset_time", "delta_r_final", "onset_times") for ext in ("png", "pdf"))
+    for command, args, word in (("poro", ["--rate", "1", "--law", "ramp"], "modulus_floor must be > 0 with the ramp law"),
+                                ("poro", ["--rate", "-1"], "depolymerisation_rate must be >= 0"),
+                                ("sweep", ["--task", "poro", "--rate", "1", "--law", "ramp", "--workers", "1"],
+                                 "modulus_floor must be > 0 with the ramp law")):
+        assert main([command, "--rho", "0.8", "--lambda-a", "0.5", *args, "--out", str(tmp_path / "never")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert word in err and len(err.splitlines()) == 1, err

@@ -21,7 +21,7 @@ TINY = replace(QUICK, name="tiny", h=0.2, pitchfork_h=0.25, map_rho=(0.8, 0.9, 3
                azimuthal_points=8, mu_max=1200.0, save_at=(1000.0,), error_hs=(0.2, 0.3), error_mus=(1000.0,), frames=6,
                criticality_h=0.3, criticality_gammas=(120.0, 140.0, 2), states_steps=0,  # states: test_deflation
                bending_hs=(0.2, 0.3), bending_mus=(700.0,), drained_poissons=(0.3, 0.49),
-               poro_h=0.4, poro_t_end=2.0)
+               poro_h=0.4, poro_t_end=2.0, poro_rates=())  # the depolymerising cells: test_poro (both limits), below
 
 
 @pytest.fixture(scope="module")
@@ -113,6 +113,30 @@ def test_other_plan_in_the_same_folder_is_an_error(tiny, capsys):
     assert len(err) == 1 and "other settings" in err[-1]
 
 
+def _depolymerised(slow_onset=57.565, fast_onset=586.38):
+    """The poro step's depolymerising cells as the quick plan's step records them (measured at rho 0.9, h = 0.4: the
+    slow one beads at 1.18 mu_d = 48.61, the fast one at 0.986 mu_u = 594.54)."""
+    common = {"mu": 38.887, "delta_r_final": 0.1, "steps": 170, "error": None}
+    return [{**common, "depolymerisation_rate": 0.01, "onset_time": 39.226, "drained_time": 22.314, "undrained_time": 272.71,
+             "mu_onset": slow_onset, "run_dir": "runs/poro_rate0.01"},
+            {**common, "depolymerisation_rate": 100.0, "onset_time": 0.027133, "drained_time": 0.0022314, "undrained_time": 0.027271,
+             "mu_onset": fast_onset, "run_dir": "runs/poro_rate100"}]
+
+
+def test_the_depolymerisation_statement(tiny):
+    """It holds where the slow cell beads below 1.5 mu_d and the fast one within 5 % of mu_u (the tiny plan's poro
+    summary: rho 0.9, h = 0.4), and not otherwise."""
+    from axonbeading.workflows.report import _depolymerisation_check, _depolymerisation_lines
+
+    _, res = tiny
+    poro = {**res["poro"], "depolymerised": _depolymerised()}
+    assert poro["summary"]["drained_threshold"] == pytest.approx(48.609, rel=1e-4)
+    assert _depolymerisation_check(poro).holds is True
+    assert _depolymerisation_check({**poro, "depolymerised": _depolymerised(slow_onset=80.0)}).holds is False
+    assert _depolymerisation_check({**poro, "depolymerised": _depolymerised(fast_onset=640.0)}).holds is False
+    assert "| 100 | 0.027133 |" in "\n".join(_depolymerisation_lines(poro))
+
+
 def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     _, res = tiny
     bad = copy.deepcopy(res)
@@ -121,12 +145,15 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     del bad["pitchfork"]  # a plan without the pitchfork step
     bad["bending"]["rows"][0]["negative_1"] = 3  # a bending instability on the finest mesh
     bad["drained"]["routes_worst"] = 1e-3  # the two routes of the drained thresholds apart
+    bad["poro"]["depolymerised"] = _depolymerised(fast_onset=300.0)  # the fast one beading half way to the undrained threshold
     cs = checks(bad)
 
     def find(prefix):
         return next(c for c in cs if c.statement.startswith(prefix))
 
-    assert len(cs) == 20
+    assert len(cs) == 21
+    fast = find("a network that softens slower")
+    assert fast.holds is False and "r tau = 100: Delta r = 0.01 at t = " in fast.computed and "mu/m = 300" in fast.computed
     drained = find("a drained axoplasm")
     assert drained.holds is False and "Bessel at k = 0.6587: 1.0e-03" in drained.computed
     k = find("k_cr of the figures' parameters")
@@ -137,5 +164,5 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     assert sum(c.holds is True for c in cs) == 16
     write_report(tmp_path, TINY, bad, {name: 60.0 for name in bad}, {"axonbeading": "test"})
     md = (tmp_path / "report.md").read_text()
-    assert "16 of 20 statements hold, the others are discussed below." in md
+    assert "16 of 21 statements hold, the others are discussed below." in md
     assert "| **does not hold** |" in md and "| **not checked** |" in md

@@ -18,7 +18,7 @@ import numpy as np
 from . import __version__
 from .model import Axon, Mode, ParameterError
 from .paper import PAPER_H
-from .parameters import PARAMETERS
+from .parameters import PARAMETERS, PORO_DEFAULTS
 
 MAX_GRID = 10_000
 #: The words of the active-strain rule on the command line.
@@ -344,12 +344,17 @@ def _sweep_options(p):
 
 def _poro_options(p):
     _axon_options(p)
-    option(p, "poisson", default=0.3, help="drained Poisson ratio nu of the axoplasm's network")
-    option(p, "mu", help="stiffness ratio mu_o/mu_i (default: the geometric mean of the cell's drained and undrained thresholds)")
+    option(p, "poisson", default=PORO_DEFAULTS["poisson"], help="drained Poisson ratio nu of the axoplasm's network")
+    option(p, "mu", help="stiffness ratio mu_o/mu_i at t = 0 (default: the geometric mean of the cell's drained and undrained "
+                         "thresholds; with --rate 0.8 times the drained one)")
     option(p, "k", help="wave number of the cell (default: the undrained k_cr of the linear analysis)")
-    option(p, "t_end")
+    option(p, "t_end", default=None, help="end of the march in units of tau (default 10; with --rate when mu/m(t) reaches "
+                                          "1.5 times the undrained threshold)")
     option(p, "kappa")
-    option(p, "h", default=0.2, help="maximum cell diameter in Ro")
+    option(p, "depolymerisation_rate")
+    option(p, "modulus_floor")
+    option(p, "law")
+    option(p, "h", default=PORO_DEFAULTS["h"], help="maximum cell diameter in Ro")
     option(p, "imperfection")
     option(p, "onset_delta_r")
     _out(p, resume=False)
@@ -678,12 +683,18 @@ def cmd_poro(a):
 
     def progress(t, obs):
         if not a.json:
-            print(f"t = {t:.6g}  delta_r = {obs['delta_r']:.4g}  J in [{obs['J_min']:.3f}, {obs['J_max']:.3f}]", flush=True)
+            print(f"t = {t:.6g}  delta_r = {obs['delta_r']:.4g}  m = {obs['modulus']:.4g}  J in [{obs['J_min']:.3f}, "
+                  f"{obs['J_max']:.3f}]", flush=True)
 
+    from .damage import Depolymerisation
+
+    law = Depolymerisation.from_parameters(vars(a))
     summary = run_poro(_axon(a, a.mu), a.out, a.k, a.t_end, a.kappa, a.h, a.imperfection, onset_delta_r=a.onset_delta_r,
-                       progress=progress)
+                       depolymerisation=law, progress=progress)
+    rated = ("drained_time", "undrained_time", "mu_final") if law.rate > 0 else ()
     _print_summary(a, summary, ("k", "mu", "undrained_threshold", "drained_threshold", "growth_rate", "delta_r_undrained",
-                                "delta_r_final", "onset_time", "J_min", "J_max", "steps", "trajectory_csv"))
+                                "delta_r_final", "onset_time", *rated, "water_moved_final", "J_min", "J_max", "steps",
+                                "trajectory_csv"))
 
 
 def cmd_postbuckle_figures(a):

@@ -20,6 +20,9 @@ The straight axon stays an exact equilibrium: the axoplasm pressure follows the 
 of the homogeneous axon (the axoplasm is undeformed).  The same expression serves numpy and UFL: ``damage`` takes a
 *backend* (``tanh``, ``exp``, ``clip01``), numpy's here, UFL's in ``fem.forms``, where the field enters the energy.
 
+``Depolymerisation`` is the same softening in time rather than along the axon: the network modulus of a poroelastic
+axoplasm falls by a law ``mu_i(t)/mu_i(0) = m(t)`` (issue 23, ``fem.poro``), so that ``mu(t) = mu/m(t)``.
+
 ``find_beads`` reads the beads of a deformed outer surface ``r(z)``: the bulges and necks whose prominence within the
 axon exceeds a threshold, a bead or neck at a sliding end (a symmetry plane) counted as a half.
 """
@@ -34,7 +37,7 @@ import numpy as np
 from .model import check_mu
 from .parameters import PARAMETERS, ParameterError, check_finite
 
-__all__ = ["PROFILES", "CONTINUED", "NUMPY", "DamageProfile", "Beads", "find_beads", "bead_rows", "bead_history"]
+__all__ = ["PROFILES", "CONTINUED", "NUMPY", "DamageProfile", "Depolymerisation", "Beads", "find_beads", "bead_rows", "bead_history"]
 
 PROFILES = PARAMETERS["profile"].choices
 #: The profile parameter each continuation of a damaged axon varies: deepen the damaged level, or advance the front.
@@ -138,6 +141,54 @@ class DamageProfile:
     def mu(self, Z):
         """The local stiffness ratio ``mu(Z) = mu_h / mu_i(Z)`` (numpy)."""
         return self.mu_healthy / self.axoplasm_modulus(np.asarray(Z, dtype=float))
+
+
+@dataclass(frozen=True)
+class Depolymerisation:
+    """The network modulus of a poroelastic axoplasm in time, ``m(t) = mu_i(t)/mu_i(0)`` (docs/derivations.md, "A
+    network depolymerising in time"): ``law`` "exponential", ``m = f + (1 - f) exp(-r t)``, or "ramp",
+    ``m = max(f, 1 - r t)``; ``rate`` ``r`` in ``1/tau`` (``tau`` of the initial modulus; 0: no depolymerisation),
+    ``floor`` ``f`` the fraction left (the ramp needs ``f > 0``: its network would vanish at ``t = 1/r``).  Validated on
+    construction (``parameters.PARAMETERS``)."""
+
+    rate: float = 0.0
+    floor: float = 0.0
+    law: str = "exponential"
+
+    def __post_init__(self):
+        for attribute, name in (("rate", "depolymerisation_rate"), ("floor", "modulus_floor"), ("law", "law")):
+            object.__setattr__(self, attribute, PARAMETERS[name].check(getattr(self, attribute)))
+        if self.law == "ramp" and self.rate > 0 and not self.floor > 0:
+            raise ParameterError("modulus_floor must be > 0 with the ramp law (its network would vanish at t = 1/rate)")
+
+    @classmethod
+    def from_parameters(cls, params: dict) -> "Depolymerisation":
+        """From a parameter dict (``depolymerisation_rate``, ``modulus_floor``, ``law``; absent or None: the defaults)."""
+        def get(name):
+            return PARAMETERS[name].default if params.get(name) is None else params[name]
+        return cls(get("depolymerisation_rate"), get("modulus_floor"), get("law"))
+
+    def modulus(self, t: float) -> float:
+        """``m(t) = mu_i(t)/mu_i(0)`` (1 for ``t <= 0``)."""
+        t = max(float(t), 0.0)
+        if self.law == "ramp":
+            return max(self.floor, 1.0 - self.rate * t)
+        return float(self.floor + (1.0 - self.floor) * np.exp(-self.rate * t))
+
+    def time_to(self, mu: float, mu_target: float) -> float | None:
+        """When ``mu/m(t)`` (``mu`` the initial stiffness ratio) reaches ``mu_target``: 0 if it is there already, None
+        if it never does (``m`` stays above ``mu/mu_target``)."""
+        q = float(mu) / float(mu_target)  # the modulus fraction at which the target is reached
+        if q >= 1.0:
+            return 0.0
+        if q <= self.floor or self.rate == 0.0:
+            return None
+        if self.law == "ramp":
+            return (1.0 - q) / self.rate
+        return float(-np.log((q - self.floor) / (1.0 - self.floor)) / self.rate)
+
+    def parameters(self) -> dict:
+        return {"depolymerisation_rate": self.rate, "modulus_floor": self.floor, "law": self.law}
 
 
 @dataclass(frozen=True)

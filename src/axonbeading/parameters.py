@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ParameterError", "Spec", "PARAMETERS", "spec", "check_finite", "DEFAULT_H", "H_MAX"]
+__all__ = ["ParameterError", "Spec", "PARAMETERS", "spec", "check_finite", "DEFAULT_H", "H_MAX", "PORO_DEFAULTS"]
 
 
 class ParameterError(ValueError):
@@ -147,6 +147,10 @@ def _g(x) -> str:
 #: larger than half the radius (>= 18 cells per critical wavelength).
 DEFAULT_H = 0.1
 H_MAX = 0.5
+#: The defaults of a poroelastic run (``poro``, the sweep's poro task) that differ from the parameters' own: the
+#: network's Poisson ratio (compressible enough for the drained threshold to lie far below the undrained one: 26.6
+#: against 361.5 at rho 0.8, lambda_a 0.5) and the mesh (a march takes tens to hundreds of Newton solves).
+PORO_DEFAULTS = {"poisson": 0.3, "h": 0.2}
 
 _SPECS = [
     # the model (Sec. II): geometry, active strain, stiffness ratio, tension; an incremental mode
@@ -163,6 +167,12 @@ _SPECS = [
     Spec("kappa", "permeability of the axoplasm, in units of k_perm (time in tau = eta Ro^2/(k_perm mu_i))", 0.0, default=1.0,
          label=r"$\kappa$", scale="log"),
     Spec("t_end", "end of the march in time, in units of tau = eta Ro^2/(k_perm mu_i)", 0.0, default=10.0, label=r"$t/\tau$"),
+    Spec("depolymerisation_rate", "rate r of the network's depolymerisation, in 1/tau: mu_i(t)/mu_i(0) = f + (1 - f) "
+         "exp(-r t) (exponential) or max(f, 1 - r t) (ramp); 0: none", 0.0, low_open=False, default=0.0, label=r"$r \tau$",
+         scale="log", option="--rate"),
+    Spec("modulus_floor", "the fraction f of the network's modulus that the depolymerisation leaves", 0.0, 1.0, low_open=False,
+         high_open=True, default=0.0, label="f", option="--floor"),
+    Spec("law", "the depolymerisation's law in time", choices=("exponential", "ramp"), default="exponential"),
     Spec("onset_delta_r", "the onset time is when Delta r first reaches this (Ro)", 0.0, default=0.01),
     Spec("m", "azimuthal number", 0, low_open=False, integer=True, default=0, label="m"),
     # the linear analysis

@@ -11,10 +11,14 @@ Knows no physics.  A problem gives
 
 ``march`` steps from the problem's time to ``t_end``: Newton from the last state, the step grown by ``grow`` after a
 solve of at most ``easy_iterations`` iterations, halved (``shrink``) and retried on a ``ConvergenceError``, landing
-exactly on ``t_end`` and on every time of ``land_on``.  A step's Newton takes at least one iteration and stops when
-the residual has fallen by ``rtol`` from its value at ``x_n`` (or below ``atol * residual_scale``, the round-off
-floor): the residual at ``x_n`` is the step's own change (``dt`` times a rate), so that a slow evolution of a small
-perturbation is solved as accurately as a fast one (an absolute tolerance alone would take ``x_n`` as converged).
+exactly on ``t_end`` and on every time of ``land_on``.  With ``watch`` (an observable's name) the next step is also at
+most the one that changes the observable by ``watch_change`` relative to its size (at least ``watch_floor``), at the
+last step's rate of change: an exponential growth that accelerates in time is followed at a bounded ``s dt`` without
+rejected steps, and the floor keeps a value passing through 0 from stalling the march.  A step's Newton takes at
+least one iteration and stops when the residual has fallen by ``rtol`` from its value at ``x_n`` (or below
+``atol * residual_scale``, the round-off floor): the residual at ``x_n`` is the step's own change (``dt`` times a
+rate), so that a slow evolution of a small perturbation is solved as accurately as a fast one (an absolute tolerance
+alone would take ``x_n`` as converged).
 """
 
 from __future__ import annotations
@@ -32,7 +36,10 @@ __all__ = ["TimeSettings", "Trajectory", "march", "newton_step"]
 class TimeSettings:
     """``t_end``; the first step ``dt``, its bounds ``dt_min``, ``dt_max``; ``grow`` after an easy step (at most
     ``easy_iterations`` Newton iterations), ``shrink`` on a failure; ``land_on``: times the march steps onto;
-    ``max_steps``: accepted steps at most; Newton's ``rtol``, ``atol``, ``max_iterations``, ``line_search_steps``."""
+    ``max_steps``: accepted steps at most; Newton's ``rtol``, ``atol``, ``max_iterations``, ``line_search_steps``;
+    ``watch``, ``watch_change``, ``watch_floor``: the observable whose relative change a step may not exceed (see the
+    module; None: none); ``stop_when``: ``(name, level)``, the march ends at the first step where that observable
+    reaches ``level`` (None: at ``t_end``)."""
 
     t_end: float
     dt: float
@@ -47,10 +54,14 @@ class TimeSettings:
     atol: float = 1e-12
     max_iterations: int = 15
     line_search_steps: int = 6
+    watch: str | None = None
+    watch_change: float = 0.1
+    watch_floor: float = 0.0
+    stop_when: tuple | None = None
 
     def __post_init__(self):
         if not (self.t_end > 0 and 0 < self.dt_min <= self.dt <= self.dt_max and self.grow >= 1 and 0 < self.shrink < 1
-                and self.easy_iterations >= 1 and self.max_steps >= 1):
+                and self.easy_iterations >= 1 and self.max_steps >= 1 and self.watch_change > 0 and self.watch_floor >= 0):
             raise ValueError(f"invalid time settings: {self}")
 
 
@@ -99,6 +110,13 @@ def newton_step(problem, dt: float, settings: TimeSettings) -> int:
     raise ConvergenceError(f"time step {dt:g}: Newton did not converge in {settings.max_iterations} iterations")
 
 
+def _relative_change(values, floor: float) -> float:
+    """``|b - a| / max(|a|, |b|, floor)`` of the last two values ``a, b`` (0 when all three are 0)."""
+    a, b = (float(v) for v in values)
+    size = max(abs(a), abs(b), floor)
+    return abs(b - a) / size if size > 0 else 0.0
+
+
 def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Trajectory:
     """Backward-Euler steps of ``problem`` from ``t0`` to ``settings.t_end`` (see the module); ``callback(t, problem)``
     after every accepted step.  Returns the ``Trajectory`` (the state at ``t0`` first); a ``ConvergenceError`` (the
@@ -136,6 +154,12 @@ def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Tr
             callback(t, problem)
         if iterations <= settings.easy_iterations:  # the nominal step grows (a step cut to land on a time does not shrink it)
             dt = min(settings.dt_max, settings.grow * dt)
+        if settings.stop_when is not None and out[settings.stop_when[0]][-1] >= settings.stop_when[1]:
+            return out
+        if settings.watch is not None:
+            change = _relative_change(out[settings.watch][-2:], settings.watch_floor)
+            if change > 0:  # the step that would change it by watch_change at the last step's rate
+                dt = max(settings.dt_min, min(dt, step * settings.watch_change / change))
     if stops:
         error = ConvergenceError(f"max_steps = {settings.max_steps} accepted steps reached at t = {t:g}, before t = {stops[-1]:g}")
         error.trajectory = out

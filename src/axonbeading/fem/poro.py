@@ -7,6 +7,9 @@ docs/derivations.md, "The poroelastic axoplasm in time".  In the reference confi
   ``p`` the pore pressure in the axoplasm, the incompressibility multiplier in the cortex;
 * the water's balance ``dJ/dt + Div Q = 0``, Darcy ``Q = -kappa J C^-1 Grad p`` in the axoplasm; the cortex holds no
   water (``kappa = 0``) and stays incompressible (``J = 1``);
+* a depolymerising network (``depolymerisation``, ``damage.Depolymerisation``): ``W_net`` times ``m(t)``, the modulus
+  in units of its initial value, evaluated at the end of each step (backward Euler); the base state is unchanged
+  (docs/derivations.md, "A network depolymerising in time");
 
 Backward Euler from the last state ``w_n``: with the tests ``(v, q)`` of ``(u, p)`` the residual is
 
@@ -70,12 +73,13 @@ class PoroProblem:
     def __init__(self, msh, rho: float, metric, mu: float, gamma: float, poisson: float, *, kappa: float = 1.0,
                  period: float | None = None, drained: bool = False, axial_fixed: bool = False, traction: float = 0.0,
                  pressure: str = "jump", quadrature_degree: int = 4, imperfection: Imperfection | None = None,
-                 prefix: str = "poro_"):
+                 depolymerisation=None, prefix: str = "poro_"):
         """On the mesh ``msh`` of ``(Z, R)`` in ``[0, L] x [0, 1]`` (the cortex ``R > rho``; ``rho = 1``: none), with
         the cortex metric ``metric``, ``mu``, ``gamma`` and the network's ``poisson``.  ``period``: ``Z = L`` tied to
         ``Z = 0`` (every field) and ``u_Z = 0`` on ``Z = 0``; ``axial_fixed``: ``u_Z = 0`` everywhere instead;
         ``drained``: ``p = p_base`` on ``R = 1`` (where the core reaches it; no flux otherwise); ``traction``: a dead
-        radial pressure on ``R = 1``; ``imperfection``: applied to the mesh after everything located on it."""
+        radial pressure on ``R = 1``; ``imperfection``: applied to the mesh after everything located on it;
+        ``depolymerisation``: the network's modulus in time (``damage.Depolymerisation``; None: constant)."""
         if pressure not in PRESSURES:
             raise ValueError(f"pressure must be one of {', '.join(PRESSURES)}, got {pressure!r}")
         from ..parameters import PARAMETERS
@@ -83,6 +87,7 @@ class PoroProblem:
         kappa, poisson = PARAMETERS["kappa"].check(kappa), PARAMETERS["poisson"].check(poisson)
         self.mesh, self.comm, self.rho = msh, msh.comm, float(rho)
         self.pressure_kind, self.time = pressure, 0.0
+        self.depolymerisation = depolymerisation
         msh.topology.create_connectivity(msh.topology.dim - 1, msh.topology.dim)
         P2 = basix.ufl.element("Lagrange", msh.basix_cell(), 2, shape=(2,))
         P1 = basix.ufl.element("Lagrange", msh.basix_cell(), 1)
@@ -110,9 +115,9 @@ class PoroProblem:
     # -- construction ---------------------------------------------------------------------------
     @classmethod
     def cell(cls, axon: Axon, domain: Domain, disc: Discretisation | None = None, kappa: float = 1.0,
-             pressure: str = "jump", comm=None, prefix: str = "poro_") -> PoroProblem:
-        """The periodic cell ``domain`` of ``axon`` (``axon.poisson`` the network's, ``axon.mu`` set) with the cosine
-        imperfection of ``disc``; no water crosses ``R = 1`` (the cortex holds none)."""
+             pressure: str = "jump", comm=None, prefix: str = "poro_", depolymerisation=None) -> PoroProblem:
+        """The periodic cell ``domain`` of ``axon`` (``axon.poisson`` the network's, ``axon.mu`` set: the initial
+        stiffness ratio) with the cosine imperfection of ``disc``; no water crosses ``R = 1`` (the cortex holds none)."""
         disc = Discretisation() if disc is None else disc
         if axon.poisson is None or axon.mu is None:
             raise ValueError("the poroelastic axon needs the network's Poisson ratio (poisson) and mu")
@@ -121,7 +126,8 @@ class PoroProblem:
         msh = build_mesh(MPI.COMM_WORLD if comm is None else comm, axon.rho, domain, disc.h, disc.cortex_cells)
         self = cls(msh, axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), axon.mu, axon.gamma, axon.poisson,
                    kappa=kappa, period=domain.length, pressure=pressure, quadrature_degree=disc.quadrature_degree,
-                   imperfection=Imperfection(disc.imperfection, domain.k) if disc.imperfection else None, prefix=prefix)
+                   imperfection=Imperfection(disc.imperfection, domain.k) if disc.imperfection else None,
+                   depolymerisation=depolymerisation, prefix=prefix)
         self.axon, self.domain = axon, domain
         return self
 
@@ -175,7 +181,7 @@ class PoroProblem:
         msh, W, chi = self.mesh, self.W, self.chi
         const = lambda value: fem.Constant(msh, PETSc.ScalarType(value))
         self.constants = {"mu": const(mu), "gamma": const(gamma), "dt": const(1.0), "kappa": const(kappa),
-                          "traction": const(traction)}
+                          "traction": const(traction), "modulus": const(self.modulus(0.0))}
         mu_c, gamma_c, dt, kappa_c, traction_c = (self.constants[n] for n in ("mu", "gamma", "dt", "kappa", "traction"))
         self.Lambda = lame_lambda(poisson)
         self.w, self.w_n = fem.Function(W), fem.Function(W)
@@ -188,8 +194,9 @@ class PoroProblem:
         split = chi if self.pressure_kind == "jump" else 0.0
         p = self.base_pressure + (1 - split) * p_a + split * p_c
         density = Density(self.rho, metric, chi, R, mu_c, gamma_c, augmentation=0.0)
-        # the blended cortex energy, and in the axoplasm the network's terms beyond (1/2)(I1 - 3)
-        W_el = density.elastic(F) + (1 - chi) * (network_energy(F, J, self.Lambda, ufl.ln) - density.elastic(F))
+        # the blended cortex energy, and in the axoplasm the network's (its modulus m(t) times W_net)
+        W_net = self.constants["modulus"] * network_energy(F, J, self.Lambda, ufl.ln)
+        W_el = density.elastic(F) + (1 - chi) * (W_net - density.elastic(F))
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)
         facets = np.unique(np.asarray(outer, dtype=np.int32))
@@ -211,6 +218,7 @@ class PoroProblem:
         axoplasm = (1 - chi) * R
         self._volume = {name: fem.form(form * dx) for name, form in {
             "axoplasm": axoplasm, "cortex": chi * R, "water": (J - 1) * axoplasm,
+            "water_moved": ufl.max_value(J - 1, 0.0) * axoplasm,
             "axoplasm_dJ2": (J - 1) ** 2 * axoplasm, "cortex_dJ2": (J - 1) ** 2 * chi * R}.items()}
         self._sizes = {name: self._integral(name) for name in ("axoplasm", "cortex")}
         # J at the three Gauss points of each cell of the axoplasm (its range: how far the network swells and drains;
@@ -238,15 +246,26 @@ class PoroProblem:
         self._F.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         return self.red.reduce_vector(self._F)
 
-    def residual(self, dt: float):
+    def modulus(self, t: float) -> float:
+        """The network's modulus ``m(t) = mu_i(t)/mu_i(0)`` (1 without a depolymerisation)."""
+        return 1.0 if self.depolymerisation is None else self.depolymerisation.modulus(t)
+
+    def _at(self, dt: float, t: float) -> None:
+        """The step's constants: ``dt`` and the modulus at the time ``t``."""
         self.constants["dt"].value = dt
+        self.constants["modulus"].value = self.modulus(t)
+
+    def residual(self, dt: float):
+        """The residual of the step ``dt`` from the last state (backward Euler: the modulus at its end)."""
+        self._at(dt, self.time + dt)
         return self._assemble_reduced(self.F_form)
 
     def norm(self, r) -> float:
         return r.norm()
 
-    def jacobian(self, dt: float):
-        self.constants["dt"].value = dt
+    def jacobian(self, dt: float, t: float | None = None):
+        """The step's Jacobian (the modulus at ``t``, default the step's end)."""
+        self._at(dt, self.time + dt if t is None else t)
         self.J.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(self.J, self.J_form)
         self.J.assemble()
@@ -299,7 +318,7 @@ class PoroProblem:
         H = dolfinx.fem.petsc.assemble_matrix(self._history)
         H.assemble()
         Hr = scipy_matrix(self.red.reduce_matrix(H, "H"))
-        A = scipy_matrix(self.jacobian(1.0)) + Hr
+        A = scipy_matrix(self.jacobian(1.0, self.time)) + Hr  # the network's modulus of the current time
         found = []
         for shift in np.atleast_1d(sigma):
             lu = spla.splu((A - shift * Hr).tocsc())
@@ -332,10 +351,12 @@ class PoroProblem:
         return self.curves.curve(self.w.x.array, name)
 
     def observables(self) -> dict:
-        """``delta_r`` (the beading amplitude), ``water`` (``int (J - 1)`` over the axoplasm: 0 while no water leaves),
-        ``dJ_axoplasm``, ``dJ_cortex`` (RMS of ``J - 1`` in each layer), ``p_axis`` (the pore pressure's perturbation
+        """``delta_r`` (the beading amplitude), ``modulus`` (the network's, ``m(t)``), ``water`` (``int (J - 1)`` over
+        the axoplasm: 0 while no water leaves), ``water_moved`` (``int max(J - 1, 0)`` over the axoplasm, a fraction of
+        its volume: the water gathered where it swells, the bulges, which the drained parts lost), ``dJ_axoplasm``, ``dJ_cortex`` (RMS of ``J - 1`` in each layer), ``p_axis`` (the pore pressure's perturbation
         on the axis at ``Z = 0``), ``J_min``, ``J_max`` (``J`` at the Gauss points of the axoplasm's cells)."""
-        out = {"delta_r": delta_r(self.curve("outer")), "water": self._integral("water")}
+        out = {"delta_r": delta_r(self.curve("outer")), "modulus": self.modulus(self.time), "water": self._integral("water"),
+               "water_moved": self._integral("water_moved") / self._sizes["axoplasm"] if self._sizes["axoplasm"] > 0 else 0.0}
         for layer in ("axoplasm", "cortex"):
             size = self._sizes[layer]
             out[f"dJ_{layer}"] = math.sqrt(self._integral(f"{layer}_dJ2") / size) if size > 0 else 0.0

@@ -15,7 +15,9 @@ __all__ = ["plot_kymograph_in_time"]
 def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
     """The outer radius ``r(z)`` in colour against time (``outer[i]``: the ``(z, r)`` of the outer surface at
     ``times[i]``, in units of tau), with ``delta_r(t)`` beside it on log axes (the first time, 0, drawn at half the
-    second), the undrained and drained thresholds and the onset time of ``summary`` (``run_poro``'s)."""
+    second), the undrained and drained thresholds and the onset time of ``summary`` (``run_poro``'s); with a
+    depolymerisation (``summary["depolymerisation_rate"] > 0``) the times at which ``mu/m(t)`` crosses the two
+    thresholds (dotted)."""
     times, delta_r = np.asarray(times, dtype=float), np.asarray(delta_r, dtype=float)
     t = times.copy()
     t[0] = 0.5 * t[1] if t.size > 1 and t[0] <= 0 else t[0]
@@ -30,12 +32,21 @@ def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
     if summary.get("onset_time"):  # dashed: the onset (Delta r = onset_delta_r)
         ax1.axhline(summary["onset_time"], color="w", ls="--", lw=0.8)
         ax2.axvline(summary["onset_time"], color="tab:orange", ls="--", lw=0.8, label="onset")
+    for key, colour, label in (("drained_time", "tab:blue", "drained threshold crossed"),
+                               ("undrained_time", "tab:red", "undrained threshold crossed")):
+        if summary.get(key):
+            ax1.axhline(summary[key], color=colour, ls=":", lw=0.8)
+            ax2.axvline(summary[key], color=colour, ls=":", lw=0.8, label=label)
+    if ax2.get_legend_handles_labels()[0]:
         ax2.legend(fontsize=8)
     ax2.set_xlabel(r"$t/\tau$")
     ax2.set_ylabel(r"$\Delta r / R_o$")
     ax2.grid(alpha=0.3, which="both")
+    rate = summary.get("depolymerisation_rate") or 0.0
+    law = (f"\nthe network's modulus falling at the rate {rate:g}/tau ({summary.get('law')}, floor "
+           f"{summary.get('modulus_floor', 0.0):g})" if rate > 0 else "")
     fig.suptitle(f"poroelastic axoplasm, rho = {summary.get('rho', float('nan')):g}, nu = {summary['poisson']:g}, "
-                 f"mu = {summary['mu']:.4g} (drained threshold {summary['drained_threshold']:.4g}, undrained "
-                 f"{summary['undrained_threshold']:.4g})", fontsize=9)
+                 f"mu = {summary['mu']:.4g}{' at t = 0' if rate > 0 else ''} (drained threshold "
+                 f"{summary['drained_threshold']:.4g}, undrained {summary['undrained_threshold']:.4g}){law}", fontsize=9)
     fig.tight_layout()
     return fig

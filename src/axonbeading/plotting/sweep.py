@@ -1,8 +1,10 @@
 """Phase diagrams of a sweep (``workflows.sweep``): one figure per reported quantity over the sweep's axes.
 
 Two varying parameters: a map (one cell per task, the value written in it; failed tasks hatched);
-one: a curve; none or more than two: no figure (``sweep.csv`` holds everything).  The post-buckling
-onset is drawn beside its relative difference to the linear ``mu(k)`` of the same cell.
+one: a curve (log axes for a parameter stepped in its log, e.g. the depolymerisation rate); none or more than
+two: no figure (``sweep.csv`` holds everything).  The post-buckling onset is drawn beside its relative difference to
+the linear ``mu(k)`` of the same cell; over one parameter, the poroelastic onset time beside the times at which the
+drained and the undrained thresholds are crossed.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ FIGURES = {
               ("first_unstable_mu", "first_unstable_mu", r"first Bloch-unstable $\mu$")],
     "criticality": [("coefficient", "coefficient", r"cubic coefficient $b$ of the normal form ($< 0$: abrupt onset)"),
                     ("amplitude_coefficient", "amplitude_coefficient", r"$C$ of $\Delta r \approx C \sqrt{\mu/\mu_c - 1}$")],
+    "poro": [("onset_time", "onset_time", r"onset time $t/\tau$ ($\Delta r$ = onset_delta_r)"),
+             ("delta_r_final", "delta_r_final", r"$\Delta r / R_o$ at the end")],
     "damage": [("onset", "onset", "FEM onset"), ("n_beads", "n_beads", "beads at the end"),
                ("spacing_ratio", "spacing_ratio", r"mean spacing / $(2\pi/k_{cr})$ at the end")],
 }
@@ -95,6 +99,8 @@ def _curve(ax, rows, axis, column, label):
         ax.legend()
     ax.set_xlabel(PARAMETERS[axis].tex)
     ax.set_ylabel(label)
+    if PARAMETERS[axis].scale == "log" and all(isinstance(x, (int, float)) and x > 0 for x in xs):
+        ax.set_xscale("log")
 
 
 def _figures(spec):
@@ -146,4 +152,20 @@ def write_phase_diagrams(out, spec, rows) -> list[Path]:
         a1.set_title("onset: finite elements", fontsize=9)
         a2.set_title("against the linear analysis at the same k", fontsize=9)
         save(fig, "onset")
+    if spec.task == "poro" and len(axes) == 1:
+        fig, ax = plt.subplots(figsize=(5.6, 4.2))
+        xs = [r[axes[0]] for r in rows]
+        for column, style, label in (("onset_time", "o-", r"onset ($\Delta r$ = onset_delta_r)"),
+                                     ("drained_time", "b:", "drained threshold crossed"),
+                                     ("undrained_time", "r--", "undrained threshold crossed")):
+            ys = [_value(r, column) for r in rows]
+            ax.plot(xs, ys, style, label=label)
+        if PARAMETERS[axes[0]].scale == "log" and all(x > 0 for x in xs):
+            ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(PARAMETERS[axes[0]].tex)
+        ax.set_ylabel(r"$t/\tau$")
+        ax.legend(fontsize=8)
+        ax.set_title("beads in time: the onset between the drained and the undrained thresholds", fontsize=9)
+        save(fig, "onset_times")
     return files

@@ -4,14 +4,17 @@
 wave number ``k`` (default: the undrained ``k_cr``, the paper's pattern; the drained critical point is long-wave for
 ``nu <= 0.45``, which no cell holds), gives it the linear context (the cell's undrained and drained thresholds,
 ``linear.marginal_mu``, and the FEM's leading linearised growth rate, ``PoroProblem.growth_rates``), marches it
-(``continuation.timestep.march``) to ``t_end`` and writes the run folder::
+(``continuation.timestep.march``) to ``t_end``, its network's modulus falling in time if a ``depolymerisation``
+(``damage.Depolymerisation``) is given, and writes the run folder::
 
     params.json        the parameters, the size and the versions (runfolder.RunFolder)
-    trajectory.csv     t, Delta r, the water moved, RMS(J - 1) in each layer, J's range in the core (Gauss points), p on the axis,
-                       the Newton iterations of each accepted step
+    trajectory.csv     t, Delta r, the network's modulus m(t), the water that left the axoplasm, the water moved into
+                       its swollen parts (a fraction of its volume), RMS(J - 1) in each layer, J's range
+                       in the core (Gauss points), p on the axis, the Newton iterations of each accepted step
     profiles.npz       t and the outer surface (z, r) at every accepted step
     summary.json       the thresholds, the growth rate, Delta r undrained (after a first step of 1e-8) and final, the
-                       onset time (Delta r reaches onset_delta_r), the steps
+                       onset time (Delta r reaches onset_delta_r), the steps; with a depolymerisation the times at
+                       which mu/m(t) crosses the drained and the undrained thresholds
     kymograph.png/pdf  the outer radius r(z) in colour against time, and Delta r(t) (plotting.poro)
 
 Time is in units of ``tau = eta Ro^2/(k_perm mu_i)`` (docs/derivations.md, "The poroelastic axoplasm in time").
@@ -27,19 +30,20 @@ import numpy as np
 
 from ..continuation import ConvergenceError
 from ..continuation.timestep import TimeSettings, march
+from ..damage import Depolymerisation
 from ..fem.forms import Discretisation
 from ..fem.geometry import Domain
 from ..fem.poro import PoroProblem
 from ..io import save_npz, write_csv
 from ..linear import critical_point, marginal_mu
 from ..model import Axon, Mode, ParameterError
-from ..parameters import PARAMETERS
+from ..parameters import PARAMETERS, PORO_DEFAULTS
 from ..runfolder import RunFolder
 
 __all__ = ["COLUMNS", "poro_thresholds", "fem_threshold", "onset_time", "run_poro"]
 
 #: The columns of trajectory.csv.
-COLUMNS = ("t", "delta_r", "water", "dJ_axoplasm", "dJ_cortex", "J_min", "J_max", "p_axis", "iterations")
+COLUMNS = ("t", "delta_r", "modulus", "water", "water_moved", "dJ_axoplasm", "dJ_cortex", "J_min", "J_max", "p_axis", "iterations")
 
 
 def poro_thresholds(axon: Axon, k: float | None = None) -> tuple:
@@ -77,36 +81,48 @@ def onset_time(times, delta_r, level: float) -> float | None:
 
 
 def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None, kappa: float | None = None,
-             h: float = 0.2, imperfection: float | None = None, dt_max: float | None = None,
-             onset_delta_r: float | None = None, progress=None) -> dict:
+             h: float = PORO_DEFAULTS["h"], imperfection: float | None = None, dt_max: float | None = None,
+             onset_delta_r: float | None = None, depolymerisation: Depolymerisation | None = None, watch_change: float = 0.1,
+             stop_delta_r: float | None = None, progress=None) -> dict:
     """March the cell of ``axon`` in time into the folder ``out`` (see the module); returns the summary.
 
-    ``axon.poisson`` is required; ``axon.mu`` defaults to the geometric mean of the cell's drained and undrained
-    thresholds.  ``t_end``, ``kappa``, ``imperfection``, ``onset_delta_r``: ``parameters.PARAMETERS`` defaults.
-    ``dt_max``: default a tenth of the e-folding time ``1/s`` of the leading growth rate (unbounded when it decays).
-    ``progress(t, observables)`` after every step."""
+    ``axon.poisson`` is required; ``axon.mu`` (the initial stiffness ratio) defaults to the geometric mean of the
+    cell's drained and undrained thresholds, or with a ``depolymerisation`` (rate > 0) to 0.8 times the drained one
+    (the cell beads once the network has softened past it).  ``t_end``, ``kappa``, ``imperfection``,
+    ``onset_delta_r``: ``parameters.PARAMETERS`` defaults, except ``t_end`` with a depolymerisation: the time at which
+    ``mu/m(t)`` reaches 1.5 times the undrained threshold (if it ever does).  ``dt_max``: default a tenth of the
+    e-folding time ``1/s`` of the leading growth rate (unbounded when it decays), and with a depolymerisation at most
+    ``0.05/rate``, the steps then cut to a relative change of Delta r of at most ``watch_change`` each, above 1 % of
+    ``onset_delta_r`` (``TimeSettings.watch``).  ``stop_delta_r``: the march ends once Delta r reaches it (None: at
+    ``t_end``).  ``progress(t, observables)`` after every step."""
     if axon.poisson is None:
         raise ParameterError("poro needs the network's Poisson ratio (--poisson)")
     if axon.gamma:
         raise ParameterError("poro: a surface tension is not supported yet (gamma must be 0)")
     defaults = {name: PARAMETERS[name].default for name in ("t_end", "kappa", "imperfection", "onset_delta_r")}
-    t_end = defaults["t_end"] if t_end is None else PARAMETERS["t_end"].check(t_end)
+    t_end = None if t_end is None else PARAMETERS["t_end"].check(t_end)
     kappa = defaults["kappa"] if kappa is None else PARAMETERS["kappa"].check(kappa)
     imperfection = defaults["imperfection"] if imperfection is None else imperfection
     onset_delta_r = defaults["onset_delta_r"] if onset_delta_r is None else onset_delta_r
+    law = depolymerisation if depolymerisation is not None and depolymerisation.rate > 0 else None
     k, undrained, drained = poro_thresholds(axon, k)
     if axon.mu is None:
-        axon = axon.replace(mu=math.sqrt(undrained * drained))
+        axon = axon.replace(mu=0.8 * drained if law is not None else math.sqrt(undrained * drained))
+    if t_end is None:
+        t_end = (law.time_to(axon.mu, 1.5 * undrained) if law is not None else None) or defaults["t_end"]
     start = time.time()
     folder = RunFolder(Path(out))
     folder.path.mkdir(parents=True, exist_ok=True)
     mode, disc = Mode(k), Discretisation(h=h, imperfection=imperfection)
     rate = PoroProblem.cell(axon, Domain.cell(mode), Discretisation(h=h, imperfection=0.0), kappa).leading_growth_rate()
-    problem = PoroProblem.cell(axon, Domain.cell(mode), disc, kappa)
+    problem = PoroProblem.cell(axon, Domain.cell(mode), disc, kappa, depolymerisation=law)
     folder.write_parameters({**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection,
-                             "t_end": t_end, "onset_delta_r": onset_delta_r}, problem.W.dofmap.index_map.size_global)
+                             "t_end": t_end, "onset_delta_r": onset_delta_r, **(law or Depolymerisation()).parameters()},
+                            problem.W.dofmap.index_map.size_global)
     if dt_max is None:
         dt_max = 0.1 / rate if rate > 0 else np.inf
+        if law is not None:
+            dt_max = min(dt_max, 0.05 / law.rate)
     outer = [problem.curve("outer")]
 
     def record(t, prob):
@@ -115,7 +131,9 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
             progress(t, prob.observables())
 
     # the undrained response first (one step of 1e-8, landed on), then steps from 1e-3 tau growing by 1.2 when easy
-    settings = TimeSettings(t_end=t_end, dt=min(1e-3, dt_max, t_end), grow=1.2, dt_max=min(dt_max, t_end), land_on=(1e-8,))
+    settings = TimeSettings(t_end=t_end, dt=min(1e-3, dt_max, t_end), grow=1.2, dt_max=min(dt_max, t_end), land_on=(1e-8,),
+                            watch="delta_r" if law is not None else None, watch_floor=0.01 * onset_delta_r,
+                            watch_change=watch_change, stop_when=None if stop_delta_r is None else ("delta_r", stop_delta_r))
     error = None
     try:
         tr = march(problem, settings, callback=record)
@@ -129,9 +147,13 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     fast = np.flatnonzero(np.isclose(times, 1e-8, rtol=1e-9, atol=0.0))  # the landed-on time of the undrained step
     summary = {"k": k, "mu": axon.mu, "poisson": axon.poisson, "kappa": kappa, "h": h,
                "undrained_threshold": undrained, "drained_threshold": drained, "growth_rate": rate,
+               **(law or Depolymerisation()).parameters(),
+               "drained_time": law.time_to(axon.mu, drained) if law else None,
+               "undrained_time": law.time_to(axon.mu, undrained) if law else None,
+               "mu_final": axon.mu / problem.modulus(times[-1]),
                "delta_r_undrained": float(delta[fast[0]]) if fast.size else None, "delta_r_final": float(delta[-1]),
                "t_final": float(times[-1]), "onset_time": onset_time(times, delta, onset_delta_r), "onset_delta_r": onset_delta_r,
-               "water_final": float(tr["water"][-1]), "J_min": float(tr["J_min"].min()), "J_max": float(tr["J_max"].max()),
+               "water_final": float(tr["water"][-1]), "water_moved_final": float(tr["water_moved"][-1]), "J_min": float(tr["J_min"].min()), "J_max": float(tr["J_max"].max()),
                "steps": len(times) - 1, "rejected": tr.rejected, "seconds": time.time() - start,
                "trajectory_csv": str(folder.path / "trajectory.csv"), "error": error}
     if folder.rank == 0 and len(times) > 1:

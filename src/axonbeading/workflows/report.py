@@ -142,6 +142,8 @@ def checks(results: dict) -> list[Check]:
         out.append(_drained_check(results["drained"]))
     if results.get("poro"):
         out.append(_poro_check(results["poro"]))
+        if results["poro"].get("depolymerised"):
+            out.append(_depolymerisation_check(results["poro"]))
     return out
 
 
@@ -162,6 +164,23 @@ def _poro_check(po: dict) -> Check:
                  and abs(s["water_final"]) < 1e-8 and s["error"] is None)
 
 
+def _depolymerisation_check(po: dict) -> Check:
+    """The statement of the depolymerising cells: the slowest rate beads near the drained threshold (below 1.5 mu_d),
+    the fastest at the undrained one (within 5 %)."""
+    s, runs = po["summary"], sorted(po["depolymerised"], key=lambda d: d["depolymerisation_rate"])
+    slow, fast = runs[0], runs[-1]
+    holds = (len(runs) >= 2 and all(d["mu_onset"] is not None and d["error"] is None for d in runs)
+             and slow["mu_onset"] < 1.5 * s["drained_threshold"] and abs(fast["mu_onset"] / s["undrained_threshold"] - 1) < 0.05)
+    return Check("a network that softens slower than its water moves beads at the drained threshold, a faster one at the "
+                 "paper's (beyond the paper)", "(beyond the paper)",
+                 f"rho = {po['rho']:g}, nu = {s['poisson']:g}, k = {s['k']:.4g} (h = {s['h']:g}), the network's modulus "
+                 f"exp(-r t) from mu = {slow['mu']:.4g}: " + "; ".join(
+                     f"r tau = {d['depolymerisation_rate']:g}: Delta r = {s['onset_delta_r']:g} at t = {_f(d['onset_time'], '.4g')} "
+                     f"tau, mu/m = {_f(d['mu_onset'], '.4g')}" for d in runs)
+                 + f" (drained threshold {s['drained_threshold']:.4g}, undrained {s['undrained_threshold']:.4g}; the section on "
+                 "the poroelastic axoplasm)", holds)
+
+
 def _poro_section(po: dict) -> list:
     """The poroelastic axoplasm in time (beyond the paper): the run's summary."""
     s = po["summary"]
@@ -173,10 +192,28 @@ def _poro_section(po: dict) -> list:
             f"axoplasm in time\"). Undrained response (t = 1e-8): Delta r {_f(s['delta_r_undrained'], '.3g')}; the linearised growth "
             f"rate {s['growth_rate']:.5g}/tau; Delta r = {s['onset_delta_r']:g} at t = {_f(s['onset_time'], '.5g')} tau; at "
             f"t = {s['t_final']:g} tau Delta r = {s['delta_r_final']:.5f}, J in the core from {s['J_min']:.3f} (necks) to "
-            f"{s['J_max']:.3f} (bulges): the water has moved from the necks into the bulges; {s['steps']} steps. The FEM "
+            f"{s['J_max']:.3f} (bulges): the water has moved from the necks into the bulges, "
+            f"{100 * s['water_moved_final']:.1f} % of the core's volume; {s['steps']} steps. The FEM "
             f"growth rate at 0.99 and 1.01 times the drained threshold: {po['rates'][0]:.4g}, {po['rates'][1]:.4g}/tau.", "",
             f"![kymograph in time]({po['run_dir']}/kymograph.png)", "",
-            f"Run folder: `{po['run_dir']}` (`trajectory.csv`, `profiles.npz`).", ""]
+            f"Run folder: `{po['run_dir']}` (`trajectory.csv`, `profiles.npz`).", ""] + _depolymerisation_lines(po)
+
+
+def _depolymerisation_lines(po: dict) -> list:
+    """The depolymerising cells of the poro step: when they bead against the crossings of the two thresholds."""
+    runs = po.get("depolymerised") or []
+    if not runs:
+        return []
+    s = po["summary"]
+    rows = [f"| {d['depolymerisation_rate']:g} | {_f(d['onset_time'], '.5g')} | {d['drained_time']:.5g} | {d['undrained_time']:.5g} | "
+            f"{_f(d['mu_onset'], '.5g')} | {d['steps']} | `{d['run_dir']}` |" for d in runs]
+    return ["### The network depolymerising in time", "",
+            f"The same cell from mu = {runs[0]['mu']:.5g} (0.8 times its drained threshold), its network's modulus falling as "
+            "m(t) = exp(-r t): the stiffness ratio mu/m(t) crosses the drained threshold "
+            f"({s['drained_threshold']:.5g}) at t_d and the undrained one ({s['undrained_threshold']:.5g}) at t_u "
+            "(`docs/derivations.md`, \"A network depolymerising in time\").", "",
+            "| r tau | onset time (tau) | t_d | t_u | mu/m at the onset | steps | run folder |", "|---|---|---|---|---|---|---|",
+            *rows, ""]
 
 
 def _drained_check(d: dict) -> Check:

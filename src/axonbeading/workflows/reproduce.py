@@ -26,7 +26,7 @@ from ..continuation import has_checkpoint
 from ..io import save_figure, write_csv, write_json
 from ..linear import critical_map, critical_point, marginal_mu, printed_marginal_mu
 from ..model import Axon, Mode
-from ..parameters import DEFAULT_H
+from ..parameters import DEFAULT_H, PORO_DEFAULTS
 from ..runfolder import RunFolder
 from .figures import azimuthal_k, azimuthal_roots, azimuthal_stem, marginal_panels, mode_figures
 
@@ -66,8 +66,9 @@ class Plan:
     bending_thetas: tuple = (0.0, math.pi / 2, math.pi)  # ... and the Bloch phases of m = 1 (m = 2 and the torsion: theta = 0)
     drained_poissons: tuple = (0.0, 0.2, 0.3, 0.4, 0.45, 0.46, 0.49)  # the drained axoplasm's Poisson ratios (issue 23; rho 0.9)
     poro_h: float = 0.2  # the poroelastic cell in time (issue 23; rho 0.9, nu = poro_poisson): its mesh (0: no such step)
-    poro_poisson: float = 0.3
+    poro_poisson: float = PORO_DEFAULTS["poisson"]
     poro_t_end: float = 10.0  # ... and the end of its march (tau)
+    poro_rates: tuple = (0.01, 100.0)  # ... and a slow and a fast depolymerisation of its network, from 0.8 mu_d (1/tau; (): none)
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
@@ -444,7 +445,10 @@ def step_poro(plan: Plan, out: Path, progress) -> dict:
     """The poroelastic axoplasm in time (issue 23, beyond the paper): the paper's cell (rho 0.9, lambda_a =
     ``paper.LAMBDA_FEM``, k_cr) with a network of Poisson ratio ``poro_poisson``, marched from its undrained to its drained
     response at the geometric mean of its two thresholds (``workflows.poro.run_poro``), and the sign of its FEM growth rate
-    at 0.99 and 1.01 times the drained linear threshold (the zero between them against the linear value)."""
+    at 0.99 and 1.01 times the drained linear threshold (the zero between them against the linear value); then the
+    same cell from 0.8 times its drained threshold with its network depolymerising (exponentially) at each rate of
+    ``poro_rates``: when it beads (the march ends at Delta r = 0.1), against the times its two thresholds are crossed."""
+    from ..damage import Depolymerisation
     from .poro import fem_threshold, run_poro
 
     axon = Axon(0.9, paper.LAMBDA_FEM, poisson=plan.poro_poisson)
@@ -453,14 +457,22 @@ def step_poro(plan: Plan, out: Path, progress) -> dict:
     progress()
     zero, rates = fem_threshold(axon, summary["k"], plan.poro_h)
     progress()
+    depolymerised = []
+    for r in plan.poro_rates:
+        s = run_poro(axon, out / "runs" / f"poro_rate{r:g}", h=plan.poro_h, depolymerisation=Depolymerisation(r), stop_delta_r=0.1)
+        depolymerised.append({**{key: s[key] for key in ("depolymerisation_rate", "mu", "onset_time", "drained_time", "undrained_time",
+                                                      "delta_r_final", "steps", "error")},
+                              "mu_onset": s["mu"] / Depolymerisation(r).modulus(s["onset_time"]) if s["onset_time"] else None,
+                              "run_dir": str((out / "runs" / f"poro_rate{r:g}").relative_to(out))})
+        progress()
     return {"rho": axon.rho, "lambda_a": axon.lambda_a, "summary": summary, "rates": list(rates), "fem_threshold": zero,
-            "run_dir": str(run_dir.relative_to(out))}
+            "run_dir": str(run_dir.relative_to(out)), "depolymerised": depolymerised}
 
 
 def _steps(plan):
     steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5),
              ("drained", step_drained, 1)]
-    steps += [("poro", step_poro, 2)] if plan.poro_h else []
+    steps += [("poro", step_poro, 2 + len(plan.poro_rates))] if plan.poro_h else []
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("discretisation", step_discretisation, len(plan.error_hs) * len(plan.error_augmentations)),
               ("pitchfork", step_pitchfork, 1), ("criticality", step_criticality, 3)]

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..io import write_csv, write_json
 from ..model import Axon
-from ..parameters import PARAMETERS, ParameterError
+from ..parameters import PARAMETERS, PORO_DEFAULTS, ParameterError
 
 __all__ = ["TASKS", "TaskKind", "SweepSpec", "expand", "check_tasks", "run_task", "run_sweep", "read_table", "task_id", "THREAD_VARIABLES"]
 
@@ -72,7 +72,7 @@ class TaskKind:
 
 
 REQUIRED = "required"
-FEM_TASKS = ("postbuckle", "damage", "bloch", "criticality")  # one per process: PETSc is not thread-safe
+FEM_TASKS = ("postbuckle", "damage", "bloch", "criticality", "poro")  # one per process: PETSc is not thread-safe
 _STRAIN = {"rho": REQUIRED, "lambda_a": None, "lambda_theta": None, "lambda_z": None}
 
 
@@ -209,6 +209,29 @@ def _run_damage(params, folder: Path, resume: bool, spec) -> dict:
     return _reported(numbers, s["error"], "continuation stopped")
 
 
+def _run_poro(params, folder: Path, resume: bool, spec) -> dict:
+    """One poroelastic cell in time (``workflows.poro.run_poro``), its network depolymerising by the task's law: a
+    march is short, so a resume runs it again."""
+    _fem_on_this_rank()
+
+    from ..damage import Depolymerisation
+    from .poro import run_poro
+
+    s = run_poro(_axon(params, params["mu"]), folder, params["k"], params["t_end"], params["kappa"], params["h"],
+                 params["imperfection"], onset_delta_r=params["onset_delta_r"],
+                 depolymerisation=Depolymerisation.from_parameters(params))
+    return _reported({key: s.get(key) for key in TASKS["poro"].columns}, s["error"], "march stopped")
+
+
+def _check_poro(params) -> None:
+    from ..damage import Depolymerisation
+
+    if params["poisson"] is None:
+        raise ParameterError("the poro task needs the network's Poisson ratio (poisson)")
+    _axon(params, params["mu"])
+    Depolymerisation.from_parameters(params)
+
+
 def _reported(numbers: dict, error, what: str) -> dict:
     """A task's numbers, or ``TaskStopped`` carrying them if its run stopped (``error``: why)."""
     if error:
@@ -250,6 +273,12 @@ TASKS = {
                        ("onset", "onset_position", "linear_onset", "envelope_onset", "n_beads", "mean_spacing", "spacing_ratio",
                         "length", "points"), _run_damage, "a damaged stretch of a tethered axon (deepen or advance)",
                        _check_damage),
+    "poro": TaskKind("poro", {**_STRAIN, **_defaults("k", "kappa", "imperfection", "onset_delta_r", "depolymerisation_rate",
+                                                     "modulus_floor", "law", mu=None, t_end=None, **PORO_DEFAULTS)},
+                     ("k", "mu", "drained_threshold", "undrained_threshold", "drained_time", "undrained_time", "onset_time",
+                      "delta_r_final", "mu_final", "steps"), _run_poro,
+                     "the poroelastic cell in time (its network depolymerising at --rate): the onset time against the times "
+                     "at which its drained and undrained thresholds are crossed", _check_poro),
 }
 
 

@@ -101,7 +101,7 @@ def test_consolidation_of_a_drained_cylinder():
     problem = PoroProblem.cylinder(0.3, h=0.1, traction=P0)
     surface = {}
     tr = march(problem, TimeSettings(t_end=0.3, dt=1e-5, grow=1.05, dt_max=2e-4, land_on=times),
-               callback=lambda t, p: surface.__setitem__(round(t, 12), p.radial_displacement().mean()))
+               callback=lambda t, p, _: surface.__setitem__(round(t, 12), p.radial_displacement().mean()))
     T = np.array(tr.times)
     Lam = problem.Lambda
     p_err = [tr["p_axis"][int(np.argmin(abs(T - t)))] / P0 - cylinder_pressure(0.0, t, Lam)[0, 0] for t in times]
@@ -229,8 +229,8 @@ def test_poro_command(tmp_path, capsys):
     from axonbeading.cli import main
 
     out = tmp_path / "poro"
-    assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "100", "--h", "0.4", "--t-end", "2", "--out", str(out),
-                 "--json"]) == 0
+    assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "100", "--h", "0.4", "--t-end", "2", "--frames", "3",
+                 "--out", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert abs(summary["undrained_threshold"] - 361.48753) < 1e-4 and abs(summary["drained_threshold"] - 26.568771) < 1e-5
     assert abs(summary["k"] - 0.69154358) < 1e-7 and summary["poisson"] == 0.3 and summary["error"] is None
@@ -241,6 +241,10 @@ def test_poro_command(tmp_path, capsys):
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert len(rows) == summary["steps"] + 2 and (out / "summary.json").exists() and (out / "profiles.npz").exists()
     assert (out / "kymograph.png").stat().st_size > 0 and (out / "kymograph.pdf").stat().st_size > 0
+    from PIL import Image
+
+    with Image.open(out / "animation.gif") as gif:
+        assert gif.n_frames == 3  # the revolved cell in time
 
 
 def test_onset_time_interpolates_the_exponential_growth():
@@ -258,7 +262,7 @@ def test_a_fast_mode_bounds_the_first_step(tmp_path):
     largest step, a tenth of 1/s, is below the usual first step 1e-3, which then starts at it."""
     from axonbeading.workflows.poro import run_poro
 
-    s = run_poro(Axon(0.8, 0.5, poisson=0.3, mu=340.0), tmp_path, k=K, t_end=2e-3, h=0.4)
+    s = run_poro(Axon(0.8, 0.5, poisson=0.3, mu=340.0), tmp_path, k=K, t_end=2e-3, h=0.4, frames=0)
     assert s["error"] is None and s["growth_rate"] > 100.0 and s["t_final"] == pytest.approx(2e-3)
     t = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1, usecols=0)
     assert np.max(np.diff(t)) <= 0.1 / s["growth_rate"] * (1 + 1e-9)
@@ -364,7 +368,7 @@ def test_poro_command_with_a_depolymerisation_and_the_sweep_task(tmp_path, capsy
     from axonbeading.cli import main
     from axonbeading.workflows.sweep import TASKS, SweepSpec, run_task
 
-    args = ["--rho", "0.8", "--lambda-a", "0.5", "--h", "0.4", "--t-end", "0.02"]
+    args = ["--rho", "0.8", "--lambda-a", "0.5", "--h", "0.4", "--t-end", "0.02", "--frames", "0"]
     assert main(["poro", *args, "--rate", "10", "--out", str(tmp_path / "fast"), "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["mu"] == pytest.approx(0.8 * s["drained_threshold"], rel=1e-12) and s["error"] is None
@@ -373,7 +377,7 @@ def test_poro_command_with_a_depolymerisation_and_the_sweep_task(tmp_path, capsy
     assert s["mu_final"] == pytest.approx(s["mu"] * math.exp(0.2), rel=1e-12) and s["t_final"] == pytest.approx(0.02)
     t, m = np.loadtxt(tmp_path / "fast" / "trajectory.csv", delimiter=",", skiprows=1, usecols=(0, 2)).T
     assert np.allclose(m, np.exp(-10 * t), rtol=1e-12, atol=0) and t.size > 5
-    grid = {"rho": [0.8], "lambda_a": [0.5], "h": [0.4], "t_end": [0.01], "depolymerisation_rate": [10.0]}
+    grid = {"rho": [0.8], "lambda_a": [0.5], "h": [0.4], "t_end": [0.01], "depolymerisation_rate": [10.0], "frames": [0]}
     params = {**{name: default for name, default in TASKS["poro"].parameters.items()}, **{n: v[0] for n, v in grid.items()}}
     record = run_task({"task": "poro", "grid": SweepSpec("poro", grid).grid, "delta_r_at": []}, params, str(tmp_path / "task"))
     assert record["status"] == "ok" and record["numbers"]["undrained_time"] == s["undrained_time"]
@@ -398,3 +402,27 @@ def test_poro_sweep_figures_and_bad_input(tmp_path, capsys):
         assert main([command, "--rho", "0.8", "--lambda-a", "0.5", *args, "--out", str(tmp_path / "never")]) == 2
         err = capsys.readouterr().err.strip()
         assert word in err and len(err.splitlines()) == 1, err
+
+
+def test_an_interrupted_march_resumes_step_for_step(tmp_path):
+    """A march stopped after 30 steps (its checkpoint at 20) and resumed writes the trajectory of the march that ran
+    through, digit for digit (the growth rates' Arnoldi starts from a fixed vector: without it two runs differed at
+    round-off); a resume with other parameters is refused."""
+    from axonbeading.workflows.poro import run_poro
+
+    axon, kw = Axon(0.8, 0.5, poisson=0.3, mu=100.0), {"k": K, "h": 0.5, "t_end": 1.0, "frames": 0}
+    full = run_poro(axon, tmp_path / "full", **kw)
+
+    def stop(t, obs, seen=[]):
+        seen.append(t)
+        if len(seen) == 30:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_poro(axon, tmp_path / "cut", **kw, progress=stop)
+    assert (tmp_path / "cut" / "checkpoint_rank0.npz").exists() and not (tmp_path / "cut" / "trajectory.csv").exists()
+    again = run_poro(axon, tmp_path / "cut", **kw, resume=True)
+    assert full["steps"] > 40 and again["steps"] == full["steps"] and again["onset_time"] == full["onset_time"]
+    assert (tmp_path / "cut" / "trajectory.csv").read_text() == (tmp_path / "full" / "trajectory.csv").read_text()
+    with pytest.raises(ValueError, match="mu"):
+        run_poro(axon.replace(mu=120.0), tmp_path / "cut", **kw, resume=True)

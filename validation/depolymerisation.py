@@ -34,9 +34,9 @@ HS = (0.2, 0.2 / math.sqrt(2.0))
 
 
 def onset_table(rates, folder: Path) -> None:
-    runs = {(h, r): run_poro(AXON, folder / f"h{h:.4g}_r{r:g}", h=h, depolymerisation=Depolymerisation(r)) for h in HS
+    runs = {(h, r): run_poro(AXON, folder / f"h{h:.4g}_r{r:g}", h=h, depolymerisation=Depolymerisation(r), frames=0) for h in HS
             for r in rates}
-    halved = {r: run_poro(AXON, folder / f"dt_r{r:g}", h=HS[0], depolymerisation=Depolymerisation(r), dt_max=0.025 / r,
+    halved = {r: run_poro(AXON, folder / f"dt_r{r:g}", h=HS[0], depolymerisation=Depolymerisation(r), dt_max=0.025 / r, frames=0,
                           watch_change=0.05) for r in rates}  # the time steps halved
     first = runs[(HS[0], rates[0])]
     mu0, drained, undrained = first["mu"], first["drained_threshold"], first["undrained_threshold"]

@@ -45,7 +45,7 @@ def cylinder_errors(h, dt):
     problem = PoroProblem.cylinder(NU, h, traction=P0)
     surface = {}
     tr = march(problem, TimeSettings(t_end=TIMES[-1], dt=dt, dt_max=dt, land_on=TIMES),
-               callback=lambda t, p: surface.__setitem__(round(t, 12), p.radial_displacement().mean()))
+               callback=lambda t, p, _: surface.__setitem__(round(t, 12), p.radial_displacement().mean()))
     T, Lam = np.array(tr.times), problem.Lambda
     p = [tr["p_axis"][int(np.argmin(abs(T - t)))] / P0 - cylinder_pressure(0.0, t, Lam)[0, 0] for t in TIMES]
     u = [surface[round(t, 12)] / P0 - cylinder_displacement(t, Lam)[0] for t in TIMES]
@@ -149,7 +149,7 @@ def onsets(h=0.2):
     print("|---|---|---|---|---|---|")
     for mu, s in ((30, 0.15), (50, 1.09), (100, 4.08), (200, 15.6), (300, 65.2)):
         with tempfile.TemporaryDirectory() as folder:
-            r = run_poro(AXON.replace(mu=float(mu)), folder, h=h, t_end=25 / s)
+            r = run_poro(AXON.replace(mu=float(mu)), folder, h=h, t_end=25 / s, frames=0)
         print(f"| {mu} | {r['growth_rate']:.5g} | {r['onset_time']:.5g} | {r['delta_r_final']:.5g} | "
               f"[{r['J_min']:.3f}, {r['J_max']:.3f}] | {r['steps']} |", flush=True)
 

@@ -173,6 +173,7 @@ _SPECS = [
     Spec("modulus_floor", "the fraction f of the network's modulus that the depolymerisation leaves", 0.0, 1.0, low_open=False,
          high_open=True, default=0.0, label="f", option="--floor"),
     Spec("law", "the depolymerisation's law in time", choices=("exponential", "ramp"), default="exponential"),
+    Spec("frames", "frames of the animation in time (0: none)", 0, low_open=False, integer=True, default=24),
     Spec("onset_delta_r", "the onset time is when Delta r first reaches this (Ro)", 0.0, default=0.01),
     Spec("m", "azimuthal number", 0, low_open=False, integer=True, default=0, label="m"),
     # the linear analysis

@@ -9,6 +9,10 @@ Knows no physics.  A problem gives
 * ``accept(dt)``: ``x_n := x`` and the time advanced by ``dt``,
 * ``observables()``: scalar functionals recorded at every accepted step.
 
+A march resumes from a ``Trajectory`` it returned (or handed to ``callback``) with the problem put back in its last
+state: ``march(problem, settings, resume=trajectory)`` takes the same steps as the march that was not interrupted
+(``Trajectory.dt`` is the nominal step it would have taken next).
+
 ``march`` steps from the problem's time to ``t_end``: Newton from the last state, the step grown by ``grow`` after a
 solve of at most ``easy_iterations`` iterations, halved (``shrink``) and retried on a ``ConvergenceError``, landing
 exactly on ``t_end`` and on every time of ``land_on``.  With ``watch`` (an observable's name) the next step is also at
@@ -67,13 +71,27 @@ class TimeSettings:
 
 @dataclass
 class Trajectory:
-    """The accepted steps: ``times``, the observables (a dict of lists), the Newton ``iterations`` and the ``rejected``
-    step count."""
+    """The accepted steps: ``times``, the observables (a dict of lists), the Newton ``iterations``, the ``rejected``
+    step count and ``dt``, the nominal next step (a resume's first)."""
 
     times: list = field(default_factory=list)
     observables: dict = field(default_factory=dict)
     iterations: list = field(default_factory=list)
     rejected: int = 0
+    dt: float | None = None
+
+    def arrays(self) -> dict:
+        """Everything as numpy arrays (a checkpoint's; ``from_arrays`` reads them back)."""
+        return {"times": np.asarray(self.times, dtype=float), "iterations": np.asarray(self.iterations, dtype=int),
+                "rejected": np.array(self.rejected), "dt": np.array(np.nan if self.dt is None else self.dt),
+                **{f"obs_{name}": np.asarray(v, dtype=float) for name, v in self.observables.items()}}
+
+    @classmethod
+    def from_arrays(cls, arrays) -> "Trajectory":
+        dt = float(arrays["dt"])
+        return cls([float(t) for t in arrays["times"]],
+                   {name[4:]: [float(v) for v in arrays[name]] for name in arrays if name.startswith("obs_")},
+                   [int(i) for i in arrays["iterations"]], int(arrays["rejected"]), None if np.isnan(dt) else dt)
 
     def record(self, t: float, values: dict, iterations: int) -> None:
         self.times.append(float(t))
@@ -117,14 +135,22 @@ def _relative_change(values, floor: float) -> float:
     return abs(b - a) / size if size > 0 else 0.0
 
 
-def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Trajectory:
-    """Backward-Euler steps of ``problem`` from ``t0`` to ``settings.t_end`` (see the module); ``callback(t, problem)``
-    after every accepted step.  Returns the ``Trajectory`` (the state at ``t0`` first); a ``ConvergenceError`` (the
-    step below ``dt_min``, or ``max_steps`` accepted before ``t_end``) carries the one until then as ``trajectory``."""
-    out = Trajectory()
-    out.record(t0, problem.observables(), 0)
-    stops = sorted({float(s) for s in settings.land_on if t0 < s < settings.t_end} | {float(settings.t_end)})
-    t, dt = float(t0), float(settings.dt)
+def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None, resume: Trajectory | None = None) -> Trajectory:
+    """Backward-Euler steps of ``problem`` from ``t0`` to ``settings.t_end`` (see the module); ``callback(t, problem,
+    trajectory)`` after every accepted step.  Returns the ``Trajectory`` (the state at ``t0`` first); a
+    ``ConvergenceError`` (the step below ``dt_min``, or ``max_steps`` accepted before ``t_end``) carries the one until
+    then as ``trajectory``.  ``resume``: a trajectory to continue from its last time (the problem in its last state)."""
+    if resume is None:
+        out = Trajectory()
+        out.record(t0, problem.observables(), 0)
+        t, dt = float(t0), float(settings.dt)
+    else:
+        out = resume
+        t, dt = out.times[-1], float(settings.dt if out.dt is None else out.dt)
+    stops = sorted({float(s) for s in settings.land_on if t < s < settings.t_end} | {float(settings.t_end)})
+    if resume is not None and (t >= settings.t_end or (settings.stop_when is not None
+                                                       and out[settings.stop_when[0]][-1] >= settings.stop_when[1])):
+        return out  # it had ended
     while stops and len(out.times) <= settings.max_steps:
         target = stops[0]
         step = min(dt, target - t)
@@ -150,16 +176,17 @@ def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None) -> Tr
             t = target
             stops.pop(0)
         out.record(t, problem.observables(), iterations)
-        if callback is not None:
-            callback(t, problem)
         if iterations <= settings.easy_iterations:  # the nominal step grows (a step cut to land on a time does not shrink it)
             dt = min(settings.dt_max, settings.grow * dt)
-        if settings.stop_when is not None and out[settings.stop_when[0]][-1] >= settings.stop_when[1]:
-            return out
         if settings.watch is not None:
             change = _relative_change(out[settings.watch][-2:], settings.watch_floor)
             if change > 0:  # the step that would change it by watch_change at the last step's rate
                 dt = max(settings.dt_min, min(dt, step * settings.watch_change / change))
+        out.dt = dt
+        if callback is not None:
+            callback(t, problem, out)
+        if settings.stop_when is not None and out[settings.stop_when[0]][-1] >= settings.stop_when[1]:
+            return out
     if stops:
         error = ConvergenceError(f"max_steps = {settings.max_steps} accepted steps reached at t = {t:g}, before t = {stops[-1]:g}")
         error.trajectory = out

@@ -287,6 +287,13 @@ class PoroProblem:
         self.w_n.x.scatter_forward()
         self.time += dt
 
+    def restore(self, state: np.ndarray, t: float) -> None:
+        """Back at an accepted state ``state`` (the current and the last one) at the time ``t`` (a resume)."""
+        self.set_state(state)
+        self.w_n.x.array[:] = self.w.x.array
+        self.w_n.x.scatter_forward()
+        self.time = float(t)
+
     def set_load(self, traction: float) -> None:
         self.constants["traction"].value = traction
 
@@ -320,10 +327,11 @@ class PoroProblem:
         Hr = scipy_matrix(self.red.reduce_matrix(H, "H"))
         A = scipy_matrix(self.jacobian(1.0, self.time)) + Hr  # the network's modulus of the current time
         found = []
+        start = np.random.default_rng(0).standard_normal(A.shape[0])  # ARPACK's start: fixed, so that a run repeats itself
         for shift in np.atleast_1d(sigma):
             lu = spla.splu((A - shift * Hr).tocsc())
             op = spla.LinearOperator(A.shape, matvec=lambda x, lu=lu: lu.solve(Hr @ x), dtype=float)
-            nu = spla.eigs(op, k=n + 1, which="LM", return_eigenvectors=False, ncv=max(2 * n + 1, 20))
+            nu = spla.eigs(op, k=n + 1, which="LM", return_eigenvectors=False, ncv=max(2 * n + 1, 20), v0=start)
             found.extend(shift + 1.0 / nu)
         s = np.array(found)
         s = s[np.abs(s) > 1e-9]

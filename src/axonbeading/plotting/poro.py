@@ -1,5 +1,6 @@
 """Figures of a poroelastic run (``axonbeading poro``): the kymograph of the outer radius in time and the beading
-amplitude against time.  Draws the arrays the workflow (``workflows.poro``) gives; no DOLFINx."""
+amplitude against time, and the animation of the revolved cell in time.  Draws the arrays the workflow
+(``workflows.poro``) gives; no DOLFINx."""
 
 from __future__ import annotations
 
@@ -9,7 +10,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["plot_kymograph_in_time"]
+from .postbuckling import draw_revolved, frames_of, revolved_image  # noqa: E402
+
+__all__ = ["plot_kymograph_in_time", "animation_in_time"]
 
 
 def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
@@ -50,3 +53,40 @@ def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
                  f"{summary['drained_threshold']:.4g}, undrained {summary['undrained_threshold']:.4g}){law}", fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def animation_in_time(times, outer, delta_r, frames: int = 24, periods: int = 2):
+    """The revolved axon (``periods`` cells) at ``frames`` of the accepted steps, with ``delta_r(t)`` beneath and the
+    frame's time marked on it: a ``FuncAnimation`` (``outer[i]``, the ``(z, r)`` of the outer surface at ``times[i]``)."""
+    from matplotlib.animation import FuncAnimation
+
+    times, delta_r = np.asarray(times, dtype=float), np.asarray(delta_r, dtype=float)
+    t = times.copy()
+    t[0] = 0.5 * t[1] if t.size > 1 and t[0] <= 0 else t[0]
+
+    def surface(o):  # periods cells side by side
+        L = o[-1, 0] - o[0, 0]
+        z = np.concatenate([o[:, 0] + j * L for j in range(periods)])
+        return z, np.tile(o[:, 1], periods)
+
+    rmax = max(float(o[:, 1].max()) for o in outer)
+    r_range = (min(float(o[:, 1].min()) for o in outer), rmax)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 3.6), gridspec_kw={"height_ratios": [1.4, 1]})
+    image = draw_revolved(ax1, *surface(outer[0]), rmax, ny=160, r_range=r_range)
+    ax1.set_yticks([])
+    ax1.set_xlabel(r"$z$ ($R_o$)")
+    title = ax1.set_title("", fontsize=9)
+    ax2.loglog(t, np.maximum(delta_r, 1e-16), color="k", lw=1)
+    (marker,) = ax2.plot([t[0]], [max(delta_r[0], 1e-16)], "o", color="tab:red")
+    ax2.set_xlabel(r"$t/\tau$")
+    ax2.set_ylabel(r"$\Delta r / R_o$")
+    fig.tight_layout()
+
+    def draw(i):
+        img, extent = revolved_image(*surface(outer[i]), rmax, ny=160, r_range=r_range)
+        image.set_data(img)
+        image.set_extent(extent)
+        marker.set_data([t[i]], [max(delta_r[i], 1e-16)])
+        title.set_text(f"t = {times[i]:.4g} tau, Delta r = {delta_r[i]:.3g} Ro")
+
+    return FuncAnimation(fig, draw, frames=frames_of(len(times), frames))

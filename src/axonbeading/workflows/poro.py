@@ -16,6 +16,9 @@ wave number ``k`` (default: the undrained ``k_cr``, the paper's pattern; the dra
                        onset time (Delta r reaches onset_delta_r), the steps; with a depolymerisation the times at
                        which mu/m(t) crosses the drained and the undrained thresholds
     kymograph.png/pdf  the outer radius r(z) in colour against time, and Delta r(t) (plotting.poro)
+    animation.gif      the revolved cell (two periods) in time, Delta r(t) beneath (``frames``; 0: none)
+    checkpoint_rank0.npz  the state, the trajectory and the surfaces so far, every CHECKPOINT_STEPS accepted steps or
+                       CHECKPOINT_SECONDS (``resume=True`` continues from it, the same steps as without the interruption)
 
 Time is in units of ``tau = eta Ro^2/(k_perm mu_i)`` (docs/derivations.md, "The poroelastic axoplasm in time").
 """
@@ -28,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..continuation import ConvergenceError
-from ..continuation.timestep import TimeSettings, march
+from ..continuation import ConvergenceError, checkpoint_path
+from ..continuation.timestep import TimeSettings, Trajectory, march
 from ..damage import Depolymerisation
 from ..fem.forms import Discretisation
 from ..fem.geometry import Domain
@@ -41,6 +44,9 @@ from ..parameters import PARAMETERS, PORO_DEFAULTS
 from ..runfolder import RunFolder
 
 __all__ = ["COLUMNS", "poro_thresholds", "fem_threshold", "onset_time", "run_poro"]
+
+#: A march's checkpoint after this many accepted steps or seconds since the last one, whichever comes first.
+CHECKPOINT_STEPS, CHECKPOINT_SECONDS = 20, 30.0
 
 #: The columns of trajectory.csv.
 COLUMNS = ("t", "delta_r", "modulus", "water", "water_moved", "dJ_axoplasm", "dJ_cortex", "J_min", "J_max", "p_axis", "iterations")
@@ -83,7 +89,7 @@ def onset_time(times, delta_r, level: float) -> float | None:
 def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None, kappa: float | None = None,
              h: float = PORO_DEFAULTS["h"], imperfection: float | None = None, dt_max: float | None = None,
              onset_delta_r: float | None = None, depolymerisation: Depolymerisation | None = None, watch_change: float = 0.1,
-             stop_delta_r: float | None = None, progress=None) -> dict:
+             stop_delta_r: float | None = None, resume: bool = False, frames: int | None = None, progress=None) -> dict:
     """March the cell of ``axon`` in time into the folder ``out`` (see the module); returns the summary.
 
     ``axon.poisson`` is required; ``axon.mu`` (the initial stiffness ratio) defaults to the geometric mean of the
@@ -94,12 +100,15 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     e-folding time ``1/s`` of the leading growth rate (unbounded when it decays), and with a depolymerisation at most
     ``0.05/rate``, the steps then cut to a relative change of Delta r of at most ``watch_change`` each, above 1 % of
     ``onset_delta_r`` (``TimeSettings.watch``).  ``stop_delta_r``: the march ends once Delta r reaches it (None: at
-    ``t_end``).  ``progress(t, observables)`` after every step."""
+    ``t_end``).  ``resume``: continue from the folder's checkpoint (``ValueError`` if its parameters differ; without a
+    checkpoint, from the start).  ``frames``: of ``animation.gif`` (0: none; default ``PARAMETERS``').
+    ``progress(t, observables)`` after every step."""
     if axon.poisson is None:
         raise ParameterError("poro needs the network's Poisson ratio (--poisson)")
     if axon.gamma:
         raise ParameterError("poro: a surface tension is not supported yet (gamma must be 0)")
-    defaults = {name: PARAMETERS[name].default for name in ("t_end", "kappa", "imperfection", "onset_delta_r")}
+    defaults = {name: PARAMETERS[name].default for name in ("t_end", "kappa", "imperfection", "onset_delta_r", "frames")}
+    frames = defaults["frames"] if frames is None else PARAMETERS["frames"].check(frames)
     t_end = None if t_end is None else PARAMETERS["t_end"].check(t_end)
     kappa = defaults["kappa"] if kappa is None else PARAMETERS["kappa"].check(kappa)
     imperfection = defaults["imperfection"] if imperfection is None else imperfection
@@ -114,21 +123,33 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     folder = RunFolder(Path(out))
     folder.path.mkdir(parents=True, exist_ok=True)
     mode, disc = Mode(k), Discretisation(h=h, imperfection=imperfection)
+    params = {**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection, "t_end": t_end,
+              "onset_delta_r": onset_delta_r, **(law or Depolymerisation()).parameters()}
+    if resume:
+        folder.check_resume(params)
     rate = PoroProblem.cell(axon, Domain.cell(mode), Discretisation(h=h, imperfection=0.0), kappa).leading_growth_rate()
     problem = PoroProblem.cell(axon, Domain.cell(mode), disc, kappa, depolymerisation=law)
-    folder.write_parameters({**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection,
-                             "t_end": t_end, "onset_delta_r": onset_delta_r, **(law or Depolymerisation()).parameters()},
-                            problem.W.dofmap.index_map.size_global)
+    folder.write_parameters(params, problem.W.dofmap.index_map.size_global)
     if dt_max is None:
         dt_max = 0.1 / rate if rate > 0 else np.inf
         if law is not None:
             dt_max = min(dt_max, 0.05 / law.rate)
-    outer = [problem.curve("outer")]
+    outer, restart, checkpoint = [problem.curve("outer")], None, checkpoint_path(folder.path)
+    if resume and checkpoint.exists():
+        with np.load(checkpoint) as saved:
+            problem.restore(saved["state"], float(saved["tr_times"][-1]))
+            outer = list(saved["outer"])
+            restart = Trajectory.from_arrays({name[3:]: saved[name] for name in saved.files if name.startswith("tr_")})
+    last = {"steps": len(restart.times) if restart else 1, "time": time.time()}
 
-    def record(t, prob):
+    def record(t, prob, trajectory):
         outer.append(prob.curve("outer"))
         if progress is not None:
             progress(t, prob.observables())
+        if len(trajectory.times) - last["steps"] >= CHECKPOINT_STEPS or time.time() - last["time"] >= CHECKPOINT_SECONDS:
+            save_npz(checkpoint, state=prob.get_state(), outer=np.array(outer),
+                     **{f"tr_{name}": value for name, value in trajectory.arrays().items()})
+            last.update(steps=len(trajectory.times), time=time.time())
 
     # the undrained response first (one step of 1e-8, landed on), then steps from 1e-3 tau growing by 1.2 when easy
     settings = TimeSettings(t_end=t_end, dt=min(1e-3, dt_max, t_end), grow=1.2, dt_max=min(dt_max, t_end), land_on=(1e-8,),
@@ -136,7 +157,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
                             watch_change=watch_change, stop_when=None if stop_delta_r is None else ("delta_r", stop_delta_r))
     error = None
     try:
-        tr = march(problem, settings, callback=record)
+        tr = march(problem, settings, callback=record, resume=restart)
     except ConvergenceError as exc:  # a failed march still writes what it has
         tr, error = exc.trajectory, f"{exc}"
     times = np.array(tr.times)
@@ -153,15 +174,20 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
                "mu_final": axon.mu / problem.modulus(times[-1]),
                "delta_r_undrained": float(delta[fast[0]]) if fast.size else None, "delta_r_final": float(delta[-1]),
                "t_final": float(times[-1]), "onset_time": onset_time(times, delta, onset_delta_r), "onset_delta_r": onset_delta_r,
-               "water_final": float(tr["water"][-1]), "water_moved_final": float(tr["water_moved"][-1]), "J_min": float(tr["J_min"].min()), "J_max": float(tr["J_max"].max()),
+               "water_final": float(tr["water"][-1]), "water_moved_final": float(tr["water_moved"][-1]),
+               "J_min": float(tr["J_min"].min()), "J_max": float(tr["J_max"].max()),
                "steps": len(times) - 1, "rejected": tr.rejected, "seconds": time.time() - start,
                "trajectory_csv": str(folder.path / "trajectory.csv"), "error": error}
     if folder.rank == 0 and len(times) > 1:
-        from ..plotting.poro import plot_kymograph_in_time
+        from ..io import save_animation
+        from ..plotting.poro import animation_in_time, plot_kymograph_in_time
         from .figures import _save
 
         fig = plot_kymograph_in_time(times, outer, delta, {**summary, "rho": axon.rho})
         summary["figures"] = [str(f) for f in _save({"kymograph": fig}, folder.path)]
+        if frames:
+            summary["figures"].append(str(save_animation(animation_in_time(times, outer, delta, frames), folder.path / "animation.gif",
+                                                         fps=8)))
     folder.write_summary(summary)
     return summary
 

@@ -196,6 +196,8 @@ def _poro_section(po: dict) -> list:
             f"{100 * s['water_moved_final']:.1f} % of the core's volume; {s['steps']} steps. The FEM "
             f"growth rate at 0.99 and 1.01 times the drained threshold: {po['rates'][0]:.4g}, {po['rates'][1]:.4g}/tau.", "",
             f"![kymograph in time]({po['run_dir']}/kymograph.png)", "",
+            *([f"![the cell in time]({po['run_dir']}/animation.gif)", ""]
+              if any(str(f).endswith("animation.gif") for f in s.get("figures", [])) else []),
             f"Run folder: `{po['run_dir']}` (`trajectory.csv`, `profiles.npz`).", ""] + _depolymerisation_lines(po)
 
 

@@ -453,13 +453,14 @@ def step_poro(plan: Plan, out: Path, progress) -> dict:
 
     axon = Axon(0.9, paper.LAMBDA_FEM, poisson=plan.poro_poisson)
     run_dir = out / "runs" / "poro"
-    summary = run_poro(axon, run_dir, h=plan.poro_h, t_end=plan.poro_t_end)
+    summary = run_poro(axon, run_dir, h=plan.poro_h, t_end=plan.poro_t_end, frames=plan.frames)
     progress()
     zero, rates = fem_threshold(axon, summary["k"], plan.poro_h)
     progress()
     depolymerised = []
     for r in plan.poro_rates:
-        s = run_poro(axon, out / "runs" / f"poro_rate{r:g}", h=plan.poro_h, depolymerisation=Depolymerisation(r), stop_delta_r=0.1)
+        s = run_poro(axon, out / "runs" / f"poro_rate{r:g}", h=plan.poro_h, depolymerisation=Depolymerisation(r), stop_delta_r=0.1,
+                     frames=0)
         depolymerised.append({**{key: s[key] for key in ("depolymerisation_rate", "mu", "onset_time", "drained_time", "undrained_time",
                                                       "delta_r_final", "steps", "error")},
                               "mu_onset": s["mu"] / Depolymerisation(r).modulus(s["onset_time"]) if s["onset_time"] else None,

@@ -4,10 +4,12 @@ the mesh, and the discretisation error of what it reports (h against h/sqrt(2) i
 Runs ``axonbeading poro`` (rho = 0.8, lambda_a = 0.5, nu = 0.3, mu = 100 between the cell's drained and undrained
 thresholds, k = the undrained k_cr, t_end = 10 tau) in a child process per mesh and prints one markdown table: unknowns,
 accepted steps, wall time, peak RSS, the leading growth rate, the onset time (Delta r = 0.01, interpolated), Delta r at
-the end and the core's J range, and each quantity's relative difference to the next finer mesh.  Target: h = 0.1 in
-<= 5 min on 2 cores.
+the end and the core's J range, and each quantity's relative difference to the next finer mesh.  Then the same for
+the cell whose network depolymerises at ``--rate`` (default 0.1 per tau, from 0.8 times its drained threshold until
+mu/m(t) reaches 1.5 times the undrained one: ``poro --rate``).  Target: h = 0.1 in <= 5 min on 2 cores, each.  No
+animation (``--frames 0``: the figures' cost is not the march's).
 
-Run: .venv/bin/python benchmarks/bench_poro.py [--h 0.2 0.1] [--mu 100]   (h = 0.1: about 2 min)
+Run: .venv/bin/python benchmarks/bench_poro.py [--h 0.2 0.1] [--mu 100] [--rate 0.1]   (about 4 min)
 """
 
 from __future__ import annotations
@@ -28,11 +30,12 @@ _RUNNER = ("import resource, sys\n"
            "sys.exit(code)\n")
 
 
-def run(h: float, mu: float, out: Path) -> dict:
+def run(h: float, options: list, out: Path) -> dict:
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     t = time.perf_counter()
     p = subprocess.run([sys.executable, "-c", _RUNNER, "poro", "--rho", "0.8", "--lambda-a", "0.5", "--poisson", "0.3",
-                        "--mu", str(mu), "--h", str(h), "--out", str(out), "--json"], capture_output=True, text=True, env=env)
+                        *options, "--h", str(h), "--frames", "0", "--out", str(out), "--json"], capture_output=True, text=True,
+                       env=env)
     wall = time.perf_counter() - t
     if p.returncode:
         raise SystemExit(f"h = {h}: {p.stderr.strip().splitlines()[-1]}")
@@ -46,16 +49,23 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--h", type=float, nargs="+", default=[0.2, 0.1])
     ap.add_argument("--mu", type=float, default=100.0)
+    ap.add_argument("--rate", type=float, default=0.1, help="the depolymerising cell's rate (1/tau; 0: no such cell)")
     a = ap.parse_args()
-    rows = []
+    cases = [(f"mu = {a.mu:g}", ["--mu", str(a.mu)])]
+    if a.rate > 0:
+        cases.append((f"the network depolymerising at r = {a.rate:g}/tau from 0.8 mu_d", ["--rate", str(a.rate)]))
     with tempfile.TemporaryDirectory() as tmp:
-        for h in sorted(a.h, reverse=True):
-            rows.append(run(h, a.mu, Path(tmp) / f"h{h:g}"))
+        for title, options in cases:
+            rows = [run(h, options, Path(tmp) / f"{len(title)}_h{h:g}") for h in sorted(a.h, reverse=True)]
+            table(title, rows)
+
+
+def table(title: str, rows: list) -> None:
     keys = ("growth_rate", "onset_time", "delta_r_final")
-    print(f"rho = 0.8, lambda_a = 0.5, nu = 0.3, mu = {a.mu:g}, k = {rows[0]['k']:.6f}, t_end = {rows[0]['t_final']:g} tau "
+    print(f"\nrho = 0.8, lambda_a = 0.5, nu = 0.3, {title}, k = {rows[0]['k']:.6f}, t_end = {rows[0]['t_final']:.5g} tau "
           f"(thresholds: drained {rows[0]['drained_threshold']:.6g}, undrained {rows[0]['undrained_threshold']:.6g})\n")
-    print("| h | unknowns | steps | wall | peak RSS | growth rate (1/tau) | onset time (tau) | Delta r at the end | J in the core |"
-          " vs the next finer mesh (rate, onset, Delta r) |")
+    print("| h | unknowns | steps | wall | peak RSS | growth rate at t = 0 (1/tau) | onset time (tau) | Delta r at the end | "
+          "J in the core | vs the next finer mesh (rate, onset, Delta r) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for i, r in enumerate(rows):
         nxt = rows[i + 1] if i + 1 < len(rows) else None

@@ -55,8 +55,8 @@ def main():
     if a.rate > 0:
         cases.append((f"the network depolymerising at r = {a.rate:g}/tau from 0.8 mu_d", ["--rate", str(a.rate)]))
     with tempfile.TemporaryDirectory() as tmp:
-        for title, options in cases:
-            rows = [run(h, options, Path(tmp) / f"{len(title)}_h{h:g}") for h in sorted(a.h, reverse=True)]
+        for i, (title, options) in enumerate(cases):
+            rows = [run(h, options, Path(tmp) / f"case{i}_h{h:g}") for h in sorted(a.h, reverse=True)]
             table(title, rows)
 
 

@@ -276,6 +276,8 @@ def test_the_depolymerisation_law_and_its_crossing_times():
     from axonbeading.parameters import ParameterError
 
     exp, ramp = Depolymerisation(0.5, 0.2), Depolymerisation(0.25, 0.4, "ramp")
+    assert ramp.time_to(10.0, 25.0) == pytest.approx(2.4) and exp.time_to(10.0, 50.0) is None  # the ramp reaches its floor
+    assert exp.settled_time() == pytest.approx(math.log(100) / 0.5) and ramp.settled_time() == pytest.approx(2.4)
     assert exp.modulus(0.0) == 1.0 and exp.modulus(2.0) == pytest.approx(0.2 + 0.8 * math.exp(-1.0), rel=1e-15)
     assert ramp.modulus(2.0) == pytest.approx(0.5) and ramp.modulus(10.0) == 0.4
     for law in (exp, ramp):
@@ -361,7 +363,7 @@ def test_a_slow_depolymerisation_follows_the_drained_equilibrium_and_a_fast_one_
 
 def test_poro_command_with_a_depolymerisation_and_the_sweep_task(tmp_path, capsys):
     """`poro --rate 10` (10 per tau, from the default mu = 0.8 mu_d): the times at which mu/m(t) crosses the two
-    thresholds, the modulus column following the law, mu_final; the sweep's poro task runs the same cell.  (When the
+    thresholds, the modulus column following the law, mu_final; the sweep's poro task runs the same march.  (When the
     cells bead, slowly and fast: the reproduction's poro step, tests/test_reproduce.py.)"""
     import json
 
@@ -377,11 +379,11 @@ def test_poro_command_with_a_depolymerisation_and_the_sweep_task(tmp_path, capsy
     assert s["mu_final"] == pytest.approx(s["mu"] * math.exp(0.2), rel=1e-12) and s["t_final"] == pytest.approx(0.02)
     t, m = np.loadtxt(tmp_path / "fast" / "trajectory.csv", delimiter=",", skiprows=1, usecols=(0, 2)).T
     assert np.allclose(m, np.exp(-10 * t), rtol=1e-12, atol=0) and t.size > 5
-    grid = {"rho": [0.8], "lambda_a": [0.5], "h": [0.4], "t_end": [0.01], "depolymerisation_rate": [10.0], "frames": [0]}
+    grid = {"rho": [0.8], "lambda_a": [0.5], "h": [0.4], "t_end": [0.02], "depolymerisation_rate": [10.0], "frames": [0]}
     params = {**{name: default for name, default in TASKS["poro"].parameters.items()}, **{n: v[0] for n, v in grid.items()}}
     record = run_task({"task": "poro", "grid": SweepSpec("poro", grid).grid, "delta_r_at": []}, params, str(tmp_path / "task"))
-    assert record["status"] == "ok" and record["numbers"]["undrained_time"] == s["undrained_time"]
-    assert record["numbers"]["mu_final"] == pytest.approx(s["mu"] * math.exp(0.1), rel=1e-12)
+    assert record["status"] == "ok" and record["numbers"]["steps"] == s["steps"]  # the same march as the command's
+    assert record["numbers"]["delta_r_final"] == s["delta_r_final"] and record["numbers"]["mu_final"] == s["mu_final"]
 
 
 def test_poro_sweep_figures_and_bad_input(tmp_path, capsys):
@@ -397,6 +399,7 @@ def test_poro_sweep_figures_and_bad_input(tmp_path, capsys):
     assert names == sorted(f"{stem}.{ext}" for stem in ("onset_time", "delta_r_final", "onset_times") for ext in ("png", "pdf"))
     for command, args, word in (("poro", ["--rate", "1", "--law", "ramp"], "modulus_floor must be > 0 with the ramp law"),
                                 ("poro", ["--rate", "-1"], "depolymerisation_rate must be >= 0"),
+                                ("poro", ["--rate", "1", "--t-end", "20"], "t_end must be at most 13.8155"),
                                 ("sweep", ["--task", "poro", "--rate", "1", "--law", "ramp", "--workers", "1"],
                                  "modulus_floor must be > 0 with the ramp law")):
         assert main([command, "--rho", "0.8", "--lambda-a", "0.5", *args, "--out", str(tmp_path / "never")]) == 2
@@ -407,10 +410,13 @@ def test_poro_sweep_figures_and_bad_input(tmp_path, capsys):
 def test_an_interrupted_march_resumes_step_for_step(tmp_path):
     """A march stopped after 30 steps (its checkpoint at 20) and resumed writes the trajectory of the march that ran
     through, digit for digit (the growth rates' Arnoldi starts from a fixed vector: without it two runs differed at
-    round-off); a resume with other parameters is refused."""
+    round-off): a depolymerising cell (r tau = 10, the watch on Delta r, the march ending at Delta r = 0.1); a resume
+    with other parameters is refused."""
+    from axonbeading.damage import Depolymerisation
     from axonbeading.workflows.poro import run_poro
 
-    axon, kw = Axon(0.8, 0.5, poisson=0.3, mu=100.0), {"k": K, "h": 0.5, "t_end": 1.0, "frames": 0}
+    axon = Axon(0.8, 0.5, poisson=0.3)
+    kw = {"k": K, "h": 0.5, "frames": 0, "depolymerisation": Depolymerisation(10.0), "stop_delta_r": 0.1}
     full = run_poro(axon, tmp_path / "full", **kw)
 
     def stop(t, obs, seen=[]):
@@ -423,6 +429,9 @@ def test_an_interrupted_march_resumes_step_for_step(tmp_path):
     assert (tmp_path / "cut" / "checkpoint_rank0.npz").exists() and not (tmp_path / "cut" / "trajectory.csv").exists()
     again = run_poro(axon, tmp_path / "cut", **kw, resume=True)
     assert full["steps"] > 40 and again["steps"] == full["steps"] and again["onset_time"] == full["onset_time"]
+    assert full["delta_r_final"] >= 0.1 and full["t_final"] < 0.29  # stopped past the onset, before the undrained crossing
     assert (tmp_path / "cut" / "trajectory.csv").read_text() == (tmp_path / "full" / "trajectory.csv").read_text()
     with pytest.raises(ValueError, match="mu"):
-        run_poro(axon.replace(mu=120.0), tmp_path / "cut", **kw, resume=True)
+        run_poro(axon.replace(mu=20.0), tmp_path / "cut", **kw, resume=True)
+    with pytest.raises(ValueError, match="watch_change"):
+        run_poro(axon, tmp_path / "cut", **kw, resume=True, watch_change=0.05)

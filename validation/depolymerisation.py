@@ -4,10 +4,10 @@ The cell of rho = 0.8, lambda_a = 0.5, nu = 0.3 at the undrained k_cr, from mu_0
 its network's modulus falling as exp(-r t) (``damage.Depolymerisation``), marched by ``workflows.poro.run_poro`` until
 mu/m(t) reaches 1.5 mu_u, at h = 0.2 and h = 0.2/sqrt(2) (and at h = 0.2 with the steps halved), for r tau = 1e-3 ... 1e3: the onset time (Delta r = 0.01)
 against the times at which mu/m(t) crosses the drained and the undrained thresholds, and its mesh error.  Then the two
-limits at h = 0.2 (imperfection 1e-3, from mu_d/2): slow rates against the drained equilibrium at mu/m(t), fast ones
+limits at h = 0.4 (imperfection 1e-3, from mu_d/2; the tests' mesh): slow rates against the drained equilibrium at mu/m(t), fast ones
 against the undrained one, each equilibrium from one step of the problem at a fixed modulus.
 
-Run: .venv/bin/python validation/depolymerisation.py [--rates R ...]   (about 10 min; the marches of each
+Run: .venv/bin/python validation/depolymerisation.py [--rates R ...]   (about 7 min; the marches of each
 mesh run one after the other in this process)
 Prints markdown tables.
 """
@@ -54,7 +54,7 @@ def onset_table(rates, folder: Path) -> None:
               f"{a['steps']} | {a['seconds']:.0f} s |")
 
 
-def limits(h: float = 0.2) -> None:
+def limits(h: float = 0.4) -> None:
     k, undrained, drained = poro_thresholds(AXON)
     mu0, disc = 0.5 * drained, Discretisation(h=h, imperfection=1e-3)
 

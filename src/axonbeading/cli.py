@@ -692,7 +692,7 @@ def cmd_poro(a):
     law = Depolymerisation.from_parameters(vars(a))
     summary = run_poro(_axon(a, a.mu), a.out, a.k, a.t_end, a.kappa, a.h, a.imperfection, onset_delta_r=a.onset_delta_r,
                        depolymerisation=law, resume=a.resume, frames=a.frames, progress=progress)
-    rated = ("drained_time", "undrained_time", "mu_final") if law.rate > 0 else ()
+    rated = ("mu_onset", "drained_time", "undrained_time", "mu_final") if law.rate > 0 else ()
     _print_summary(a, summary, ("k", "mu", "undrained_threshold", "drained_threshold", "growth_rate", "delta_r_undrained",
                                 "delta_r_final", "onset_time", *rated, "water_moved_final", "J_min", "J_max", "steps",
                                 "trajectory_csv"))

@@ -179,13 +179,23 @@ class Depolymerisation:
         """When ``mu/m(t)`` (``mu`` the initial stiffness ratio) reaches ``mu_target``: 0 if it is there already, None
         if it never does (``m`` stays above ``mu/mu_target``)."""
         q = float(mu) / float(mu_target)  # the modulus fraction at which the target is reached
-        if q >= 1.0:
+        return self.time_of_modulus(q)
+
+    def time_of_modulus(self, m: float) -> float | None:
+        """When ``m(t)`` falls to ``m`` (0 for ``m >= 1``; None if it never does: below the floor, or no rate)."""
+        if m >= 1.0:
             return 0.0
-        if q <= self.floor or self.rate == 0.0:
+        if self.rate == 0.0 or m < self.floor or (m == self.floor and self.law == "exponential"):
             return None
         if self.law == "ramp":
-            return (1.0 - q) / self.rate
-        return float(-np.log((q - self.floor) / (1.0 - self.floor)) / self.rate)
+            return (1.0 - m) / self.rate
+        return float(-np.log((m - self.floor) / (1.0 - self.floor)) / self.rate)
+
+    def settled_time(self) -> float:
+        """When the modulus has done 99 % of its fall (the ramp: reached its floor); ``inf`` without a rate."""
+        if self.rate == 0.0:
+            return float("inf")
+        return (1.0 - self.floor) / self.rate if self.law == "ramp" else float(np.log(100.0) / self.rate)
 
     def parameters(self) -> dict:
         return {"depolymerisation_rate": self.rate, "modulus_floor": self.floor, "law": self.law}

@@ -41,8 +41,8 @@ class TimeSettings:
     """``t_end``; the first step ``dt``, its bounds ``dt_min``, ``dt_max``; ``grow`` after an easy step (at most
     ``easy_iterations`` Newton iterations), ``shrink`` on a failure; ``land_on``: times the march steps onto;
     ``max_steps``: accepted steps at most; Newton's ``rtol``, ``atol``, ``max_iterations``, ``line_search_steps``;
-    ``watch``, ``watch_change``, ``watch_floor``: the observable whose relative change a step may not exceed (see the
-    module; None: none); ``stop_when``: ``(name, level)``, the march ends at the first step where that observable
+    ``watch``, ``watch_change``, ``watch_floor``, ``watch_after``: the observable whose relative change a step may not
+    exceed, for the steps that end after ``watch_after`` (see the module; None: none); ``stop_when``: ``(name, level)``, the march ends at the first step where that observable
     reaches ``level`` (None: at ``t_end``)."""
 
     t_end: float
@@ -61,6 +61,7 @@ class TimeSettings:
     watch: str | None = None
     watch_change: float = 0.1
     watch_floor: float = 0.0
+    watch_after: float = 0.0
     stop_when: tuple | None = None
 
     def __post_init__(self):
@@ -178,7 +179,7 @@ def march(problem, settings: TimeSettings, t0: float = 0.0, callback=None, resum
         out.record(t, problem.observables(), iterations)
         if iterations <= settings.easy_iterations:  # the nominal step grows (a step cut to land on a time does not shrink it)
             dt = min(settings.dt_max, settings.grow * dt)
-        if settings.watch is not None:
+        if settings.watch is not None and t > settings.watch_after:
             change = _relative_change(out[settings.watch][-2:], settings.watch_floor)
             if change > 0:  # the step that would change it by watch_change at the last step's rate
                 dt = max(settings.dt_min, min(dt, step * settings.watch_change / change))

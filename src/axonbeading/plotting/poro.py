@@ -37,7 +37,7 @@ def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
         ax2.axvline(summary["onset_time"], color="tab:orange", ls="--", lw=0.8, label="onset")
     for key, colour, label in (("drained_time", "tab:blue", "drained threshold crossed"),
                                ("undrained_time", "tab:red", "undrained threshold crossed")):
-        if summary.get(key):
+        if summary.get(key) and summary[key] <= times[-1]:  # the crossings within the run
             ax1.axhline(summary[key], color=colour, ls=":", lw=0.8)
             ax2.axvline(summary[key], color=colour, ls=":", lw=0.8, label=label)
     if ax2.get_legend_handles_labels()[0]:

@@ -99,7 +99,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     ``mu/m(t)`` reaches 1.5 times the undrained threshold (if it ever does).  ``dt_max``: default a tenth of the
     e-folding time ``1/s`` of the leading growth rate (unbounded when it decays), and with a depolymerisation at most
     ``0.05/rate``, the steps then cut to a relative change of Delta r of at most ``watch_change`` each, above 1 % of
-    ``onset_delta_r`` (``TimeSettings.watch``).  ``stop_delta_r``: the march ends once Delta r reaches it (None: at
+    ``onset_delta_r``, after the undrained step (``TimeSettings.watch``).  ``stop_delta_r``: the march ends once Delta r reaches it (None: at
     ``t_end``).  ``resume``: continue from the folder's checkpoint (``ValueError`` if its parameters differ; without a
     checkpoint, from the start).  ``frames``: of ``animation.gif`` (0: none; default ``PARAMETERS``').
     ``progress(t, observables)`` after every step."""
@@ -118,13 +118,19 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     if axon.mu is None:
         axon = axon.replace(mu=0.8 * drained if law is not None else math.sqrt(undrained * drained))
     if t_end is None:
-        t_end = (law.time_to(axon.mu, 1.5 * undrained) if law is not None else None) or defaults["t_end"]
+        t_end = defaults["t_end"]
+        if law is not None:  # until mu/m(t) reaches 1.5 mu_u, or the network has (nearly) reached its floor
+            t_end = law.time_to(axon.mu, 1.5 * undrained) or law.settled_time()
+    if law is not None and not law.modulus(t_end) >= 1e-6:
+        raise ParameterError(f"t_end must be at most {law.time_of_modulus(1e-6):.6g} here (the network's modulus falls below "
+                             f"1e-6 of its initial value after it), got {t_end:g}")
     start = time.time()
     folder = RunFolder(Path(out))
     folder.path.mkdir(parents=True, exist_ok=True)
     mode, disc = Mode(k), Discretisation(h=h, imperfection=imperfection)
     params = {**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection, "t_end": t_end,
-              "onset_delta_r": onset_delta_r, **(law or Depolymerisation()).parameters()}
+              "onset_delta_r": onset_delta_r, **(law or Depolymerisation()).parameters(), "dt_max": dt_max,
+              "watch_change": watch_change, "stop_delta_r": stop_delta_r}
     if resume:
         folder.check_resume(params)
     rate = PoroProblem.cell(axon, Domain.cell(mode), Discretisation(h=h, imperfection=0.0), kappa).leading_growth_rate()
@@ -137,7 +143,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     outer, restart, checkpoint = [problem.curve("outer")], None, checkpoint_path(folder.path)
     if resume and checkpoint.exists():
         with np.load(checkpoint) as saved:
-            problem.restore(saved["state"], float(saved["tr_times"][-1]))
+            problem.restore(saved["state"], float(saved["time"]))
             outer = list(saved["outer"])
             restart = Trajectory.from_arrays({name[3:]: saved[name] for name in saved.files if name.startswith("tr_")})
     last = {"steps": len(restart.times) if restart else 1, "time": time.time()}
@@ -147,13 +153,13 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
         if progress is not None:
             progress(t, prob.observables())
         if len(trajectory.times) - last["steps"] >= CHECKPOINT_STEPS or time.time() - last["time"] >= CHECKPOINT_SECONDS:
-            save_npz(checkpoint, state=prob.get_state(), outer=np.array(outer),
+            save_npz(checkpoint, state=prob.get_state(), time=np.array(prob.time), outer=np.array(outer),
                      **{f"tr_{name}": value for name, value in trajectory.arrays().items()})
             last.update(steps=len(trajectory.times), time=time.time())
 
     # the undrained response first (one step of 1e-8, landed on), then steps from 1e-3 tau growing by 1.2 when easy
     settings = TimeSettings(t_end=t_end, dt=min(1e-3, dt_max, t_end), grow=1.2, dt_max=min(dt_max, t_end), land_on=(1e-8,),
-                            watch="delta_r" if law is not None else None, watch_floor=0.01 * onset_delta_r,
+                            watch="delta_r" if law is not None else None, watch_floor=0.01 * onset_delta_r, watch_after=1e-8,
                             watch_change=watch_change, stop_when=None if stop_delta_r is None else ("delta_r", stop_delta_r))
     error = None
     try:
@@ -166,14 +172,16 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     save_npz(folder.path / "profiles.npz", t=times, outer=np.array(outer))
     delta = tr["delta_r"]
     fast = np.flatnonzero(np.isclose(times, 1e-8, rtol=1e-9, atol=0.0))  # the landed-on time of the undrained step
+    onset = onset_time(times, delta, onset_delta_r)
     summary = {"k": k, "mu": axon.mu, "poisson": axon.poisson, "kappa": kappa, "h": h,
                "undrained_threshold": undrained, "drained_threshold": drained, "growth_rate": rate,
                **(law or Depolymerisation()).parameters(),
                "drained_time": law.time_to(axon.mu, drained) if law else None,
                "undrained_time": law.time_to(axon.mu, undrained) if law else None,
                "mu_final": axon.mu / problem.modulus(times[-1]),
+               "mu_onset": None if onset is None else axon.mu / problem.modulus(onset),
                "delta_r_undrained": float(delta[fast[0]]) if fast.size else None, "delta_r_final": float(delta[-1]),
-               "t_final": float(times[-1]), "onset_time": onset_time(times, delta, onset_delta_r), "onset_delta_r": onset_delta_r,
+               "t_final": float(times[-1]), "onset_time": onset, "onset_delta_r": onset_delta_r,
                "water_final": float(tr["water"][-1]), "water_moved_final": float(tr["water_moved"][-1]),
                "J_min": float(tr["J_min"].min()), "J_max": float(tr["J_max"].max()),
                "steps": len(times) - 1, "rejected": tr.rejected, "seconds": time.time() - start,

@@ -207,7 +207,8 @@ def _depolymerisation_lines(po: dict) -> list:
     if not runs:
         return []
     s = po["summary"]
-    rows = [f"| {d['depolymerisation_rate']:g} | {_f(d['onset_time'], '.5g')} | {d['drained_time']:.5g} | {d['undrained_time']:.5g} | "
+    rows = [f"| {d['depolymerisation_rate']:g} | {_f(d['onset_time'], '.5g')} | {_f(d['drained_time'], '.5g')} | "
+            f"{_f(d['undrained_time'], '.5g')} | "
             f"{_f(d['mu_onset'], '.5g')} | {d['steps']} | `{d['run_dir']}` |" for d in runs]
     return ["### The network depolymerising in time", "",
             f"The same cell from mu = {runs[0]['mu']:.5g} (0.8 times its drained threshold), its network's modulus falling as "

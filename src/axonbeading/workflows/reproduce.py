@@ -463,7 +463,7 @@ def step_poro(plan: Plan, out: Path, progress) -> dict:
                      frames=0)
         depolymerised.append({**{key: s[key] for key in ("depolymerisation_rate", "mu", "onset_time", "drained_time", "undrained_time",
                                                       "delta_r_final", "steps", "error")},
-                              "mu_onset": s["mu"] / Depolymerisation(r).modulus(s["onset_time"]) if s["onset_time"] else None,
+                              "mu_onset": s["mu_onset"],
                               "run_dir": str((out / "runs" / f"poro_rate{r:g}").relative_to(out))})
         progress()
     return {"rho": axon.rho, "lambda_a": axon.lambda_a, "summary": summary, "rates": list(rates), "fem_threshold": zero,

@@ -276,7 +276,7 @@ TASKS = {
     "poro": TaskKind("poro", {**_STRAIN, **_defaults("k", "kappa", "imperfection", "onset_delta_r", "depolymerisation_rate",
                                                      "modulus_floor", "law", "frames", mu=None, t_end=None, **PORO_DEFAULTS)},
                      ("k", "mu", "drained_threshold", "undrained_threshold", "drained_time", "undrained_time", "onset_time",
-                      "delta_r_final", "mu_final", "steps"), _run_poro,
+                      "mu_onset", "delta_r_final", "mu_final", "steps"), _run_poro,
                      "the poroelastic cell in time (its network depolymerising at --rate): the onset time against the times "
                      "at which its drained and undrained thresholds are crossed", _check_poro),
 }

@@ -15,6 +15,13 @@ from .postbuckling import draw_revolved, frames_of, revolved_image  # noqa: E402
 __all__ = ["plot_kymograph_in_time", "animation_in_time"]
 
 
+def _log_times(times: np.ndarray) -> np.ndarray:
+    """The times for a log axis: the first, 0, at half the second."""
+    t = times.copy()
+    t[0] = 0.5 * t[1] if t.size > 1 and t[0] <= 0 else t[0]
+    return t
+
+
 def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
     """The outer radius ``r(z)`` in colour against time (``outer[i]``: the ``(z, r)`` of the outer surface at
     ``times[i]``, in units of tau), with ``delta_r(t)`` beside it on log axes (the first time, 0, drawn at half the
@@ -22,8 +29,7 @@ def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
     depolymerisation (``summary["depolymerisation_rate"] > 0``) the times at which ``mu/m(t)`` crosses the two
     thresholds (dotted)."""
     times, delta_r = np.asarray(times, dtype=float), np.asarray(delta_r, dtype=float)
-    t = times.copy()
-    t[0] = 0.5 * t[1] if t.size > 1 and t[0] <= 0 else t[0]
+    t = _log_times(times)
     z = np.linspace(min(o[:, 0].min() for o in outer), max(o[:, 0].max() for o in outer), 400)
     r = np.array([np.interp(z, o[:, 0], o[:, 1]) for o in outer])
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [3, 2]})
@@ -61,8 +67,7 @@ def animation_in_time(times, outer, delta_r, frames: int = 24, periods: int = 2)
     from matplotlib.animation import FuncAnimation
 
     times, delta_r = np.asarray(times, dtype=float), np.asarray(delta_r, dtype=float)
-    t = times.copy()
-    t[0] = 0.5 * t[1] if t.size > 1 and t[0] <= 0 else t[0]
+    t = _log_times(times)
 
     def surface(o):  # periods cells side by side
         L = o[-1, 0] - o[0, 0]

@@ -99,6 +99,11 @@ def _curve(ax, rows, axis, column, label):
         ax.legend()
     ax.set_xlabel(PARAMETERS[axis].tex)
     ax.set_ylabel(label)
+    _log_x(ax, axis, xs)
+
+
+def _log_x(ax, axis, xs) -> None:
+    """A log x axis for a parameter stepped in its log (``PARAMETERS[axis].scale``) when every value is a positive number."""
     if PARAMETERS[axis].scale == "log" and all(isinstance(x, (int, float)) and x > 0 for x in xs):
         ax.set_xscale("log")
 
@@ -160,8 +165,7 @@ def write_phase_diagrams(out, spec, rows) -> list[Path]:
                                      ("undrained_time", "r--", "undrained threshold crossed")):
             ys = [_value(r, column) for r in rows]
             ax.plot(xs, ys, style, label=label)
-        if PARAMETERS[axes[0]].scale == "log" and all(x > 0 for x in xs):
-            ax.set_xscale("log")
+        _log_x(ax, axes[0], xs)
         ax.set_yscale("log")
         ax.set_xlabel(PARAMETERS[axes[0]].tex)
         ax.set_ylabel(r"$t/\tau$")

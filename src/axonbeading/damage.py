@@ -37,7 +37,8 @@ import numpy as np
 from .model import check_mu
 from .parameters import PARAMETERS, ParameterError, check_finite
 
-__all__ = ["PROFILES", "CONTINUED", "NUMPY", "DamageProfile", "Depolymerisation", "Beads", "find_beads", "bead_rows", "bead_history"]
+__all__ = ["PROFILES", "CONTINUED", "NUMPY", "DamageProfile", "Depolymerisation", "Beads", "find_beads", "bead_rows",
+           "bead_history"]
 
 PROFILES = PARAMETERS["profile"].choices
 #: The profile parameter each continuation of a damaged axon varies: deepen the damaged level, or advance the front.

@@ -42,8 +42,8 @@ class TimeSettings:
     ``easy_iterations`` Newton iterations), ``shrink`` on a failure; ``land_on``: times the march steps onto;
     ``max_steps``: accepted steps at most; Newton's ``rtol``, ``atol``, ``max_iterations``, ``line_search_steps``;
     ``watch``, ``watch_change``, ``watch_floor``, ``watch_after``: the observable whose relative change a step may not
-    exceed, for the steps that end after ``watch_after`` (see the module; None: none); ``stop_when``: ``(name, level)``, the march ends at the first step where that observable
-    reaches ``level`` (None: at ``t_end``)."""
+    exceed, for the steps that end after ``watch_after`` (see the module; None: none); ``stop_when``:
+    ``(name, level)``, the march ends at the first step where that observable reaches ``level`` (None: at ``t_end``)."""
 
     t_end: float
     dt: float

@@ -361,8 +361,9 @@ class PoroProblem:
     def observables(self) -> dict:
         """``delta_r`` (the beading amplitude), ``modulus`` (the network's, ``m(t)``), ``water`` (``int (J - 1)`` over
         the axoplasm: 0 while no water leaves), ``water_moved`` (``int max(J - 1, 0)`` over the axoplasm, a fraction of
-        its volume: the water gathered where it swells, the bulges, which the drained parts lost), ``dJ_axoplasm``, ``dJ_cortex`` (RMS of ``J - 1`` in each layer), ``p_axis`` (the pore pressure's perturbation
-        on the axis at ``Z = 0``), ``J_min``, ``J_max`` (``J`` at the Gauss points of the axoplasm's cells)."""
+        its volume: the water gathered where it swells, the bulges, which the drained parts lost), ``dJ_axoplasm``,
+        ``dJ_cortex`` (RMS of ``J - 1`` in each layer), ``p_axis`` (the pore pressure's perturbation on the axis at
+        ``Z = 0``), ``J_min``, ``J_max`` (``J`` at the Gauss points of the axoplasm's cells)."""
         out = {"delta_r": delta_r(self.curve("outer")), "modulus": self.modulus(self.time), "water": self._integral("water"),
                "water_moved": self._integral("water_moved") / self._sizes["axoplasm"] if self._sizes["axoplasm"] > 0 else 0.0}
         for layer in ("axoplasm", "cortex"):

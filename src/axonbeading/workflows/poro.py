@@ -96,12 +96,12 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     cell's drained and undrained thresholds, or with a ``depolymerisation`` (rate > 0) to 0.8 times the drained one
     (the cell beads once the network has softened past it).  ``t_end``, ``kappa``, ``imperfection``,
     ``onset_delta_r``: ``parameters.PARAMETERS`` defaults, except ``t_end`` with a depolymerisation: the time at which
-    ``mu/m(t)`` reaches 1.5 times the undrained threshold (if it ever does).  ``dt_max``: default a tenth of the
+    ``mu/m(t)`` reaches 1.5 times the undrained threshold (else its settled_time).  ``dt_max``: default a tenth of the
     e-folding time ``1/s`` of the leading growth rate (unbounded when it decays), and with a depolymerisation at most
     ``0.05/rate``, the steps then cut to a relative change of Delta r of at most ``watch_change`` each, above 1 % of
-    ``onset_delta_r``, after the undrained step (``TimeSettings.watch``).  ``stop_delta_r``: the march ends once Delta r reaches it (None: at
-    ``t_end``).  ``resume``: continue from the folder's checkpoint (``ValueError`` if its parameters differ; without a
-    checkpoint, from the start).  ``frames``: of ``animation.gif`` (0: none; default ``PARAMETERS``').
+    ``onset_delta_r``, after the undrained step (``TimeSettings.watch``). ``stop_delta_r``: the march ends once Delta r
+    reaches it (None: at ``t_end``). ``resume``: continue from the folder's checkpoint (``ValueError`` if its parameters
+    differ; without a checkpoint, from the start). ``frames``: of ``animation.gif`` (0: none; default ``PARAMETERS``').
     ``progress(t, observables)`` after every step."""
     if axon.poisson is None:
         raise ParameterError("poro needs the network's Poisson ratio (--poisson)")
@@ -194,8 +194,8 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
         fig = plot_kymograph_in_time(times, outer, delta, {**summary, "rho": axon.rho})
         summary["figures"] = [str(f) for f in _save({"kymograph": fig}, folder.path)]
         if frames:
-            summary["figures"].append(str(save_animation(animation_in_time(times, outer, delta, frames), folder.path / "animation.gif",
-                                                         fps=8)))
+            gif = save_animation(animation_in_time(times, outer, delta, frames), folder.path / "animation.gif", fps=8)
+            summary["figures"].append(str(gif))
     folder.write_summary(summary)
     return summary
 

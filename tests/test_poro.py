@@ -435,3 +435,43 @@ def test_an_interrupted_march_resumes_step_for_step(tmp_path):
         run_poro(axon.replace(mu=20.0), tmp_path / "cut", **kw, resume=True)
     with pytest.raises(ValueError, match="watch_change"):
         run_poro(axon, tmp_path / "cut", **kw, resume=True, watch_change=0.05)
+
+
+# -- a tethered poroelastic axon ---------------------------------------------------------------------------------------------
+
+def test_the_tethered_axon_destabilises_at_its_drained_threshold():
+    """Sliding ends admit the waves cos(n pi Z/L): on one wavelength of the paper's pattern (L = 2 pi/0.6915) the drained
+    threshold is that of n = 1, mu(pi/L) = 16.659 (k_cr's own, n = 2, is 26.566: drained, the longer wave goes first);
+    the FEM growth rate's zero lies within 1e-4 of it (1.1e-5 measured at h = 0.4)."""
+    from axonbeading.fem.forms import Discretisation
+    from axonbeading.fem.poro import PoroProblem
+    from axonbeading.workflows.poro import tethered_poro_thresholds
+
+    length = 2 * math.pi / K
+    k, undrained, drained = tethered_poro_thresholds(Axon(0.8, 0.5, poisson=0.3), length)
+    assert k == pytest.approx(math.pi / length) and drained == pytest.approx(16.659405, rel=1e-6)
+    assert undrained == pytest.approx(361.4875, rel=1e-4)  # the undrained one is n = 2, k_cr's
+    rates = [PoroProblem.tethered(Axon(0.8, 0.5, poisson=0.3, mu=f * drained), length, Discretisation(h=0.4, imperfection=0.0))
+             .growth_rates(4, 0.3)[0].real for f in (0.99, 1.01)]
+    assert rates[0] < 0 < rates[1] and abs((0.99 - 0.02 * rates[0] / (rates[1] - rates[0])) - 1) < 1e-4
+
+
+def test_a_localised_depolymerisation_beads_the_damaged_end_only(tmp_path, capsys):
+    """`poro --length 2 wavelengths --rate 0.1 --profile front`: the network softens on the far half only; the beads that
+    form there leave the healthy half straight (its |r - 1| under a tenth of the damaged half's)."""
+    import json
+
+    from axonbeading.cli import main
+
+    length = 2 * 2 * math.pi / K
+    assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--h", "0.5", "--length", f"{length}", "--rate", "0.1",
+                 "--profile", "front", "--front", f"{length / 2}", "--width", "2", "--frames", "0",
+                 "--out", str(tmp_path / "front"), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["error"] is None and s["onset_time"] is not None and s["delta_r_final"] > 0.2 and s["length"] == pytest.approx(length)
+    with np.load(tmp_path / "front" / "profiles.npz") as d:
+        z, r = d["outer"][-1][:, 0], d["outer"][-1][:, 1]
+    healthy, damaged = np.abs(r[z < length / 4] - 1).max(), np.abs(r[z > 3 * length / 4] - 1).max()
+    assert damaged > 0.1 and healthy < 0.1 * damaged, (healthy, damaged)
+    assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--out", str(tmp_path / "never")]) == 2
+    assert "give --length and --rate" in capsys.readouterr().err

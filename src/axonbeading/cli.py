@@ -358,6 +358,10 @@ def _poro_options(p):
     option(p, "imperfection")
     option(p, "onset_delta_r")
     option(p, "frames")
+    option(p, "length", help="a tethered axon of this length in Ro (sliding ends) instead of one periodic cell")
+    option(p, "profile", default=None, help="with --length and --rate: where the network depolymerises (default: everywhere)")
+    for name in ("front", "centre", "end", "width"):
+        option(p, name)
     _out(p)
 
 
@@ -687,11 +691,15 @@ def cmd_poro(a):
             print(f"t = {t:.6g}  delta_r = {obs['delta_r']:.4g}  m = {obs['modulus']:.4g}  J in [{obs['J_min']:.3f}, "
                   f"{obs['J_max']:.3f}]", flush=True)
 
-    from .damage import Depolymerisation
+    from .damage import DamageProfile, Depolymerisation
 
-    law = Depolymerisation.from_parameters(vars(a))
+    law, where = Depolymerisation.from_parameters(vars(a)), None
+    if a.profile is not None:
+        if a.length is None or law.rate == 0:
+            raise ParameterError("profile localises the depolymerisation along a tethered axon: give --length and --rate")
+        where = DamageProfile.from_parameters({**vars(a), "mu_healthy": 1.0, "mu_damaged": 1.0}, a.length)  # its shape H(Z)
     summary = run_poro(_axon(a, a.mu), a.out, a.k, a.t_end, a.kappa, a.h, a.imperfection, onset_delta_r=a.onset_delta_r,
-                       depolymerisation=law, resume=a.resume, frames=a.frames, progress=progress)
+                       depolymerisation=law, resume=a.resume, frames=a.frames, length=a.length, where=where, progress=progress)
     rated = ("mu_onset", "drained_time", "undrained_time", "mu_final") if law.rate > 0 else ()
     _print_summary(a, summary, ("k", "mu", "undrained_threshold", "drained_threshold", "growth_rate", "delta_r_undrained",
                                 "delta_r_final", "onset_time", *rated, "water_moved_final", "J_min", "J_max", "steps",

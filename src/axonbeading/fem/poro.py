@@ -8,8 +8,9 @@ docs/derivations.md, "The poroelastic axoplasm in time".  In the reference confi
 * the water's balance ``dJ/dt + Div Q = 0``, Darcy ``Q = -kappa J C^-1 Grad p`` in the axoplasm; the cortex holds no
   water (``kappa = 0``) and stays incompressible (``J = 1``);
 * a depolymerising network (``depolymerisation``, ``damage.Depolymerisation``): ``W_net`` times ``m(t)``, the modulus
-  in units of its initial value, evaluated at the end of each step (backward Euler); the base state is unchanged
-  (docs/derivations.md, "A network depolymerising in time");
+  in units of its initial value, evaluated at the end of each step (backward Euler), or where a damage shape ``H(Z)``
+  localises it, ``1 - H(Z) (1 - m(t))``; the base state is unchanged (docs/derivations.md, "A network depolymerising
+  in time");
 
 Backward Euler from the last state ``w_n``: with the tests ``(v, q)`` of ``(u, p)`` the residual is
 
@@ -73,13 +74,15 @@ class PoroProblem:
     def __init__(self, msh, rho: float, metric, mu: float, gamma: float, poisson: float, *, kappa: float = 1.0,
                  period: float | None = None, drained: bool = False, axial_fixed: bool = False, traction: float = 0.0,
                  pressure: str = "jump", quadrature_degree: int = 4, imperfection: Imperfection | None = None,
-                 depolymerisation=None, prefix: str = "poro_"):
+                 depolymerisation=None, sliding_ends: float | None = None, where=None, prefix: str = "poro_"):
         """On the mesh ``msh`` of ``(Z, R)`` in ``[0, L] x [0, 1]`` (the cortex ``R > rho``; ``rho = 1``: none), with
         the cortex metric ``metric``, ``mu``, ``gamma`` and the network's ``poisson``.  ``period``: ``Z = L`` tied to
         ``Z = 0`` (every field) and ``u_Z = 0`` on ``Z = 0``; ``axial_fixed``: ``u_Z = 0`` everywhere instead;
         ``drained``: ``p = p_base`` on ``R = 1`` (where the core reaches it; no flux otherwise); ``traction``: a dead
         radial pressure on ``R = 1``; ``imperfection``: applied to the mesh after everything located on it;
-        ``depolymerisation``: the network's modulus in time (``damage.Depolymerisation``; None: constant)."""
+        ``depolymerisation``: the network's modulus in time (``damage.Depolymerisation``; None: constant); ``where``: the
+        damage shape ``H(Z)`` that localises it (a ``damage.DamageProfile``, its ``damage``; None: everywhere);
+        ``sliding_ends``: the length ``L`` of a tethered axon, ``u_Z = 0`` on ``Z = 0`` and ``Z = L``."""
         if pressure not in PRESSURES:
             raise ValueError(f"pressure must be one of {', '.join(PRESSURES)}, got {pressure!r}")
         from ..parameters import PARAMETERS
@@ -96,7 +99,7 @@ class PoroProblem:
         self.chi.interpolate(lambda x: (x[1] > rho).astype(float))
         self.disp = constraints.Displacement(W)
         self.pressures = [constraints.collapse(W.sub(i)) for i in (1, 2)]  # (V, dofs) of p_axoplasm, p_cortex
-        self.red = self._reduction(period, drained, axial_fixed)
+        self.red = self._reduction(period, drained, axial_fixed, sliding_ends)
         self.curves = SurfaceCurves(self.disp, {"outer": 1.0, "interface": min(rho, 1.0)}, self.comm)
         self._axis_pressure = self._locate_pressure(lambda x: np.isclose(x[1], 0.0) & np.isclose(x[0], 0.0))
         if imperfection is not None:
@@ -104,7 +107,7 @@ class PoroProblem:
             self.curves.record()
         outer = dolfinx.mesh.locate_entities_boundary(msh, msh.topology.dim - 1, lambda x: np.isclose(x[1], 1.0, atol=1e-6)
                                                       if imperfection is None else np.isclose(x[1], imperfection.factor(x[0])))
-        self._forms(metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer)
+        self._forms(metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer, where)
         self.solver = LDLSolver(self.comm, prefix, LU_OPTIONS)
         self.J = dolfinx.fem.petsc.create_matrix(self.J_form)
         self._F = dolfinx.fem.petsc.create_vector(W)
@@ -132,6 +135,26 @@ class PoroProblem:
         return self
 
     @classmethod
+    def tethered(cls, axon: Axon, length: float, disc: Discretisation | None = None, k: float | None = None,
+                 kappa: float = 1.0, depolymerisation=None, where=None, comm=None, prefix: str = "poro_") -> PoroProblem:
+        """A tethered axon of ``length`` (sliding ends, ``Domain.tethered``) with the imperfection of ``disc`` along
+        ``cos(k Z)`` (default ``k = pi/L``, the first mode the ends allow), its network depolymerising
+        (``depolymerisation``) where ``where`` (a ``damage.DamageProfile``) says; no water crosses its surface or its
+        ends."""
+        disc = Discretisation() if disc is None else disc
+        if axon.poisson is None or axon.mu is None:
+            raise ValueError("the poroelastic axon needs the network's Poisson ratio (poisson) and mu")
+        domain = Domain.tethered(length)
+        k = math.pi / length if k is None else k
+        msh = build_mesh(MPI.COMM_WORLD if comm is None else comm, axon.rho, domain, disc.h, disc.cortex_cells)
+        self = cls(msh, axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), axon.mu, axon.gamma, axon.poisson,
+                   kappa=kappa, sliding_ends=length, pressure="jump", quadrature_degree=disc.quadrature_degree,
+                   imperfection=Imperfection(disc.imperfection, k) if disc.imperfection else None,
+                   depolymerisation=depolymerisation, where=where, prefix=prefix)
+        self.axon, self.domain = axon, domain
+        return self
+
+    @classmethod
     def cylinder(cls, poisson: float, h: float, length: float | None = None, traction: float = 1e-4, kappa: float = 1.0,
                  comm=None, prefix: str = "cyl_") -> PoroProblem:
         """A homogeneous poroelastic cylinder ``R <= 1`` (no cortex), axially constrained (``u_Z = 0``), drained at
@@ -151,13 +174,15 @@ class PoroProblem:
         sub = self.W.sub(1 + which)
         return fem.locate_dofs_geometrical((sub, self.pressures[which][0]), marker)[0]
 
-    def _reduction(self, period, drained, axial_fixed):
+    def _reduction(self, period, drained, axial_fixed, sliding_ends=None):
         d, rho, tol = self.disp, self.rho, 1e-9
         fixed = [constraints.axis(d)]
         if axial_fixed:
             fixed.append(d.locate(0, lambda x: np.full(x.shape[1], True))[0])
         elif period is not None:
             fixed.append(constraints.section(d, 0.0))
+        elif sliding_ends is not None:
+            fixed += [constraints.section(d, 0.0), constraints.section(d, float(sliding_ends))]
         # each pressure field lives on its layer's closed domain: its dofs elsewhere are fixed (they enter no cell)
         if self.pressure_kind == "jump":
             fixed.append(self._locate_pressure(lambda x: x[1] > rho + tol, 0))
@@ -177,7 +202,7 @@ class PoroProblem:
         self.period = period
         return constraints.Reduction(self.W, components, np.concatenate(fixed), 1.0 if period is None else period)
 
-    def _forms(self, metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer):
+    def _forms(self, metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer, where=None):
         msh, W, chi = self.mesh, self.W, self.chi
         const = lambda value: fem.Constant(msh, PETSc.ScalarType(value))
         self.constants = {"mu": const(mu), "gamma": const(gamma), "dt": const(1.0), "kappa": const(kappa),
@@ -194,8 +219,13 @@ class PoroProblem:
         split = chi if self.pressure_kind == "jump" else 0.0
         p = self.base_pressure + (1 - split) * p_a + split * p_c
         density = Density(self.rho, metric, chi, R, mu_c, gamma_c, augmentation=0.0)
-        # the blended cortex energy, and in the axoplasm the network's (its modulus m(t) times W_net)
-        W_net = self.constants["modulus"] * network_energy(F, J, self.Lambda, ufl.ln)
+        # the blended cortex energy, and in the axoplasm the network's (its modulus m(t), or 1 - H(Z)(1 - m), times W_net)
+        modulus = self.constants["modulus"]
+        if where is not None:
+            from .forms import UFL
+
+            modulus = 1.0 - where.damage(ufl.SpatialCoordinate(msh)[0], UFL) * (1.0 - modulus)
+        W_net = modulus * network_energy(F, J, self.Lambda, ufl.ln)
         W_el = density.elastic(F) + (1 - chi) * (W_net - density.elastic(F))
         meta = {"quadrature_degree": quadrature_degree} if quadrature_degree > 0 else {}
         dx = ufl.Measure("dx", domain=msh, metadata=meta)

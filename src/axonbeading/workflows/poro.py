@@ -39,11 +39,12 @@ from ..fem.geometry import Domain
 from ..fem.poro import PoroProblem
 from ..io import save_npz, write_csv
 from ..linear import critical_point, marginal_mu
+from ..linear.critical import tethered_threshold
 from ..model import Axon, Mode, ParameterError
 from ..parameters import PARAMETERS, PORO_DEFAULTS
 from ..runfolder import RunFolder
 
-__all__ = ["COLUMNS", "poro_thresholds", "fem_threshold", "onset_time", "run_poro"]
+__all__ = ["COLUMNS", "poro_thresholds", "tethered_poro_thresholds", "fem_threshold", "onset_time", "run_poro"]
 
 #: A march's checkpoint after this many accepted steps or seconds since the last one, whichever comes first.
 CHECKPOINT_STEPS, CHECKPOINT_SECONDS = 20, 30.0
@@ -60,6 +61,16 @@ def poro_thresholds(axon: Axon, k: float | None = None) -> tuple:
         k = float(critical_point(undrained_axon).k_cr)
     mode = Mode(k)
     return k, float(marginal_mu(undrained_axon, mode)), float(marginal_mu(axon.replace(mu=None), mode))
+
+
+def tethered_poro_thresholds(axon: Axon, length: float) -> tuple:
+    """``(k, undrained, drained)`` of a tethered axon of ``length`` (sliding ends): its thresholds, the smallest over
+    the waves ``cos(n pi Z/L)`` it admits (``linear.tethered_threshold``), and ``k = n pi/L`` of the drained one's wave."""
+    undrained, _ = tethered_threshold(axon.replace(poisson=None, mu=None), length)
+    drained, n = tethered_threshold(axon.replace(mu=None), length)
+    if drained is None or undrained is None:
+        raise ParameterError(f"length: no wave of a tethered axon of length {length:g} destabilises it (give a longer one)")
+    return n * math.pi / length, undrained, drained
 
 
 def fem_threshold(axon: Axon, k: float, h: float, kappa: float = 1.0) -> tuple:
@@ -89,7 +100,8 @@ def onset_time(times, delta_r, level: float) -> float | None:
 def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None, kappa: float | None = None,
              h: float = PORO_DEFAULTS["h"], imperfection: float | None = None, dt_max: float | None = None,
              onset_delta_r: float | None = None, depolymerisation: Depolymerisation | None = None, watch_change: float = 0.1,
-             stop_delta_r: float | None = None, resume: bool = False, frames: int | None = None, progress=None) -> dict:
+             stop_delta_r: float | None = None, resume: bool = False, frames: int | None = None, length: float | None = None,
+             where=None, progress=None) -> dict:
     """March the cell of ``axon`` in time into the folder ``out`` (see the module); returns the summary.
 
     ``axon.poisson`` is required; ``axon.mu`` (the initial stiffness ratio) defaults to the geometric mean of the
@@ -102,7 +114,10 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     ``onset_delta_r``, after the undrained step (``TimeSettings.watch``). ``stop_delta_r``: the march ends once Delta r
     reaches it (None: at ``t_end``). ``resume``: continue from the folder's checkpoint (``ValueError`` if its parameters
     differ; without a checkpoint, from the start). ``frames``: of ``animation.gif`` (0: none; default ``PARAMETERS``').
-    ``progress(t, observables)`` after every step."""
+    ``length``: a tethered axon of that length (sliding ends; ``PoroProblem.tethered``) instead of the cell, its
+    thresholds ``tethered_poro_thresholds`` and its imperfection along the drained threshold's wave (``k`` ignored);
+    ``where``: a ``damage.DamageProfile`` whose shape localises the depolymerisation.  ``progress(t, observables)``
+    after every step."""
     if axon.poisson is None:
         raise ParameterError("poro needs the network's Poisson ratio (--poisson)")
     if axon.gamma:
@@ -114,7 +129,11 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     imperfection = defaults["imperfection"] if imperfection is None else imperfection
     onset_delta_r = defaults["onset_delta_r"] if onset_delta_r is None else onset_delta_r
     law = depolymerisation if depolymerisation is not None and depolymerisation.rate > 0 else None
-    k, undrained, drained = poro_thresholds(axon, k)
+    if length is not None:
+        length = PARAMETERS["length"].check(length)
+        k, undrained, drained = tethered_poro_thresholds(axon, length)
+    else:
+        k, undrained, drained = poro_thresholds(axon, k)
     if axon.mu is None:
         axon = axon.replace(mu=0.8 * drained if law is not None else math.sqrt(undrained * drained))
     if t_end is None:
@@ -129,12 +148,18 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     folder.path.mkdir(parents=True, exist_ok=True)
     mode, disc = Mode(k), Discretisation(h=h, imperfection=imperfection)
     params = {**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection, "t_end": t_end,
-              "onset_delta_r": onset_delta_r, **(law or Depolymerisation()).parameters(), "dt_max": dt_max,
+              "onset_delta_r": onset_delta_r, **(law or Depolymerisation()).parameters(), "dt_max": dt_max, "length": length,
+              **({"where": where.kind, "front": where.position, "width": where.width, "end": where.end} if where else {}),
               "watch_change": watch_change, "stop_delta_r": stop_delta_r}
     if resume:
         folder.check_resume(params)
-    rate = PoroProblem.cell(axon, Domain.cell(mode), Discretisation(h=h, imperfection=0.0), kappa).leading_growth_rate()
-    problem = PoroProblem.cell(axon, Domain.cell(mode), disc, kappa, depolymerisation=law)
+    def build(discretisation, depolymerisation=None):
+        if length is None:
+            return PoroProblem.cell(axon, Domain.cell(mode), discretisation, kappa, depolymerisation=depolymerisation)
+        return PoroProblem.tethered(axon, length, discretisation, k, kappa, depolymerisation=depolymerisation, where=where)
+
+    rate = build(Discretisation(h=h, imperfection=0.0)).leading_growth_rate()
+    problem = build(disc, law)
     folder.write_parameters(params, problem.W.dofmap.index_map.size_global)
     if dt_max is None:
         dt_max = 0.1 / rate if rate > 0 else np.inf
@@ -173,7 +198,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     delta = tr["delta_r"]
     fast = np.flatnonzero(np.isclose(times, 1e-8, rtol=1e-9, atol=0.0))  # the landed-on time of the undrained step
     onset = onset_time(times, delta, onset_delta_r)
-    summary = {"k": k, "mu": axon.mu, "poisson": axon.poisson, "kappa": kappa, "h": h,
+    summary = {"k": k, "mu": axon.mu, "poisson": axon.poisson, "kappa": kappa, "h": h, "length": length,
                "undrained_threshold": undrained, "drained_threshold": drained, "growth_rate": rate,
                **(law or Depolymerisation()).parameters(),
                "drained_time": law.time_to(axon.mu, drained) if law else None,

@@ -219,7 +219,8 @@ def _run_poro(params, folder: Path, resume: bool, spec) -> dict:
 
     s = run_poro(_axon(params, params["mu"]), folder, params["k"], params["t_end"], params["kappa"], params["h"],
                  params["imperfection"], onset_delta_r=params["onset_delta_r"],
-                 depolymerisation=Depolymerisation.from_parameters(params), resume=resume, frames=params["frames"])
+                 depolymerisation=Depolymerisation.from_parameters(params), resume=resume, frames=params["frames"],
+                 length=params["length"])
     return _reported({key: s.get(key) for key in TASKS["poro"].columns}, s["error"], "march stopped")
 
 
@@ -274,7 +275,8 @@ TASKS = {
                         "length", "points"), _run_damage, "a damaged stretch of a tethered axon (deepen or advance)",
                        _check_damage),
     "poro": TaskKind("poro", {**_STRAIN, **_defaults("k", "kappa", "imperfection", "onset_delta_r", "depolymerisation_rate",
-                                                     "modulus_floor", "law", "frames", mu=None, t_end=None, **PORO_DEFAULTS)},
+                                                     "modulus_floor", "law", "frames", "length", mu=None, t_end=None,
+                                                     **PORO_DEFAULTS)},
                      ("k", "mu", "drained_threshold", "undrained_threshold", "drained_time", "undrained_time", "onset_time",
                       "mu_onset", "delta_r_final", "mu_final", "steps"), _run_poro,
                      "the poroelastic cell in time (its network depolymerising at --rate): the onset time against the times "

@@ -1,4 +1,5 @@
-"""The poroelastic axon in time (issue 23): one periodic cell marched from its undrained to its drained response.
+"""The poroelastic axon in time (issue 23): one periodic cell (or a tethered axon, ``length``) marched from its
+undrained to its drained response.
 
 ``run_poro`` builds the cell of ``axon`` (``poisson`` the network's, ``mu`` between or beyond the thresholds) at the
 wave number ``k`` (default: the undrained ``k_cr``, the paper's pattern; the drained critical point is long-wave for

@@ -54,13 +54,17 @@ class Domain:
 
 @dataclass(frozen=True)
 class Imperfection:
-    """A small geometric imperfection: reference radii scaled by ``1 + amplitude cos(k Z)`` (paper Sec. IV)."""
+    """A small geometric imperfection: reference radii scaled by ``1 + amplitude cos(k Z)`` (paper Sec. IV); ``k`` may
+    be a tuple of wave numbers, each with that amplitude and a sign of a fixed random sequence (a tethered axon's
+    admissible waves: the signs keep them from adding up at the ends)."""
 
     amplitude: float
-    k: float
+    k: float | tuple
 
     def factor(self, Z):
-        return 1.0 + self.amplitude * np.cos(self.k * Z)
+        Z, k = np.asarray(Z, dtype=float), np.atleast_1d(self.k)
+        signs = np.ones(1) if k.size == 1 else np.random.default_rng(0).choice([-1.0, 1.0], size=k.size)
+        return 1.0 + self.amplitude * (signs[:, None] * np.cos(np.multiply.outer(k, Z).reshape(k.size, -1))).sum(axis=0).reshape(Z.shape)
 
     def apply(self, msh) -> None:
         """Move the mesh coordinates onto the imperfect reference configuration."""

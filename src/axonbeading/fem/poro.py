@@ -138,14 +138,15 @@ class PoroProblem:
     def tethered(cls, axon: Axon, length: float, disc: Discretisation | None = None, k: float | None = None,
                  kappa: float = 1.0, depolymerisation=None, where=None, comm=None, prefix: str = "poro_") -> PoroProblem:
         """A tethered axon of ``length`` (sliding ends, ``Domain.tethered``) with the imperfection of ``disc`` along
-        ``cos(k Z)`` (default ``k = pi/L``, the first mode the ends allow), its network depolymerising
-        (``depolymerisation``) where ``where`` (a ``damage.DamageProfile``) says; no water crosses its surface or its
-        ends."""
+        ``cos(k Z)`` (default: every wave ``cos(n pi Z/L)`` the ends allow up to ``n pi/L = 3``, each of that
+        amplitude, so that no wave starts from round-off), its network depolymerising (``depolymerisation``) where
+        ``where`` (a ``damage.DamageProfile``) says; no water crosses its surface or its ends."""
         disc = Discretisation() if disc is None else disc
         if axon.poisson is None or axon.mu is None:
             raise ValueError("the poroelastic axon needs the network's Poisson ratio (poisson) and mu")
         domain = Domain.tethered(length)
-        k = math.pi / length if k is None else k
+        if k is None:
+            k = tuple(n * math.pi / length for n in range(1, max(2, math.ceil(3.0 * length / math.pi)) + 1))
         msh = build_mesh(MPI.COMM_WORLD if comm is None else comm, axon.rho, domain, disc.h, disc.cortex_cells)
         self = cls(msh, axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), axon.mu, axon.gamma, axon.poisson,
                    kappa=kappa, sliding_ends=length, pressure="jump", quadrature_degree=disc.quadrature_degree,

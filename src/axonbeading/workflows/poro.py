@@ -116,7 +116,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     reaches it (None: at ``t_end``). ``resume``: continue from the folder's checkpoint (``ValueError`` if its parameters
     differ; without a checkpoint, from the start). ``frames``: of ``animation.gif`` (0: none; default ``PARAMETERS``').
     ``length``: a tethered axon of that length (sliding ends; ``PoroProblem.tethered``) instead of the cell, its
-    thresholds ``tethered_poro_thresholds`` and its imperfection along the drained threshold's wave (``k`` ignored);
+    thresholds ``tethered_poro_thresholds`` and its imperfection along every wave it admits (``k`` ignored);
     ``where``: a ``damage.DamageProfile`` whose shape localises the depolymerisation.  ``progress(t, observables)``
     after every step."""
     if axon.poisson is None:
@@ -157,7 +157,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     def build(discretisation, depolymerisation=None):
         if length is None:
             return PoroProblem.cell(axon, Domain.cell(mode), discretisation, kappa, depolymerisation=depolymerisation)
-        return PoroProblem.tethered(axon, length, discretisation, k, kappa, depolymerisation=depolymerisation, where=where)
+        return PoroProblem.tethered(axon, length, discretisation, None, kappa, depolymerisation=depolymerisation, where=where)
 
     rate = build(Discretisation(h=h, imperfection=0.0)).leading_growth_rate()
     problem = build(disc, law)

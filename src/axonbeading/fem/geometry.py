@@ -64,7 +64,7 @@ class Imperfection:
     def factor(self, Z):
         Z, k = np.asarray(Z, dtype=float), np.atleast_1d(self.k)
         signs = np.ones(1) if k.size == 1 else np.random.default_rng(0).choice([-1.0, 1.0], size=k.size)
-        return 1.0 + self.amplitude * (signs[:, None] * np.cos(np.multiply.outer(k, Z).reshape(k.size, -1))).sum(axis=0).reshape(Z.shape)
+        return 1.0 + self.amplitude * np.tensordot(signs, np.cos(np.multiply.outer(k, Z)), axes=1)
 
     def apply(self, msh) -> None:
         """Move the mesh coordinates onto the imperfect reference configuration."""

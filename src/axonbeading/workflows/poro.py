@@ -31,6 +31,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from mpi4py import MPI
 
 from ..continuation import ConvergenceError, checkpoint_path
 from ..continuation.timestep import TimeSettings, Trajectory, march
@@ -123,8 +124,6 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
         raise ParameterError("poro needs the network's Poisson ratio (--poisson)")
     if axon.gamma:
         raise ParameterError("poro: a surface tension is not supported yet (gamma must be 0)")
-    from mpi4py import MPI
-
     if MPI.COMM_WORLD.size > 1:
         raise ParameterError("poro runs on one process (its growth rates are SciPy's): run it without mpirun")
     defaults = {name: PARAMETERS[name].default for name in ("t_end", "kappa", "imperfection", "onset_delta_r", "frames")}

@@ -74,7 +74,9 @@ def test_supercell_spectrum_is_the_union_of_the_cell_bloch_spectra(beaded, cells
         s = cell.spectrum(2 * math.pi * j / cells, n=10, tol=1e-13)
         union += list(s.eigenvalues) * (1 if j == 0 or 2 * j == cells else 2)
     np.testing.assert_allclose(ss.eigenvalues, np.sort(union)[:10], rtol=1e-8)
-    assert ss.phase_eigenvalue == pytest.approx(cell.spectrum(0.0, n=2, tol=1e-13).phase_eigenvalue, rel=1e-8)
+    # the phase mode's eigenvalue is near 0 (-2.9e-3): its round-off is absolute, 3e-11 between the two assemblies with
+    # SciPy 1.18 (1e-12 of the spectrum's scale, the first eigenvalues ~ 10)
+    assert ss.phase_eigenvalue == pytest.approx(cell.spectrum(0.0, n=2, tol=1e-13).phase_eigenvalue, rel=1e-8, abs=1e-10)
 
 
 def test_m0_by_the_three_component_route_is_the_axisymmetric_spectrum(beaded):

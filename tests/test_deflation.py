@@ -105,6 +105,42 @@ def test_deflated_continuation_finds_the_branches_not_connected_to_the_start(tmp
         deflated_continuation(gel.Gelfand(100, 0.2), values[:-1], [np.zeros(99)], out=tmp_path / "killed", resume=True)
 
 
+def test_every_branch_searched_on_a_coarse_grid_is_followed_on_the_fine_one(tmp_path):
+    """``defcon.Follower`` on a problem that is not the axon: the Gelfand S-curve (eps = 0.2, lambda = 1 ... 5) searched
+    on N = 50 and followed on N = 100 (the transfer: linear interpolation) has, at every value, the solutions of the
+    deflated continuation run on N = 100 itself: the same counts and u_max to 1e-9.  Killed after 30 values and resumed,
+    the follower gives the same rows."""
+    from axonbeading.continuation.defcon import Follower, deflated_continuation
+
+    gel = _gelfand()
+    values = np.round(np.arange(1.0, 5.01, 0.1), 10)
+    coarse, fine = np.linspace(0.0, 1.0, 51)[1:-1], np.linspace(0.0, 1.0, 101)[1:-1]
+
+    def follower():
+        return Follower(gel.Gelfand(100, 0.2), lambda x: np.interp(fine, coarse, x))
+
+    res = deflated_continuation(gel.Gelfand(50, 0.2), values, [np.zeros(49)], follower=follower(), out=tmp_path / "f")
+    direct = deflated_continuation(gel.Gelfand(100, 0.2), values, [np.zeros(99)])
+    for v in values:
+        here = sorted(r["u_max"] for r in res.followed if r["lambda"] == v)
+        there = sorted(r["u_max"] for r in direct.rows if r["lambda"] == v)
+        assert len(here) == len(there) == res.count(v) and np.allclose(here, there, rtol=1e-9, atol=0), v
+    assert sorted(r["n_unstable"] for r in res.followed if r["lambda"] == values[-1]) == [0]
+    assert all(r["n_unstable"] is None for r in res.followed if r["lambda"] != values[-1])
+
+    def stop_after_30(v, rows, seen=[]):
+        seen.append(v)
+        if len(seen) == 30:
+            raise _Interrupt
+
+    with pytest.raises(_Interrupt):
+        deflated_continuation(gel.Gelfand(50, 0.2), values, [np.zeros(49)], follower=follower(), out=tmp_path / "k",
+                              progress=stop_after_30)
+    again = deflated_continuation(gel.Gelfand(50, 0.2), values, [np.zeros(49)], follower=follower(), out=tmp_path / "k",
+                                  resume=True)
+    assert again.followed == res.followed
+
+
 #: the energies (per radian, ascending) of the five states of the run below, uninterrupted (``axonbeading states ...``)
 UNINTERRUPTED_ENERGIES = (3651.970861856, 3651.973083809, 3653.995372203, 3654.015576141, 3655.125000015)
 
@@ -193,3 +229,100 @@ def test_deflated_continuation_on_teams_does_not_depend_on_the_number_of_workers
     assert sorted(r["n_unstable"] for r in one.rows if r["lambda"] == 4.0) == [0, 0, 1] and one.branches == 3
     plain = deflated_continuation(factory(), values, [np.zeros(99)])  # here the teams find what the one process finds
     assert one.rows == plain.rows
+
+
+def test_the_states_of_a_damaged_axon_and_where_its_straight_state_turns_unstable(tmp_path, capsys):
+    """``states --profile front``: rho 0.9, lambda_a 0.5, L = 19, a front at Z = 9.5 of width 2 from mu_h = 300 to
+    mu_d = 1000 (h = 0.4), continued in mu_d.  The straight axon gains its one unstable direction between the two values
+    of mu_d that bracket the amplitude equation's onset, 694.72 (``linear.envelope``, a second route; the uniform axon's
+    first threshold, 594.58, is only a bound); the two states bifurcating there are found (two per unstable direction),
+    both stable and lower in energy than the straight axon: one bead in the damaged half, and a pair of beads, one at the
+    end of the damaged half and one at the front itself (H = 0.47: not clear of it, so no healthy bead).  Bad input: one
+    line."""
+    pytest.importorskip("dolfinx_solver")
+    import csv
+    import json
+
+    from axonbeading import Axon
+    from axonbeading.cli import main
+    from axonbeading.damage import DamageProfile
+    from axonbeading.workflows.damage import _predictions
+
+    args = ["states", "--rho", "0.9", "--lambda-a", "0.5", "--mu", "1000", "--length", "19", "--h", "0.4", "--steps", "10",
+            "--profile", "front", "--front", "9.5", "--width", "2", "--mu-healthy", "300"]
+    assert main([*args, "--out", str(tmp_path / "f"), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    states = s["states"]
+    assert s["expected_bifurcating"] == s["beaded_found"] == 2 and len(states) == 3
+    assert states[-1]["n_beads"] == 0 and states[-1]["n_unstable"] == 1  # the straight axon, highest in energy
+    assert all(st["stable"] for st in states[:2]) and sorted(st["n_beads"] for st in states[:2]) == [1, 2]
+    pair = next(st for st in states if st["n_beads"] == 2)
+    assert pair["bead_positions"][1] == 19.0 and abs(pair["bead_positions"][0] - 9.37) < 0.05
+    assert all(st["healthy_beads"] == 0 for st in states) and 14.0 < states[1]["bead_positions"][0] < 14.2
+    envelope = _predictions(Axon(0.9, 0.5, mu=300.0), DamageProfile(19.0, 300.0, 1000.0, "front", position=9.5, width=2.0),
+                            "mu_damaged")["envelope_onset"]
+    assert abs(envelope - 694.72) < 0.01
+    with open(tmp_path / "f" / "branches.csv") as fh:
+        straight = [(float(r["mu_damaged"]), int(r["n_unstable"])) for r in csv.DictReader(fh) if r["branch"] == "0"]
+    turn = next(i for i, (_, n) in enumerate(straight) if n)
+    assert straight[turn][1] == 1 and straight[turn - 1][0] < envelope < straight[turn][0]
+    for extra, message in ((["--mu-healthy", "1000"], "must exceed mu_healthy = 1000"),):
+        assert main([*args, *extra, "--out", str(tmp_path / "bad")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and message in err, err
+    assert main([*args[:-2], "--out", str(tmp_path / "bad")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--mu-healthy" in err
+
+
+#: the five states of the axon above on h = 0.3, deflated continuation on that mesh (``axonbeading states ... --h 0.3
+#: --steps 10``, with ``--search every`` and ``changes`` alike, to 1e-15): bead counts, unstable directions, energies
+DIRECT_H03 = ((3, 0, 3651.9128406801), (2, 0, 3651.9135390034), (2, 1, 3653.9751939709), (2, 1, 3653.9847144464),
+              (0, 2, 3655.1250000139))
+
+
+def test_states_searched_on_a_coarse_mesh_and_followed_on_the_fine_one_are_the_fine_meshs_states(tmp_path):
+    """Mesh sequencing (``find_states(search_h=...)``, ``defcon.Follower``): the axon of the test above (L = 19,
+    mu = 800), its branches sought on h = 0.4 (searching only where counts change) and followed on h = 0.3, against
+    deflated continuation on h = 0.3 itself (``DIRECT_H03``): the same five states, energies to 1e-9 (relative).  Their
+    energies on the search mesh are those of the uninterrupted h = 0.4 run above, which searched from every state
+    (``UNINTERRUPTED_ENERGIES``): the two search policies find the same states there."""
+    pytest.importorskip("dolfinx_solver")
+    from axonbeading import Axon
+    from axonbeading.model import ParameterError
+    from axonbeading.workflows.states import find_states
+
+    axon = Axon(0.9, 0.5, mu=800.0)
+    followed = find_states(axon, 19.0, tmp_path / "seq", h=0.3, steps=10, search="changes", search_h=0.4)
+    assert followed["not_followed"] == [] and len(followed["states"]) == 5
+    for st, (beads, unstable, energy) in zip(followed["states"], DIRECT_H03):
+        assert (st["n_beads"], st["n_unstable"]) == (beads, unstable) and abs(st["energy"] / energy - 1) < 1e-9
+    coarse = sorted(st["energy_search_mesh"] for st in followed["states"])
+    assert [round(e / u - 1, 9) for e, u in zip(coarse, UNINTERRUPTED_ENERGIES)] == [0.0] * 5
+    assert followed["search_h"] == 0.4 and followed["dofs"] == 6690  # the fine mesh's
+    with pytest.raises(ParameterError, match="coarser than h = 0.3"):
+        find_states(axon, 19.0, tmp_path / "bad", h=0.3, search_h=0.2)
+
+
+def test_the_capillary_regimes_localised_bulge_is_the_ground_state(tmp_path, capsys):
+    """``states --gamma 8 --capillary`` (rho 0.9, lambda_a 0.9, mu = 2, L = 30, h = 0.4; thresholds n = 1: 7.3138 and
+    n = 2: 7.5606): the branches bifurcate subcritically and fold back at large amplitude, where the deflated searches
+    do not reach; the arclength continuation in Gamma (``capillary``) seeds the search at Gamma = 8 with its last state.
+    The seed is the localised bulge, stable and the ground state, its radii those of the continuation's last state
+    (``capillary/summary.json``: the same state), against the n = 2 state (half-bulges at both ends, one unstable
+    direction) and the straight axon (two)."""
+    pytest.importorskip("dolfinx_solver")
+    import json
+
+    from axonbeading.cli import main
+
+    out = tmp_path / "c"
+    assert main(["states", "--rho", "0.9", "--lambda-a", "0.9", "--mu", "2", "--gamma", "8", "--length", "30", "--h", "0.4",
+                 "--steps", "12", "--capillary", "--seed", "1", "--out", str(out), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    bulge, neck, straight = s["states"]
+    assert s["seeded"] == bulge["branch"] and bulge["stable"] and bulge["n_beads"] == 1
+    assert (neck["n_beads"], neck["n_unstable"], straight["n_beads"], straight["n_unstable"]) == (2, 1, 0, 2)
+    assert bulge["energy"] < neck["energy"] < straight["energy"]
+    cap = json.loads((out / "capillary" / "summary.json").read_text())
+    assert cap["gamma_reached"] == 8.0 and abs(bulge["delta_r"] / (cap["radius_bulge"] - cap["radius_neck"]) - 1) < 1e-6

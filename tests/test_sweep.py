@@ -271,3 +271,20 @@ def test_bad_sweep_input_is_one_line(capsys, tmp_path):
     err = capsys.readouterr().err.strip()
     assert "is not reachable" in err and len(err.splitlines()) == 1, err
     assert not (tmp_path / "never").exists()
+
+
+def test_a_killed_process_not_yet_reaped_holds_no_task_lock():
+    """``_alive``: a process runs; once killed it is a zombie until its parent reaps it (a worker killed with its sweep
+    waits for the init process), and a zombie's lock is taken over by a resume."""
+    from axonbeading.workflows.sweep import _alive
+
+    p = subprocess.Popen(["sleep", "30"])
+    try:
+        assert _alive(p.pid) and _alive(os.getpid())
+        p.kill()
+        _wait(lambda: not _alive(p.pid), 10, "the killed process's zombie")
+        assert Path(f"/proc/{p.pid}").exists()  # a zombie: not reaped until p.wait() below, yet not alive
+    finally:
+        p.kill()
+        p.wait()
+    assert not _alive(p.pid)

@@ -206,7 +206,8 @@ def _tricritical_options(p):
 def _states_options(p):
     _axon_options(p)
     option(p, "mu", required=True, help="stiffness ratio mu_o/mu_i at which every state is sought (with --gamma: the fixed one, "
-                                        "the states being sought at the tension --gamma, continued in it)")
+                                        "the states being sought at the tension --gamma, continued in it; with --profile: "
+                                        "the damaged part's, mu_d)")
     option(p, "length", required=True)
     option(p, "h", default=0.2)
     p.add_argument("--steps", type=int, default=16, help="values of mu (or of Gamma, with --gamma; geometric) from below the "
@@ -215,6 +216,15 @@ def _states_options(p):
                                             "processes (default: in this process)")
     p.add_argument("--scheduler", help="address (or scheduler file) of a running Dask cluster to run them on")
     option(p, "seed")
+    option(p, "search")
+    option(p, "search_h")
+    p.add_argument("--capillary", action="store_true",
+                   help="with --gamma: seed the search at the tension with the last state of an arclength continuation in it "
+                        "(round the capillary branches' folds: the localised bulge)")
+    option(p, "profile", default=None, help="a damage profile along the axon (its damaged part at --mu, the healthy one at "
+                                            "--mu-healthy): the states of a damaged axon")
+    for name in ("mu_healthy", "front", "centre", "end", "width"):
+        option(p, name)
     _out(p)
 
 
@@ -613,22 +623,33 @@ def cmd_states(a):
 
     def progress(v, rows):
         if not a.json and _rank0():
-            print(f"{parameter} = {v:.6g}: {len(rows)} states, unstable directions {[r['n_unstable'] for r in rows]}", flush=True)
+            print(f"{shown} = {v:.6g}: {len(rows)} states, unstable directions {[r['n_unstable'] for r in rows]}", flush=True)
 
     parameter = "gamma" if a.gamma else "mu"  # with a tension: continued in it at the fixed mu (the capillary regime)
+    profile = None
+    if a.profile is not None:
+        from .damage import DamageProfile
+
+        if a.mu_healthy is None:
+            raise ParameterError("--profile needs the healthy part's stiffness ratio --mu-healthy (below --mu)")
+        profile = DamageProfile.from_parameters({**vars(a), "mu_damaged": a.mu}, a.length)
+    shown = "mu_d" if profile else parameter
     summary = find_states(_axon(a, a.mu), a.length, a.out, h=a.h, steps=a.steps, resume=a.resume, progress=progress,
-                          workers=a.workers, scheduler=a.scheduler, parameter=parameter, seed=a.seed)
+                          workers=a.workers, scheduler=a.scheduler, parameter=parameter, seed=a.seed, search=a.search,
+                          profile=profile, search_h=a.search_h,
+                          capillary=a.capillary)
     if not _rank0():
         return
     if a.json:
         print(json.dumps(summary))
         return
-    print(f"linear thresholds below {parameter}: {', '.join(f'n = {n}: {m:.6g}' for n, m in summary['thresholds'])} "
+    print(f"linear thresholds{' of the uniform axon' if profile else ''} below {shown}: {', '.join(f'n = {n}: {m:.6g}' for n, m in summary['thresholds'])} "
           f"(expect {summary['expected_bifurcating']} states bifurcating from the straight axon; found {summary['beaded_found']} with beads)")
     for st in summary["states"]:
         spacing = "" if st["mean_spacing"] is None else f"  mean_spacing = {st['mean_spacing']:.6g}"
+        healthy = "" if "healthy_beads" not in st else f"  healthy_beads = {st['healthy_beads']}"
         print(f"n_beads = {st['n_beads']}{spacing}  energy = {st['energy']:.10g}  n_unstable = {st['n_unstable']}  "
-              f"stable = {st['stable']}  delta_r = {st['delta_r']:.6g}")
+              f"stable = {st['stable']}  delta_r = {st['delta_r']:.6g}{healthy}")
 
 
 def _point_printer(a, name):

@@ -208,6 +208,10 @@ _SPECS = [
     Spec("theta", "Bloch phase", 0.0, 2 * math.pi, low_open=False, label=r"$\theta$"),
     Spec("states", "beaded states analysed per wave number", 1, low_open=False, integer=True, default=8),
     Spec("seed", "displacement (RMS, Ro) of the deflated searches' sources along each unstable direction", 0.0, default=0.05),
+    Spec("search", "where deflated continuation seeks new states: from every state at every value (every), or only where a "
+                   "state's number of unstable directions changes (changes: the branches bifurcating from known ones)",
+         choices=("every", "changes"), default="every"),
+    Spec("search_h", "mesh size of the deflated searches (coarser than h; every branch found there is followed on h)", 0.0),
     Spec("band_at", "stiffness ratios of the band of stable spacings", 0.0),
     # sweeps and physical units
     Spec("delta_r_at", "values of mu at which Delta r is reported", 1.0),

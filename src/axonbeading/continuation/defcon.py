@@ -21,6 +21,11 @@ an earlier one (or a continued branch) holds being dropped.  So the branches fou
 workers (one gives the same as two), though they may differ from a run without teams, whose searches deflate every
 earlier find.
 
+``search="changes"`` searches only where a branch's number of unstable directions changes (and from branches that
+end): far fewer searches, the branches that bifurcate from known ones still met.  ``seeds`` adds states found
+elsewhere (e.g. by an arclength continuation round a fold).  A ``Follower`` follows every branch on a second problem,
+the same system on a finer mesh (mesh sequencing: the searches on the coarse mesh, the states on the fine one).
+
 Each solution gets the problem's observables and its number of unstable directions (``stability()`` at its
 factorisation).  ``deflated_continuation`` writes ``branches.csv`` (one row per solution: branch, parameter,
 observables, ``n_unstable``) after every value, atomically, and a checkpoint of the states at the last value
@@ -41,9 +46,10 @@ from .deflation import Deflation, deflated_newton
 from .newton import Correctors, NewtonSettings
 from .protocol import ConvergenceError, weighted_dot
 
-__all__ = ["DeflatedBranches", "Teams", "deflated_continuation"]
+__all__ = ["DeflatedBranches", "Follower", "Teams", "deflated_continuation"]
 
 CSV, CHECKPOINT = "branches.csv", "defcon.npz"
+SEARCHES = ("every", "changes")  # where new branches are sought: from every state at every value, or where counts change
 
 
 @dataclass
@@ -54,6 +60,8 @@ class DeflatedBranches:
     parameter: str
     rows: list = field(default_factory=list)
     final_states: dict = field(default_factory=dict)  # branch -> its state at the last value reached
+    followed: list = field(default_factory=list)  # the follower's rows (``Follower``), as ``rows``
+    followed_states: dict = field(default_factory=dict)  # branch -> its state on the follower at the last value
 
     def count(self, value: float) -> int:
         return sum(1 for r in self.rows if r[self.parameter] == value)
@@ -81,6 +89,82 @@ class Teams:
     def run(self, function, arguments: list) -> list:
         """``function(key, factory, *a)`` for each tuple ``a`` of ``arguments``, on the workers (none: no call)."""
         return list(self.map(function, [(self.key, self.factory, *a) for a in arguments])) if arguments else []
+
+
+@dataclass
+class Follower:
+    """Every branch of a deflated continuation followed on a second ``problem``, the same system on a finer mesh (mesh
+    sequencing): the searches, which cost most, run on the first problem, and here each branch is only continued.
+
+    At each value, each branch alive on the first problem is continued here by plain Newton from its own state here at
+    the value before (the tangent predictor ``-J^-1 dF/dvalue`` on the factorisation of its converged state, then the
+    secant, then that state), or, where it has none (a new branch, or one lost here before) or these fail, from
+    ``transfer(x)``: its state on the first problem carried over (a young branch is close to the state it leaves, so the
+    transfer lands in Newton's basin).  Where plain Newton fails or lands on a solution another branch holds here,
+    deflated Newton is run from the same guess (its line search on the deflated merit carries the young branches of the
+    test axon where plain Newton's does not); a branch that still finds none is not here at this value (two branches of the
+    first problem that are one here, or one that Newton does not carry over).  Rows (the observables; ``n_unstable``
+    at the last value only, from ``stability()``) go into ``DeflatedBranches.followed``."""
+
+    problem: object
+    transfer: object  # transfer(x) -> a state of ``problem``, from ``x``, a state of the problem that is searched
+    settings: NewtonSettings = NewtonSettings()
+    distinct: float = 1e-6
+    alive: dict = field(default_factory=dict)  # branch -> (state, state at the value before or None, tangent)
+
+    def step(self, values: list, j: int, here: list, name: str) -> list:
+        """Follow the branches ``here`` (``(branch, state)`` on the first problem at ``values[j]``); their rows."""
+        problem, v = self.problem, values[j]
+        correct = Correctors(problem, problem.parameter, self.settings)
+        deflation, alive, rows = Deflation(problem, []), {}, []
+        for b, x_first in here:
+            tries = []
+            if b in self.alive and j > 0:
+                x, x_prev, tangent = self.alive[b]
+                tries.append(x + tangent * (v - values[j - 1]))
+                if x_prev is not None:
+                    tries.append(x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2])))
+                tries.append(x)
+            tries.append(None)  # the transfer, last (computed only if needed)
+            x_new = None
+            for guess, deflated in ((g, d) for g in tries for d in (False, True)):
+                problem.set_state(self.transfer(x_first) if guess is None else guess)
+                try:  # plain Newton; where it fails or lands on another branch's solution, deflated from the same guess
+                    if deflated:
+                        deflated_newton(problem, v, deflation, self.settings)
+                    else:
+                        correct.natural(v)
+                except ConvergenceError:
+                    continue
+                if deflation.distance(problem.get_state()) > self.distinct:
+                    x_new = problem.get_state()
+                    break
+            if x_new is None:
+                continue  # not here: lost, or one with another branch
+            deflation.known.append(x_new)
+            problem.set_state(x_new)
+            problem.factorize(v)
+            tangent = -problem.solve(problem.parameter_derivative(v))
+            obs = {k: float(o) for k, o in problem.observables().items() if isinstance(o, (int, float, np.integer, np.floating))}
+            n = None
+            if j == len(values) - 1:
+                stab = problem.stability()
+                n = int(stab.n_unstable if stab.n_unstable is not None else np.sum(np.asarray(stab.eigenvalues) < 0))
+            rows.append({"branch": b, name: float(v), **obs, "n_unstable": n})
+            alive[b] = (x_new, self.alive[b][0] if b in self.alive else None, tangent)
+        self.alive = alive
+        return rows
+
+    def arrays(self) -> dict:
+        """The checkpoint's arrays of the branches alive here."""
+        out = {}
+        for b, (x, x_prev, tangent) in self.alive.items():
+            out.update({f"fx{b}": x, f"ft{b}": tangent, **({} if x_prev is None else {f"fp{b}": x_prev})})
+        return out
+
+    def restore(self, data, branches: list) -> None:
+        self.alive = {b: (data[f"fx{b}"], data[f"fp{b}"] if f"fp{b}" in data.files else None, data[f"ft{b}"])
+                      for b in branches}
 
 
 _WORKER = threading.local()  # the problem this worker (process or thread) built, and its key
@@ -129,10 +213,60 @@ def _team_search(key, factory, v, source, known, power, shift, settings, max_ite
     return _search(problem, v, source, Deflation(problem, list(known), power, shift), settings, max_iterations, stagnation)
 
 
-def _point(problem, value: float, branch: int, name: str) -> tuple:
+def _substeps(problem, correct, x, v0: float, v1: float, halvings: int):
+    """``x`` (a solution at ``v0``) continued to ``v1`` by plain Newton in 2, 4, ... ``2**halvings`` equal steps of the
+    parameter's ``s`` (a secant predictor from the second step, else the last state); the state at ``v1``, or None."""
+    par = problem.parameter
+    s0, s1 = par.to_s(v0), par.to_s(v1)
+    for k in range(1, halvings + 1):
+        n, prev = 2 ** k, None
+        problem.set_state(x)
+        try:
+            for i in range(1, n + 1):
+                here = problem.get_state()
+                value = par.from_s(s0 + (s1 - s0) * i / n)
+                try:
+                    if prev is not None:
+                        problem.set_state(2.0 * here - prev)
+                    correct.natural(value)
+                except ConvergenceError:
+                    if prev is None:
+                        raise
+                    problem.set_state(here)
+                    correct.natural(value)
+                prev = here
+            return problem.get_state()
+        except ConvergenceError:
+            continue
+    return None
+
+
+def _displaced(problem, x, modes, seed: float, itself: bool = False) -> list:
+    """``x +- seed m`` for each of ``modes`` (scaled to unit norm), after ``x`` itself if ``itself``: a search's sources."""
+    out = [x] if itself else []
+    for m in modes:
+        m = m / np.sqrt(weighted_dot(problem, m, m))
+        out += [x + seed * m, x - seed * m]
+    return out
+
+
+def _merge(finds: list, deflation: Deflation, distinct: float) -> list:
+    """The teams' ``finds`` (a list per source) in the sources' order, each appended to ``deflation.known`` unless an
+    earlier one (or a known solution) holds it."""
+    out = []
+    for x in (x for team in finds or [] for x in team):
+        if deflation.distance(x) > distinct:
+            out.append(x)
+            deflation.known.append(x)
+    return out
+
+
+def _point(problem, value: float, branch: int, name: str, tangents: dict) -> tuple:
     """The row of the current state at ``value`` and its unstable modes (``unstable_modes`` or ``Stability.mode``;
-    none where it is stable)."""
+    none where it is stable); ``tangents[branch]``: ``dx/dvalue = -J^-1 dF/dvalue`` on the same factorisation (the
+    next value's first predictor)."""
     problem.factorize(value)
+    tangents[branch] = -problem.solve(problem.parameter_derivative(value))
     stab = problem.stability()
     n = stab.n_unstable if stab.n_unstable is not None else int(np.sum(np.asarray(stab.eigenvalues) < 0))
     obs = {k: v for k, v in problem.observables().items() if isinstance(v, (int, float, np.integer, np.floating))}
@@ -147,7 +281,8 @@ def _point(problem, value: float, branch: int, name: str) -> tuple:
 def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0, shift: float = 1.0,
                           settings: NewtonSettings = NewtonSettings(), max_iterations: int = 100, resume: bool = False,
                           progress=None, seed: float = 0.05, distinct: float = 1e-6, stagnation: int = 0,
-                          teams: Teams | None = None) -> DeflatedBranches:
+                          teams: Teams | None = None, search: str = "every", substeps: int = 3,
+                          follower: Follower | None = None, seeds: dict | None = None) -> DeflatedBranches:
     """Every branch over ``values`` (module docstring) from the solutions that deflated Newton finds from ``guesses``
     (states) at the first value; ``seed``: the displacement of the sources along the unstable modes; ``distinct``: two
     states closer than this (relative, in the norm) are one; ``stagnation``: a search gives up after this many damped
@@ -155,12 +290,26 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
     never does).  Measured on the FEM tethered axon (rho 0.9, lambda_a 0.5, mu = 800): 3 halves the factorisations at
     L = 19, h = 0.4 with the same 4 of 4 states, but at L = 30, h = 0.2 it finds 4 of the 6 (0 finds 5).
     ``out``: a folder for ``branches.csv`` and the checkpoint (None: in memory only); ``progress(value, rows_at_value)``
-    after each value; ``teams``: run the continuations and the searches on workers (module docstring)."""
+    after each value; ``teams``: run the continuations and the searches on workers (module docstring); ``substeps``: a
+    branch whose Newton fails from both guesses is tried again in 2, 4, ... ``2**substeps`` smaller steps before it
+    ends (0: never); ``follower``: every branch also followed on a finer mesh (``Follower``; its rows and states in
+    ``followed``, ``followed_states``, its state in the checkpoint); ``seeds``: ``{j: [states]}``, states from elsewhere
+    (e.g. an arclength continuation that went round a fold) corrected by plain Newton at ``values[j]``, each a new
+    branch where it is not one already known there (and, with ``"changes"``, a source of searches).
+
+    ``search="changes"``: search only where a branch's number of unstable directions has changed, at the value where
+    the change is seen and at the next, from that branch's state displaced along its unstable modes (those of the value
+    before if it has none), from every new branch in turn, until no search finds more, and from the last state of
+    each branch that ends (``SEARCHES``).  A branch that bifurcates from a known one is met this way; a branch connected
+    to none (born at a fold away from every known state) is not: that needs the default, ``"every"``."""
+    if search not in SEARCHES:
+        raise ValueError(f"search must be one of {', '.join(SEARCHES)}, got {search!r}")
     name = problem.parameter.name
     values = [float(v) for v in values]
     result = DeflatedBranches(name)
     alive = {}  # branch -> (state at the last value, state at the one before or None)
     modes = {}  # branch -> its unstable modes at the last value
+    tangents = {}  # branch -> dx/dvalue at the last value
     start = 0
     out = None if out is None else Path(out)
     if resume and out is not None and (out / CHECKPOINT).exists():
@@ -170,10 +319,17 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             raise ValueError(f"--resume with other parameter values than the run in {out}")
         result.rows = saved["rows"]
         start = saved["done"]
+        if follower is not None:
+            if "followed" not in saved:
+                raise ValueError(f"--resume with a follower of a run in {out} that had none")
+            result.followed = saved["followed"]
+            follower.restore(data, saved["followed_alive"])
         for b, prev_ok in zip(saved["alive"], saved["has_previous"]):
             alive[b] = (data[f"x{b}"], data[f"p{b}"] if prev_ok else None)
             modes[b] = [data[key] for key in sorted((k for k in data.files if k.startswith(f"m{b}_")),
                                                     key=lambda k: int(k.split("_")[1]))]
+            if f"t{b}" in data.files:
+                tangents[b] = data[f"t{b}"]
     correct = Correctors(problem, problem.parameter, settings)
     for j in range(start, len(values)):
         v = values[j]
@@ -183,11 +339,12 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             sources = [np.array(g, dtype=float) for g in guesses]
         else:
             order = sorted(alive)
-            tries = {}  # the secant predictor, then the last state
+            tries = {}  # the tangent predictor, the secant, then the last state
             for b in order:
                 x, x_prev = alive[b]
                 secant = None if x_prev is None else x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2]))
-                tries[b] = [x] if secant is None else [secant, x]
+                tangent = None if b not in tangents else x + tangents[b] * (v - values[j - 1])
+                tries[b] = [y for y in (tangent, secant, x) if y is not None]
             plain = {}  # b -> (i, x): the first guess from which a worker's plain Newton converged, and its solution
             if teams is not None:  # every branch's plain Newton on the workers; a merge is then undone here, in order
                 plain = dict(zip(order, teams.run(_team_continue, [(v, tries[b], settings) for b in order])))
@@ -213,17 +370,28 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                             break
                     if found is not None:
                         break
+                if found is None and substeps:  # the step in smaller ones, each from the last (a young branch grows fast)
+                    x = _substeps(problem, correct, alive[b][0], values[j - 1], v, substeps)
+                    found = x if x is not None and deflation.distance(x) > distinct else None
                 if found is not None:  # (else the branch ends: a fold, or it ran into another)
                     here.append((b, found))
                     deflation.known.append(found)
-            sources = []
-            for b, (x, _) in sorted(alive.items()):
-                sources.append(x)
-                for m in modes.get(b, []):
-                    m = m / np.sqrt(weighted_dot(problem, m, m))
-                    sources += [x + seed * m, x - seed * m]
-        continued = {b for b, _ in here}
+            sources = [y for b, (x, _) in sorted(alive.items()) for y in _displaced(problem, x, modes.get(b, []), seed, True)]
         next_branch = result.branches
+        for x in (seeds or {}).get(j, []):  # states from elsewhere, before the searches
+            problem.set_state(np.asarray(x, dtype=float))
+            try:
+                correct.natural(v)
+            except ConvergenceError:
+                continue
+            if deflation.distance(problem.get_state()) > distinct:
+                here.append((next_branch, problem.get_state()))
+                deflation.known.append(here[-1][1])
+                next_branch += 1
+        continued = {b for b, _ in here if b in alive}
+        if search == "changes":  # the first value: from the guesses; then from the branches lost here, and below
+            sources = sources if j == 0 else [y for b, (x, _) in sorted(alive.items()) if b not in continued
+                                              for y in _displaced(problem, x, modes.get(b, []), seed, True)]
         if teams is None:  # the search for new branches, each deflating every earlier find
             for source in sources:
                 for x in _search(problem, v, source, deflation, settings, max_iterations, stagnation):
@@ -233,17 +401,41 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             known = list(deflation.known) if teams.share is None else teams.share(list(deflation.known))
             finds = teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
                                              for source in sources])
-            for x in (x for team in finds for x in team):
-                if deflation.distance(x) > distinct:
-                    here.append((next_branch, x))
-                    deflation.known.append(x)
-                    next_branch += 1
-        rows, modes = [], {}
+            for x in _merge(finds, deflation, distinct):
+                here.append((next_branch, x))
+                next_branch += 1
+        previous_modes, rows, modes = modes, [], {}
         for b, x in here:
             problem.set_state(x)
-            row, modes[b] = _point(problem, v, b, name)
+            row, modes[b] = _point(problem, v, b, name, tangents)
             rows.append(row)
+        if search == "changes":  # rounds of searches from the branches whose count changed, then from the new ones
+            count = {r["branch"]: r["n_unstable"] for r in rows}
+            before = [{r["branch"]: r["n_unstable"] for r in result.rows if r[name] == values[i]} for i in (j - 1, j - 2) if i >= 0]
+            queue = [b for b, _ in here if len(before) < 2 or any(count[b] != c.get(b, -1) for c in before)]
+            state = dict(here)
+            while queue:
+                sources = [y for b in queue for y in _displaced(problem, state[b], modes[b] or previous_modes.get(b, []), seed)]
+                if teams is None:
+                    new = [x for source in sources
+                           for x in _search(problem, v, source, deflation, settings, max_iterations, stagnation)]
+                else:
+                    known = list(deflation.known) if teams.share is None else teams.share(list(deflation.known))
+                    finds = teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
+                                                     for source in sources])
+                    new = _merge(finds, deflation, distinct)
+                queue = []
+                for x in new:
+                    problem.set_state(x)
+                    row, modes[next_branch] = _point(problem, v, next_branch, name, tangents)
+                    rows.append(row)
+                    here.append((next_branch, x))
+                    state[next_branch], count[next_branch] = x, row["n_unstable"]
+                    queue.append(next_branch)
+                    next_branch += 1
         result.rows += rows
+        if follower is not None:
+            result.followed += follower.step(values, j, here, name)
         alive = {b: (x, alive[b][0] if b in continued else None) for b, x in here}
         if out is not None:
             columns = list(dict.fromkeys(k for r in result.rows for k in r))
@@ -253,8 +445,14 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             arrays = {f"x{b}": x for b, (x, _) in alive.items()}
             arrays.update({f"p{b}": p for b, (_, p) in alive.items() if p is not None})
             arrays.update({f"m{b}_{i}": m for b, ms in modes.items() for i, m in enumerate(ms)})
+            arrays.update({f"t{b}": tangents[b] for b in alive})
+            if follower is not None:
+                meta.update(followed=result.followed, followed_alive=sorted(follower.alive))
+                arrays.update(follower.arrays())
             save_npz(out / CHECKPOINT, meta=np.array(json.dumps(meta)), **arrays)
         if progress is not None:
             progress(v, rows)
     result.final_states = {b: x for b, (x, _) in alive.items()}
+    if follower is not None:
+        result.followed_states = {b: x for b, (x, _, _) in follower.alive.items()}
     return result

@@ -151,6 +151,20 @@ class AxonProblem:
     def weights(self) -> np.ndarray:
         return self._weights
 
+    def interpolate_from(self, other: "AxonProblem") -> None:
+        """This problem's state set to ``other``'s (the same axon on another mesh of the same domain: a state found on
+        a coarse mesh carried to a finer one), each field interpolated at this mesh's points: the P2 displacement at its
+        nodes, the P0 pressure at the cell midpoints (the layers' interface is a mesh line of both).  One process."""
+        cells = np.arange(self.mesh.topology.index_map(self.mesh.topology.dim).size_local, dtype=np.int32)
+        for i in range(2):
+            V_to, to_dofs = self.W.sub(i).collapse()
+            V_from, from_dofs = other.W.sub(i).collapse()
+            source, target = fem.Function(V_from), fem.Function(V_to)
+            source.x.array[:] = other.w.x.array[from_dofs]
+            target.interpolate_nonmatching(source, cells, fem.create_interpolation_data(V_to, V_from, cells, padding=1e-10))
+            self.w.x.array[to_dofs] = target.x.array
+        self.w.x.scatter_forward()
+
     def allreduce(self, value: float) -> float:
         return self.comm.allreduce(value)
 

@@ -326,7 +326,9 @@ def neutral_values(axon: Axon, mode: Mode, solve_for: str = "mu", n_core: int = 
         n_cortex = default_points(axon, mode)
     A0, A1, fine = _candidates(axon, k, m, n_core, n_cortex, v_max, solve_for, v_min)
     _, _, coarse = _candidates(axon, k, m, n_core - 4, n_cortex - 6, v_max, solve_for, v_min)
-    keep = [v for v in fine if coarse.size and np.min(np.abs(coarse - v)) <= 1e-3 * abs(v)]
+    # (v = 0, an axon without cortex or tension, is the pencil's degenerate point: a root there at round-off, 1e-136
+    # with SciPy 1.18's QZ, is not a neutral value)
+    keep = [v for v in fine if abs(v) > 1e-12 and coarse.size and np.min(np.abs(coarse - v)) <= 1e-3 * abs(v)]
     return np.array(sorted(_refine(A0, A1, v) for v in keep))
 
 

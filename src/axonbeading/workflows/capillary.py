@@ -20,7 +20,7 @@ __all__ = ["run_capillary"]
 
 def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start: float | None = None, h: float = 0.2,
                   ds: float = 0.05, resume: bool = False, progress=None, comm=None, figures: bool = False,
-                  fold_mus=()) -> dict:
+                  fold_mus=(), keep_states: list | None = None) -> dict:
     """Continue a tethered axon of ``length`` in ``Gamma`` up to ``gamma_stop`` (the axon's ``mu`` fixed).
 
     Parameters
@@ -42,6 +42,8 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
         Stiffness ratios at which to give the fold: the located fold continued in ``mu`` from the axon's by the minimally
         augmented system (``continuation.fold.FoldCurve``, folder ``fold_curve/``), each beside the linear onset of the
         tethered axon and the Maxwell tension (``stretch.maxwell_tension``), which bound it (``fold_curve`` in the summary).
+    keep_states : list, optional
+        Each point's ``(Gamma, state)`` appended to it (the seeds of ``states --gamma``: the branch past its fold).
 
     Returns
     -------
@@ -83,8 +85,8 @@ def run_capillary(axon: Axon, out, length: float, gamma_stop: float, gamma_start
     Correctors(problem, problem.parameter, NewtonSettings()).natural(gamma_start)
     settings = Settings(start=gamma_start, stop=gamma_stop, ds=ds, ds_max=2 * ds, method="arclength", switch_amplitude=0.05,
                         max_points=1000)
-    states = []  # (gamma, state) of this run's points: the fold curve starts from the one next to the fold
-    keep = (lambda row: states.append((row["gamma"], problem.get_state()))) if fold_mus else None
+    states = [] if keep_states is None else keep_states  # (gamma, state) of this run's points: the fold curve starts
+    keep = (lambda row: states.append((row["gamma"], problem.get_state()))) if fold_mus or keep_states is not None else None
     branch, error = folder.follow(problem, settings, resume, progress, extra=keep)
     rows = branch.points
     folds = [e.value for e in branch.events if e.kind == "fold" and e.located]

@@ -420,13 +420,19 @@ def _lock(folder: Path) -> str | None:
 
 
 def _alive(pid: int) -> bool:
+    """Whether the process ``pid`` runs: a zombie (killed, not yet reaped: its parent killed too, e.g. a worker killed
+    with its sweep, until the init process reaps it) does not."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return True
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rpartition(")")[2].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
 
 
 def _run_locked(spec: SweepSpec, params: dict, folder: Path, previous: dict | None) -> dict:

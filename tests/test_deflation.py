@@ -141,6 +141,33 @@ def test_every_branch_searched_on_a_coarse_grid_is_followed_on_the_fine_one(tmp_
     assert again.followed == res.followed
 
 
+def test_searching_only_where_counts_change_misses_the_disconnected_branches_that_a_seed_brings(tmp_path):
+    """``search="changes"`` on the Gelfand S-curve (eps = 0.2, lambda = 1 ... 5): the stable lower branch never changes
+    its count, so the pair born at the lower fold (disconnected from it) is not sought: one solution up to the upper
+    fold, none past it (where ``every`` finds the upper branch).  A seed, the middle (unstable) solution at
+    lambda = 4.0 from the ``every`` run, is a new branch there (``seeded``) and is continued to the upper fold; on teams
+    (a map of calls) the rows are the same."""
+    from axonbeading.continuation.defcon import Teams, deflated_continuation
+
+    gel = _gelfand()
+    values = np.round(np.arange(1.0, 5.01, 0.1), 10)
+    j = 30  # lambda = 4.0
+    every = deflated_continuation(gel.Gelfand(100, 0.2), values[:j + 1], [np.zeros(99)])
+    middle = [r["branch"] for r in every.rows if r["lambda"] == values[j] and r["n_unstable"] == 1]
+    changes = deflated_continuation(gel.Gelfand(100, 0.2), values, [np.zeros(99)], search="changes")
+    assert [changes.count(v) for v in values] == [1] * 37 + [0] * 4 and changes.seeded == {}
+    seeded = deflated_continuation(gel.Gelfand(100, 0.2), values, [np.zeros(99)], search="changes",
+                                   seeds={j: [every.final_states[middle[0]]]})
+    assert [seeded.count(v) for v in values] == [1] * 30 + [2] * 7 + [0] * 4 and seeded.seeded == {j: [1]}
+    assert [r["n_unstable"] for r in seeded.rows if r["branch"] == 1] == [1] * 7
+    teams = deflated_continuation(gel.Gelfand(100, 0.2), values, [np.zeros(99)], search="changes",
+                                  seeds={j: [every.final_states[middle[0]]]},
+                                  teams=Teams(lambda f, args: [f(*a) for a in args], lambda: gel.Gelfand(100, 0.2), "g"))
+    assert teams.rows == seeded.rows
+    with pytest.raises(ValueError, match="search must be one of every, changes"):
+        deflated_continuation(gel.Gelfand(100, 0.2), values, [np.zeros(99)], search="some")
+
+
 #: the energies (per radian, ascending) of the five states of the run below, uninterrupted (``axonbeading states ...``)
 UNINTERRUPTED_ENERGIES = (3651.970861856, 3651.973083809, 3653.995372203, 3654.015576141, 3655.125000015)
 
@@ -273,6 +300,9 @@ def test_the_states_of_a_damaged_axon_and_where_its_straight_state_turns_unstabl
     assert main([*args[:-2], "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--mu-healthy" in err
+    assert main([*args[:11], "--front", "9.5", "--out", str(tmp_path / "bad")]) == 2  # a profile's option, no --profile
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--front describe a damage profile: give --profile too" in err
 
 
 #: the five states of the axon above on h = 0.3, deflated continuation on that mesh (``axonbeading states ... --h 0.3
@@ -299,8 +329,8 @@ def test_states_searched_on_a_coarse_mesh_and_followed_on_the_fine_one_are_the_f
         assert (st["n_beads"], st["n_unstable"]) == (beads, unstable) and abs(st["energy"] / energy - 1) < 1e-9
     coarse = sorted(st["energy_search_mesh"] for st in followed["states"])
     assert [round(e / u - 1, 9) for e, u in zip(coarse, UNINTERRUPTED_ENERGIES)] == [0.0] * 5
-    assert followed["search_h"] == 0.4 and followed["dofs"] == 6690  # the fine mesh's
-    with pytest.raises(ParameterError, match="coarser than h = 0.3"):
+    assert followed["dofs"] == 6690  # the fine mesh's
+    with pytest.raises(ParameterError, match="coarser than --h = 0.3"):
         find_states(axon, 19.0, tmp_path / "bad", h=0.3, search_h=0.2)
 
 

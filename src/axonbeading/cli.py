@@ -627,6 +627,9 @@ def cmd_states(a):
 
     parameter = "gamma" if a.gamma else "mu"  # with a tension: continued in it at the fixed mu (the capillary regime)
     profile = None
+    stray = [f"--{n.replace('_', '-')}" for n in ("mu_healthy", "front", "centre", "end", "width") if getattr(a, n) is not None]
+    if a.profile is None and stray:
+        raise ParameterError(f"{', '.join(stray)} describe a damage profile: give --profile too")
     if a.profile is not None:
         from .damage import DamageProfile
 

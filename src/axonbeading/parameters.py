@@ -211,7 +211,8 @@ _SPECS = [
     Spec("search", "where deflated continuation seeks new states: from every state at every value (every), or only where a "
                    "state's number of unstable directions changes (changes: the branches bifurcating from known ones)",
          choices=("every", "changes"), default="every"),
-    Spec("search_h", "mesh size of the deflated searches (coarser than h; every branch found there is followed on h)", 0.0),
+    Spec("search_h", "mesh size of the deflated searches (coarser than h; every branch found there is followed on h)", 0.0,
+         H_MAX),
     Spec("band_at", "stiffness ratios of the band of stable spacings", 0.0),
     # sweeps and physical units
     Spec("delta_r_at", "values of mu at which Delta r is reported", 1.0),

@@ -3,10 +3,11 @@ included (Farrell, Beentjes and Birkisson, arXiv:1603.00809, 2016; the ``defcon`
 
 At each value ``v_j`` of the list:
 
-1. **continuation**: each branch alive at ``v_{j-1}`` is continued by Newton from its last state (a secant predictor
-   from its last two, then the last state itself); a result that another branch already holds at ``v_j`` is refused
-   and Newton is run again deflated against the solutions found there, so that two branches cannot merge; a branch
-   whose Newton fails ends there (typically at a fold);
+1. **continuation**: each branch alive at ``v_{j-1}`` is continued by Newton from its last state (the tangent
+   predictor on its last factorisation, the secant from its last two, then the last state itself, then the step in 2,
+   4, 8 substeps); a result that another branch already holds at ``v_j`` is refused and Newton is run again deflated
+   against the solutions found there, so that two branches cannot merge; a branch whose Newton fails ends there
+   (typically at a fold);
 2. **search**: from every solution at ``v_{j-1}``, deflated Newton (``deflation.deflated_newton``) again and again with
    every solution found at ``v_j`` deflated; each new solution starts a new branch at ``v_j``.  A solution with
    unstable directions is also a source displaced by ``+- seed`` along each of them (the problem's optional
@@ -62,6 +63,7 @@ class DeflatedBranches:
     final_states: dict = field(default_factory=dict)  # branch -> its state at the last value reached
     followed: list = field(default_factory=list)  # the follower's rows (``Follower``), as ``rows``
     followed_states: dict = field(default_factory=dict)  # branch -> its state on the follower at the last value
+    seeded: dict = field(default_factory=dict)  # j -> the branch each seed at values[j] is (None: its Newton failed)
 
     def count(self, value: float) -> int:
         return sum(1 for r in self.rows if r[self.parameter] == value)
@@ -102,9 +104,10 @@ class Follower:
     ``transfer(x)``: its state on the first problem carried over (a young branch is close to the state it leaves, so the
     transfer lands in Newton's basin).  Where plain Newton fails or lands on a solution another branch holds here,
     deflated Newton is run from the same guess (its line search on the deflated merit carries the young branches of the
-    test axon where plain Newton's does not); a branch that still finds none is not here at this value (two branches of the
-    first problem that are one here, or one that Newton does not carry over).  Rows (the observables; ``n_unstable``
-    at the last value only, from ``stability()``) go into ``DeflatedBranches.followed``."""
+    test axon where plain Newton's does not); a branch that still finds none is not here at this value (two branches
+    of the first problem that are one here, or one that Newton does not carry over).  (The deflation here has the default
+    power, shift and iterations of ``deflated_newton``.)  Rows (the observables; ``n_unstable`` at the last value only,
+    from ``stability()``) go into ``DeflatedBranches.followed``."""
 
     problem: object
     transfer: object  # transfer(x) -> a state of ``problem``, from ``x``, a state of the problem that is searched
@@ -125,10 +128,12 @@ class Follower:
                 if x_prev is not None:
                     tries.append(x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2])))
                 tries.append(x)
-            tries.append(None)  # the transfer, last (computed only if needed)
-            x_new = None
+            tries.append(None)  # the transfer, last (computed once, if needed)
+            x_new = carried = None
             for guess, deflated in ((g, d) for g in tries for d in (False, True)):
-                problem.set_state(self.transfer(x_first) if guess is None else guess)
+                if guess is None and carried is None:
+                    carried = self.transfer(x_first)
+                problem.set_state(carried if guess is None else guess)
                 try:  # plain Newton; where it fails or lands on another branch's solution, deflated from the same guess
                     if deflated:
                         deflated_newton(problem, v, deflation, self.settings)
@@ -254,7 +259,7 @@ def _merge(finds: list, deflation: Deflation, distinct: float) -> list:
     """The teams' ``finds`` (a list per source) in the sources' order, each appended to ``deflation.known`` unless an
     earlier one (or a known solution) holds it."""
     out = []
-    for x in (x for team in finds or [] for x in team):
+    for x in (x for team in finds for x in team):
         if deflation.distance(x) > distinct:
             out.append(x)
             deflation.known.append(x)
@@ -291,17 +296,21 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
     L = 19, h = 0.4 with the same 4 of 4 states, but at L = 30, h = 0.2 it finds 4 of the 6 (0 finds 5).
     ``out``: a folder for ``branches.csv`` and the checkpoint (None: in memory only); ``progress(value, rows_at_value)``
     after each value; ``teams``: run the continuations and the searches on workers (module docstring); ``substeps``: a
-    branch whose Newton fails from both guesses is tried again in 2, 4, ... ``2**substeps`` smaller steps before it
+    branch whose Newton fails from its predictors is tried again in 2, 4, ... ``2**substeps`` smaller steps before it
     ends (0: never); ``follower``: every branch also followed on a finer mesh (``Follower``; its rows and states in
     ``followed``, ``followed_states``, its state in the checkpoint); ``seeds``: ``{j: [states]}``, states from elsewhere
     (e.g. an arclength continuation that went round a fold) corrected by plain Newton at ``values[j]``, each a new
-    branch where it is not one already known there (and, with ``"changes"``, a source of searches).
+    branch where it is not one already known there (``DeflatedBranches.seeded``: the branch each seed is, or None
+    where its Newton failed; with ``"changes"`` a new seed with unstable directions is searched from, like any new
+    branch).
 
     ``search="changes"``: search only where a branch's number of unstable directions has changed, at the value where
-    the change is seen and at the next, from that branch's state displaced along its unstable modes (those of the value
-    before if it has none), from every new branch in turn, until no search finds more, and from the last state of
-    each branch that ends (``SEARCHES``).  A branch that bifurcates from a known one is met this way; a branch connected
-    to none (born at a fold away from every known state) is not: that needs the default, ``"every"``."""
+    the change is seen and at the next (at the first two values: every branch), from that branch's state displaced
+    along its unstable modes (its last ones if it has none now), from every new branch with unstable modes in turn,
+    until no search finds more, and from the last state of each branch that ends (``SEARCHES``).  A branch that
+    bifurcates from a known one is met this way; a branch connected to none (born at a fold away from every known
+    state) is not, and a run can be left with no solution past a fold (the Gelfand S-curve): that needs the default,
+    ``"every"``, or a seed."""
     if search not in SEARCHES:
         raise ValueError(f"search must be one of {', '.join(SEARCHES)}, got {search!r}")
     name = problem.parameter.name
@@ -310,6 +319,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
     alive = {}  # branch -> (state at the last value, state at the one before or None)
     modes = {}  # branch -> its unstable modes at the last value
     tangents = {}  # branch -> dx/dvalue at the last value
+    last_modes = {}  # branch -> its unstable modes at the last value that had some
     start = 0
     out = None if out is None else Path(out)
     if resume and out is not None and (out / CHECKPOINT).exists():
@@ -330,6 +340,8 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                                                     key=lambda k: int(k.split("_")[1]))]
             if f"t{b}" in data.files:
                 tangents[b] = data[f"t{b}"]
+        for key in sorted((k for k in data.files if k.startswith("l")), key=lambda k: tuple(map(int, k[1:].split("_")))):
+            last_modes.setdefault(int(key[1:].split("_")[0]), []).append(data[key])
     correct = Correctors(problem, problem.parameter, settings)
     for j in range(start, len(values)):
         v = values[j]
@@ -376,18 +388,22 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                 if found is not None:  # (else the branch ends: a fold, or it ran into another)
                     here.append((b, found))
                     deflation.known.append(found)
-            sources = [y for b, (x, _) in sorted(alive.items()) for y in _displaced(problem, x, modes.get(b, []), seed, True)]
+            sources = [] if search != "every" else [y for b, (x, _) in sorted(alive.items())
+                                                     for y in _displaced(problem, x, modes.get(b, []), seed, True)]
         next_branch = result.branches
         for x in (seeds or {}).get(j, []):  # states from elsewhere, before the searches
             problem.set_state(np.asarray(x, dtype=float))
             try:
                 correct.natural(v)
             except ConvergenceError:
+                result.seeded.setdefault(j, []).append(None)
                 continue
-            if deflation.distance(problem.get_state()) > distinct:
-                here.append((next_branch, problem.get_state()))
-                deflation.known.append(here[-1][1])
+            y = problem.get_state()
+            if deflation.distance(y) > distinct:
+                here.append((next_branch, y))
+                deflation.known.append(y)
                 next_branch += 1
+            result.seeded.setdefault(j, []).append(min(here, key=lambda bx: weighted_dot(problem, bx[1] - y, bx[1] - y))[0])
         continued = {b for b, _ in here if b in alive}
         if search == "changes":  # the first value: from the guesses; then from the branches lost here, and below
             sources = sources if j == 0 else [y for b, (x, _) in sorted(alive.items()) if b not in continued
@@ -404,7 +420,8 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             for x in _merge(finds, deflation, distinct):
                 here.append((next_branch, x))
                 next_branch += 1
-        previous_modes, rows, modes = modes, [], {}
+        last_modes.update({b: m for b, m in modes.items() if m})  # each branch's last unstable modes
+        rows, modes = [], {}
         for b, x in here:
             problem.set_state(x)
             row, modes[b] = _point(problem, v, b, name, tangents)
@@ -415,7 +432,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             queue = [b for b, _ in here if len(before) < 2 or any(count[b] != c.get(b, -1) for c in before)]
             state = dict(here)
             while queue:
-                sources = [y for b in queue for y in _displaced(problem, state[b], modes[b] or previous_modes.get(b, []), seed)]
+                sources = [y for b in queue for y in _displaced(problem, state[b], modes[b] or last_modes.get(b, []), seed)]
                 if teams is None:
                     new = [x for source in sources
                            for x in _search(problem, v, source, deflation, settings, max_iterations, stagnation)]
@@ -430,7 +447,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                     row, modes[next_branch] = _point(problem, v, next_branch, name, tangents)
                     rows.append(row)
                     here.append((next_branch, x))
-                    state[next_branch], count[next_branch] = x, row["n_unstable"]
+                    state[next_branch] = x
                     queue.append(next_branch)
                     next_branch += 1
         result.rows += rows
@@ -446,6 +463,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             arrays.update({f"p{b}": p for b, (_, p) in alive.items() if p is not None})
             arrays.update({f"m{b}_{i}": m for b, ms in modes.items() for i, m in enumerate(ms)})
             arrays.update({f"t{b}": tangents[b] for b in alive})
+            arrays.update({f"l{b}_{i}": m for b, ms in last_modes.items() if b in alive for i, m in enumerate(ms)})
             if follower is not None:
                 meta.update(followed=result.followed, followed_alive=sorted(follower.alive))
                 arrays.update(follower.arrays())

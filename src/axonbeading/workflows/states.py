@@ -64,7 +64,7 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
     ``parameter="gamma"``: the same in the surface tension ``Gamma`` at the axon's ``mu``, up to the axon's ``gamma``
     (the capillary regime: the localised bulge beside the periodic states); the thresholds are then in ``Gamma``.
 
-    ``profile`` (a ``damage.DamageProfile`` of this length, its ``mu_healthy`` below the first threshold): the states
+    ``profile`` (a ``damage.DamageProfile`` of this length, its ``mu_healthy`` below ``mu``): the states
     of the damaged axon at the axon's ``mu`` as its damaged ratio ``mu_d`` (continued in ``mu_damaged`` from 0.95 x the
     first threshold of the uniform axon, or from just above ``mu_healthy``).  The thresholds of the uniform axon at
     ``mu_d`` are then only bounds (a healthy stretch stabilises): the count to expect is two per unstable direction of
@@ -82,7 +82,8 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
     below their threshold and come back at large amplitude (the localised bulge), far from any state the searches start
     from.  An arclength continuation of the tethered axon in ``Gamma`` up to the target (``workflows.capillary``, in
     ``capillary/``; it goes round the fold) then gives its last state as a seed at the target value
-    (``deflated_continuation(seeds=...)``), from which the searches go on; ``seeded`` in the summary names its branch."""
+    (``deflated_continuation(seeds=...)``); ``seeded`` in the summary names its branch (None: the continuation did not
+    reach the target, or Newton failed from its state)."""
     from mpi4py import MPI
 
     from ..continuation import NewtonSettings
@@ -124,10 +125,15 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
     out, folder = Path(out), RunFolder(out, comm)
     if capillary and parameter != "gamma":
         raise ParameterError("capillary seeds the states in the tension: give the tension (--gamma)")
-    if search_h is not None and not search_h > h:
-        raise ParameterError(f"search_h (the search mesh) must be coarser than h = {h:g}, got {search_h:g}")
-    if search_h is not None and comm.size > 1:
-        raise ParameterError("states: --search-h runs on one process, not under mpirun")
+    from ..parameters import PARAMETERS
+
+    PARAMETERS["search"].check(search)
+    if search_h is not None:
+        PARAMETERS["search_h"].check(search_h)
+        if not search_h > h:
+            raise ParameterError(f"--search-h (the search mesh) must be coarser than --h = {h:g}, got {search_h:g}")
+        if comm.size > 1:
+            raise ParameterError("states: --search-h runs on one process, not under mpirun")
     params = {**axon.parameters(include_mu=True), "length": length, "h": h, "steps": steps, "teams": teams,
               "continue": parameter, "seed": seed, "search": search, "search_h": search_h, "capillary": capillary}
     if profile is not None:
@@ -194,6 +200,8 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
         searched_energy[r["branch"]] = problem.energy()
     final = res.final_states if fine is None else res.followed_states
     reported = at_mu if fine is None else [r for r in res.followed if r[continued] == values[-1]]
+    if not reported:
+        raise ParameterError(f"no state was carried to --h = {h:g} from the search mesh {search_h:g}: try a finer --search-h")
     state_problem = problem if fine is None else fine
     rows = []  # the states at mu: their beads
     for r in reported:
@@ -223,12 +231,8 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
                "beaded_found": sum(1 for s in rows if s["n_beads"] > 0),
                "states": [{k: v for k, v in s.items() if k != "curve"} for s in rows],
                "branches": res.branches, "ground_state": ground}
-    if capillary and seeds[steps - 1]:  # the branch the seed converged to (new, or one the searches had found)
-        from ..continuation.protocol import weighted_dot
-
-        x = seeds[steps - 1][0]
-        summary["seeded"] = min(res.final_states, key=lambda b: weighted_dot(problem, res.final_states[b] - x,
-                                                                             res.final_states[b] - x))
+    if capillary:  # the branch the seed is (new, or one the searches had found)
+        summary["seeded"] = (res.seeded.get(steps - 1) or [None])[0]
     if fine is not None:
         summary["not_followed"] = sorted(set(searched_energy) - {r["branch"] for r in reported})
     if folder.rank == 0:

@@ -9,7 +9,7 @@ The runs, side by side (``--runs``):
 * ``sequenced``: ``changes`` on the search mesh ``--search-h`` (default 0.2), every branch followed on h
   (``defcon.Follower``), with the largest relative difference of a state's energy between the two meshes;
 * ``teams``: ``changes`` on a local Dask cluster of ``--workers`` workers (its factorisations are those of the main
-  process only: the workers' are not counted).
+  process only: the workers' are not counted); ``sequenced-teams``: ``sequenced`` with its searches on the workers.
 
 "same states" compares each run with the first on the same mesh (bead counts, and energies to 1e-8).
 
@@ -29,7 +29,7 @@ from axonbeading import Axon
 from axonbeading.workflows.states import find_states
 
 RUNS = {"every": dict(search="every"), "changes": dict(search="changes"), "sequenced": dict(search="changes"),
-        "teams": dict(search="changes")}
+        "teams": dict(search="changes"), "sequenced-teams": dict(search="changes")}
 
 
 def main():
@@ -59,9 +59,9 @@ def main():
         for run in a.runs or (["every", "changes"] if h >= 0.2 else ["sequenced"]):
             count["n"] = 0
             kwargs = dict(RUNS[run])
-            if run == "sequenced":
+            if run.startswith("sequenced"):
                 kwargs["search_h"] = a.search_h
-            if run == "teams":
+            if run.endswith("teams"):
                 kwargs["workers"] = a.workers
             t = time.perf_counter()
             with tempfile.TemporaryDirectory() as d:
@@ -72,8 +72,8 @@ def main():
                 n == m and abs(e / f - 1) < 1e-8 for (n, e), (m, f) in zip(found, first)) else "no")
             first = found if first is None else first
             spread = (f"{max(abs(x['energy_search_mesh'] / x['energy'] - 1) for x in s['states']):.1e} "
-                      f"(h = {a.search_h:g}); not followed: {len(s['not_followed'])}") if run == "sequenced" else ""
-            name = run if run != "teams" else f"teams on {a.workers} workers"
+                      f"(h = {a.search_h:g}); not followed: {len(s['not_followed'])}") if run.startswith("sequenced") else ""
+            name = run if not run.endswith("teams") else f"{run} on {a.workers} workers"
             print(f"| {a.length:g} | {h:g} | {s['dofs']} | {a.steps} | {name} | {wall:.0f} | {count['n']} | {len(s['states'])} | "
                   f"{s['beaded_found']} / {s['expected_bifurcating']} | {same} | {spread} | {'10 min' if h == 0.1 else ''} |",
                   flush=True)

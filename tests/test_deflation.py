@@ -234,7 +234,8 @@ def test_every_state_of_a_short_tethered_axon_bifurcating_below_mu_is_found(tmp_
 def test_deflated_continuation_on_teams_does_not_depend_on_the_number_of_workers():
     """The Gelfand run of the test above with ``Teams``: on one worker (the builtin map, here) and on a Dask cluster of two
     workers the rows are the same, bit for bit, and they are the S-curve's (1, 3, 1 solutions, the middle one unstable);
-    on this problem they are also the rows of the run without teams."""
+    on this problem they are also the rows of the run without teams.  (On Dask the sources and the guesses are scattered,
+    ``Teams.scatter``, not put into the task graph.)"""
     distributed = pytest.importorskip("distributed")
     from functools import partial
 
@@ -249,7 +250,8 @@ def test_deflated_continuation_on_teams_does_not_depend_on_the_number_of_workers
     with distributed.Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=None) as client:
         two = deflated_continuation(factory(), values, [np.zeros(99)],
                                     teams=Teams(lambda f, args: client.gather(client.map(f, *map(list, zip(*args)), pure=False)),
-                                                factory, "gelfand", share=lambda v: client.scatter([v], broadcast=True)[0]))
+                                                factory, "gelfand", share=lambda v: client.scatter([v], broadcast=True)[0],
+                                                scatter=client.scatter))
     assert one.rows == two.rows
     for v in values:
         assert one.count(v) == (3 if lower_fold < v < upper_fold else 1), v

@@ -87,6 +87,11 @@ class Teams:
     factory: object
     key: str
     share: object = None  # share(value) -> what the tasks receive for a value common to many of them (Dask: scattered once)
+    scatter: object = None  # scatter(values) -> what the tasks receive for values one task each (Dask: out of the graph)
+
+    def place(self, values: list) -> list:
+        """``values`` as the tasks receive them, one each (``scatter``; none: as they are)."""
+        return values if self.scatter is None or not values else list(self.scatter(values))
 
     def run(self, function, arguments: list) -> list:
         """``function(key, factory, *a)`` for each tuple ``a`` of ``arguments``, on the workers (none: no call)."""
@@ -359,7 +364,8 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                 tries[b] = [y for y in (tangent, secant, x) if y is not None]
             plain = {}  # b -> (i, x): the first guess from which a worker's plain Newton converged, and its solution
             if teams is not None:  # every branch's plain Newton on the workers; a merge is then undone here, in order
-                plain = dict(zip(order, teams.run(_team_continue, [(v, tries[b], settings) for b in order])))
+                plain = dict(zip(order, teams.run(_team_continue, [(v, g, settings) for g in
+                                                                   teams.place([tries[b] for b in order])])))
             for b in order:
                 found = None
                 for i, guess in enumerate(tries[b]):  # plain Newton, then deflated: as without teams
@@ -416,7 +422,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
         else:  # one team per source, deflating what was known before the search; merged in the sources' order
             known = list(deflation.known) if teams.share is None else teams.share(list(deflation.known))
             finds = teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
-                                             for source in sources])
+                                             for source in teams.place(sources)])
             for x in _merge(finds, deflation, distinct):
                 here.append((next_branch, x))
                 next_branch += 1
@@ -439,7 +445,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
                 else:
                     known = list(deflation.known) if teams.share is None else teams.share(list(deflation.known))
                     finds = teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
-                                                     for source in sources])
+                                                     for source in teams.place(sources)])
                     new = _merge(finds, deflation, distinct)
                 queue = []
                 for x in new:

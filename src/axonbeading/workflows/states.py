@@ -185,7 +185,8 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
             client = _client(scheduler, workers or 2, 1, 10.0)
             factory = functools.partial(_tethered_problem, start_axon, length, searched, continued, None, start_profile)
             teams = Teams(lambda f, args: client.gather(client.map(f, *map(list, zip(*args)), pure=False)), factory,
-                          json.dumps(params, sort_keys=True), share=lambda value: client.scatter([value], broadcast=True)[0])
+                          json.dumps(params, sort_keys=True), share=lambda value: client.scatter([value], broadcast=True)[0],
+                          scatter=client.scatter)
         res = deflated_continuation(problem, values, [problem.get_state()], out=out, resume=resume, progress=progress,
                                     teams=teams or None, seed=seed, search=search, follower=follower, seeds=seeds)
     finally:

@@ -131,7 +131,7 @@ class Follower:
                 x, x_prev, tangent = self.alive[b]
                 tries.append(x + tangent * (v - values[j - 1]))
                 if x_prev is not None:
-                    tries.append(x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2])))
+                    tries.append(_secant(x, x_prev, values, j))
                 tries.append(x)
             tries.append(None)  # the transfer, last (computed once, if needed)
             x_new = carried = None
@@ -155,12 +155,8 @@ class Follower:
             problem.set_state(x_new)
             problem.factorize(v)
             tangent = -problem.solve(problem.parameter_derivative(v))
-            obs = {k: float(o) for k, o in problem.observables().items() if isinstance(o, (int, float, np.integer, np.floating))}
-            n = None
-            if j == len(values) - 1:
-                stab = problem.stability()
-                n = int(stab.n_unstable if stab.n_unstable is not None else np.sum(np.asarray(stab.eigenvalues) < 0))
-            rows.append({"branch": b, name: float(v), **obs, "n_unstable": n})
+            n = _unstable_count(problem.stability()) if j == len(values) - 1 else None
+            rows.append({"branch": b, name: float(v), **_scalars(problem), "n_unstable": n})
             alive[b] = (x_new, self.alive[b][0] if b in self.alive else None, tangent)
         self.alive = alive
         return rows
@@ -251,6 +247,21 @@ def _substeps(problem, correct, x, v0: float, v1: float, halvings: int):
     return None
 
 
+def _secant(x, x_prev, values: list, j: int):
+    """The secant predictor at ``values[j]`` from the states at the two values before."""
+    return x + (x - x_prev) * ((values[j] - values[j - 1]) / (values[j - 1] - values[j - 2]))
+
+
+def _unstable_count(stab) -> int:
+    """The number of unstable directions of a ``Stability`` (its inertia, else its negative eigenvalues)."""
+    return int(stab.n_unstable if stab.n_unstable is not None else np.sum(np.asarray(stab.eigenvalues) < 0))
+
+
+def _scalars(problem) -> dict:
+    """The problem's scalar observables, as floats (a row's columns)."""
+    return {k: float(v) for k, v in problem.observables().items() if isinstance(v, (int, float, np.integer, np.floating))}
+
+
 def _displaced(problem, x, modes, seed: float, itself: bool = False) -> list:
     """``x +- seed m`` for each of ``modes`` (scaled to unit norm), after ``x`` itself if ``itself``: a search's sources."""
     out = [x] if itself else []
@@ -278,9 +289,8 @@ def _point(problem, value: float, branch: int, name: str, tangents: dict) -> tup
     problem.factorize(value)
     tangents[branch] = -problem.solve(problem.parameter_derivative(value))
     stab = problem.stability()
-    n = stab.n_unstable if stab.n_unstable is not None else int(np.sum(np.asarray(stab.eigenvalues) < 0))
-    obs = {k: v for k, v in problem.observables().items() if isinstance(v, (int, float, np.integer, np.floating))}
-    row = {"branch": branch, name: float(value), **{k: float(v) for k, v in obs.items()}, "n_unstable": int(n)}
+    n = _unstable_count(stab)
+    row = {"branch": branch, name: float(value), **_scalars(problem), "n_unstable": n}
     if n == 0:
         return row, []
     if hasattr(problem, "unstable_modes"):  # optional: every unstable direction
@@ -359,7 +369,7 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             tries = {}  # the tangent predictor, the secant, then the last state
             for b in order:
                 x, x_prev = alive[b]
-                secant = None if x_prev is None else x + (x - x_prev) * ((v - values[j - 1]) / (values[j - 1] - values[j - 2]))
+                secant = None if x_prev is None else _secant(x, x_prev, values, j)
                 tangent = None if b not in tangents else x + tangents[b] * (v - values[j - 1])
                 tries[b] = [y for y in (tangent, secant, x) if y is not None]
             plain = {}  # b -> (i, x): the first guess from which a worker's plain Newton converged, and its solution
@@ -414,18 +424,20 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
         if search == "changes":  # the first value: from the guesses; then from the branches lost here, and below
             sources = sources if j == 0 else [y for b, (x, _) in sorted(alive.items()) if b not in continued
                                               for y in _displaced(problem, x, modes.get(b, []), seed, True)]
-        if teams is None:  # the search for new branches, each deflating every earlier find
-            for source in sources:
-                for x in _search(problem, v, source, deflation, settings, max_iterations, stagnation):
-                    here.append((next_branch, x))
-                    next_branch += 1
-        else:  # one team per source, deflating what was known before the search; merged in the sources' order
+        def searched(sources: list) -> list:
+            """The new solutions the searches from ``sources`` find at ``v`` (each deflated from then on): in order,
+            each search deflating every earlier find, or one team per source, deflating what was known before the
+            search, merged in the sources' order."""
+            if teams is None:
+                return [x for source in sources for x in _search(problem, v, source, deflation, settings, max_iterations,
+                                                                 stagnation)]
             known = list(deflation.known) if teams.share is None else teams.share(list(deflation.known))
-            finds = teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
-                                             for source in teams.place(sources)])
-            for x in _merge(finds, deflation, distinct):
-                here.append((next_branch, x))
-                next_branch += 1
+            return _merge(teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
+                                                   for source in teams.place(sources)]), deflation, distinct)
+
+        for x in searched(sources):
+            here.append((next_branch, x))
+            next_branch += 1
         last_modes.update({b: m for b, m in modes.items() if m})  # each branch's last unstable modes
         rows, modes = [], {}
         for b, x in here:
@@ -438,15 +450,8 @@ def deflated_continuation(problem, values, guesses, out=None, power: float = 2.0
             queue = [b for b, _ in here if len(before) < 2 or any(count[b] != c.get(b, -1) for c in before)]
             state = dict(here)
             while queue:
-                sources = [y for b in queue for y in _displaced(problem, state[b], modes[b] or last_modes.get(b, []), seed)]
-                if teams is None:
-                    new = [x for source in sources
-                           for x in _search(problem, v, source, deflation, settings, max_iterations, stagnation)]
-                else:
-                    known = list(deflation.known) if teams.share is None else teams.share(list(deflation.known))
-                    finds = teams.run(_team_search, [(v, source, known, power, shift, settings, max_iterations, stagnation)
-                                                     for source in teams.place(sources)])
-                    new = _merge(finds, deflation, distinct)
+                new = searched([y for b in queue for y in _displaced(problem, state[b], modes[b] or last_modes.get(b, []),
+                                                                    seed)])
                 queue = []
                 for x in new:
                     problem.set_state(x)

@@ -226,8 +226,8 @@ def find_states(axon: Axon, length: float, out, h: float = 0.2, steps: int = 12,
         at = [r for r in res.rows if r[continued] == v]
         best = min(at, key=lambda r: r["energy_ratio"])
         ground.append([float(v), best["branch"], best["delta_r"], best["n_unstable"]])
-    straight = [r["n_unstable"] for r in rows if r["n_beads"] == 0 and r["delta_r"] < 1e-6]
-    expected = 2 * len(below) if profile is None else 2 * (straight[0] if straight else 0)
+    straight_unstable = [r["n_unstable"] for r in rows if r["n_beads"] == 0 and r["delta_r"] < 1e-6]
+    expected = 2 * len(below) if profile is None else 2 * (straight_unstable[0] if straight_unstable else 0)
     summary = {**params, "dofs": state_problem.dofs, "thresholds": below, "expected_bifurcating": expected,
                "beaded_found": sum(1 for s in rows if s["n_beads"] > 0),
                "states": [{k: v for k, v in s.items() if k != "curve"} for s in rows],

@@ -475,3 +475,34 @@ def test_a_localised_depolymerisation_beads_the_damaged_end_only(tmp_path, capsy
     assert damaged > 0.1 and healthy < 0.1 * damaged, (healthy, damaged)
     assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--profile", "front", "--out", str(tmp_path / "never")]) == 2
     assert "give --length and --rate" in capsys.readouterr().err
+
+
+def test_poro_under_mpi_and_its_resume(tmp_path):
+    """``mpirun -n 2 poro`` (with an osmotic bath: the interface's facets across the partition; the growth rates by
+    SLEPc) gives the one-process trajectory, and a resume on two processes from its per-process checkpoints the same."""
+    import csv
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = str(Path(sys.executable).with_name("axonbeading"))
+    args = ["poro", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "20", "--k", "0.6915", "--osmotic", "0.5", "--h", "0.4",
+            "--t-end", "2", "--frames", "0", "--json"]
+    mpirun = [str(Path(sys.executable).with_name("mpirun")), "-n", "2"]
+    runs = {}
+    for name, cmd in (("one", [exe]), ("two", mpirun + [exe]), ("resumed", mpirun + [exe])):
+        extra = ["--resume"] if name == "resumed" else []
+        folder = tmp_path / ("two" if name == "resumed" else name)
+        p = subprocess.run(cmd + args + ["--out", str(folder)] + extra, capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0, p.stderr
+        assert len(p.stdout.strip().splitlines()) == 1  # rank 0 prints
+        with open(folder / "trajectory.csv") as f:
+            runs[name] = (json.loads(p.stdout), list(csv.DictReader(f)))
+    assert (tmp_path / "two" / "checkpoint_rank1.npz").exists()
+    (one, rows1) = runs["one"]
+    for name in ("two", "resumed"):
+        summary, rows = runs[name]
+        assert len(rows) == len(rows1) and summary["swollen_growth_rate"] == pytest.approx(one["swollen_growth_rate"], rel=1e-10)
+        assert max(abs(float(a["delta_r"]) - float(b["delta_r"])) for a, b in zip(rows, rows1)) < 1e-12
+        assert summary["onset_time"] == pytest.approx(one["onset_time"], rel=1e-10)

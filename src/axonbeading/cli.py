@@ -372,7 +372,21 @@ def _poro_options(p):
     option(p, "profile", default=None, help="with --length and --rate: where the network depolymerises (default: everywhere)")
     for name in ("front", "centre", "end", "width"):
         option(p, name)
+    option(p, "osmotic", help="osmotic step of a bath at t = 0+ in units of mu_i (> 0 hypo-osmotic: swelling; default: no "
+                              "bath, no water crosses the axon's surface)")
+    option(p, "membrane", default=None, help="with --osmotic: the membrane's hydraulic conductance in k_perm/(eta Ro) "
+                                             "(default 1)")
     _out(p)
+
+
+def _osmotic_options(p):
+    _axon_options(p)
+    option(p, "poisson", default=PORO_DEFAULTS["poisson"], help="drained Poisson ratio nu of the axoplasm's network")
+    option(p, "mu", required=True)
+    option(p, "osmotic", help="the swollen straight axon at this step (units of mu_i)")
+    option(p, "k", help="the neutral steps of this wave number (default: the osmotic critical point over k)")
+    option(p, "m")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
 
 def _postbuckle_figures_options(p):
@@ -711,7 +725,7 @@ def cmd_poro(a):
     from .workflows.poro import run_poro
 
     def progress(t, obs):
-        if not a.json:
+        if not a.json and _rank0():
             print(f"t = {t:.6g}  delta_r = {obs['delta_r']:.4g}  m = {obs['modulus']:.4g}  J in [{obs['J_min']:.3f}, "
                   f"{obs['J_max']:.3f}]", flush=True)
 
@@ -723,11 +737,30 @@ def cmd_poro(a):
             raise ParameterError("profile localises the depolymerisation along a tethered axon: give --length and --rate")
         where = DamageProfile.from_parameters({**vars(a), "mu_healthy": 1.0, "mu_damaged": 1.0}, a.length)  # its shape H(Z)
     summary = run_poro(_axon(a, a.mu), a.out, a.k, a.t_end, a.kappa, a.h, a.imperfection, onset_delta_r=a.onset_delta_r,
-                       depolymerisation=law, resume=a.resume, frames=a.frames, length=a.length, where=where, progress=progress)
+                       depolymerisation=law, resume=a.resume, frames=a.frames, length=a.length, where=where,
+                       osmotic=a.osmotic, membrane=a.membrane, progress=progress)
     rated = ("mu_onset", "drained_time", "undrained_time", "mu_final") if law.rate > 0 else ()
-    _print_summary(a, summary, ("k", "mu", "undrained_threshold", "drained_threshold", "growth_rate", "delta_r_undrained",
-                                "delta_r_final", "onset_time", *rated, "water_moved_final", "J_min", "J_max", "steps",
-                                "trajectory_csv"))
+    bathed = ("osmotic", "swelling_time", "swelling_equilibrium", "swelling_final", "osmotic_maximum", "swollen_growth_rate",
+              "osmotic_neutral", "water_final") if a.osmotic is not None else ()
+    if _rank0():
+        _print_summary(a, summary, ("k", "mu", "undrained_threshold", "drained_threshold", "growth_rate", "delta_r_undrained",
+                                    "delta_r_final", "onset_time", *rated, *bathed, "water_moved_final", "J_min", "J_max", "steps",
+                                    "trajectory_csv"))
+
+
+def cmd_osmotic(a):
+    from .linear.swollen import osmotic_stability
+
+    out = osmotic_stability(_axon(a, a.mu), a.osmotic, a.k, a.m)
+    if a.json:
+        print(json.dumps(out))
+        return
+    for key, value in out.items():
+        if isinstance(value, dict):
+            for sub, v in value.items():
+                print(f"{key}.{sub} = {v}")
+        else:
+            print(f"{key} = {value}")
 
 
 def cmd_postbuckle_figures(a):
@@ -945,6 +978,8 @@ COMMANDS = {
     "units": ("bead spacing, critical moduli and stability of an axon in physical units", _units_options, cmd_units),
     "poro": ("the poroelastic axoplasm in time: one cell from its undrained to its drained response (FEM, backward Euler)",
              _poro_options, cmd_poro),
+    "osmotic": ("the straight axon in an osmotic bath: its swelling, the largest step it holds and the step that beads it "
+                "(drained, collocation)", _osmotic_options, cmd_osmotic),
 }
 
 

@@ -167,6 +167,11 @@ _SPECS = [
     Spec("kappa", "permeability of the axoplasm, in units of k_perm (time in tau = eta Ro^2/(k_perm mu_i))", 0.0, default=1.0,
          label=r"$\kappa$", scale="log"),
     Spec("t_end", "end of the march in time, in units of tau = eta Ro^2/(k_perm mu_i)", 0.0, default=10.0, label=r"$t/\tau$"),
+    Spec("osmotic", "osmotic step dpi of the bath at t = 0: its water potential less the axon's initial one, in units of "
+         "mu_i (> 0: a hypo-osmotic bath, water flows in and the axoplasm swells; < 0: it shrinks)", -1000.0, 1000.0,
+         low_open=False, label=r"$\Delta\pi/\mu_i$"),
+    Spec("membrane", "hydraulic conductance ell of the membrane (and the cortex) to the bath's water, per unit reference "
+         "area of R = rho, in units of k_perm/(eta Ro)", 0.0, default=1.0, label=r"$\ell$", scale="log"),
     Spec("depolymerisation_rate", "rate r of the network's depolymerisation, in 1/tau: mu_i(t)/mu_i(0) = f + (1 - f) "
          "exp(-r t) (exponential) or max(f, 1 - r t) (ramp); 0: none", 0.0, low_open=False, default=0.0, label=r"$r \tau$",
          scale="log", option="--rate"),

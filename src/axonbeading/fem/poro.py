@@ -11,11 +11,15 @@ docs/derivations.md, "The poroelastic axoplasm in time".  In the reference confi
   in units of its initial value, evaluated at the end of each step (backward Euler), or where a damage shape ``H(Z)``
   localises it, ``1 - H(Z) (1 - m(t))``; the base state is unchanged (docs/derivations.md, "A network depolymerising
   in time");
+* an osmotic bath (``bath = dpi``, docs/derivations.md, "An osmotic bath"): from ``t = 0+`` the axoplasm's water
+  crosses the interface ``R = rho`` (the cortex, which holds none, and the membrane) at the rate
+  ``Q . N = ell (p - p_b)`` per unit reference area, ``p_b = p_w + dpi`` the bath's potential, ``ell`` the membrane's
+  conductance (``membrane``); without a bath no water crosses it;
 
 Backward Euler from the last state ``w_n``: with the tests ``(v, q)`` of ``(u, p)`` the residual is
 
     d/dw [ int (W(F) - p (J - 1)) R dx + Gamma area + P0 int_{R=1} u_R R dS ] . (v, q)
-      + int_axoplasm [ (J_n - 1) q - dt kappa J C^-1 Grad p . Grad q ] R dx,
+      + int_axoplasm [ (J_n - 1) q - dt kappa J C^-1 Grad p . Grad q ] R dx - dt ell int_{R=rho} (p - p_b) q R dS,
 
 i.e. the Lagrangian of ``forms`` (without its augmentation) plus, in the pressure rows of the axoplasm, the old
 volume and the Darcy flux: ``-(J - J_n) - dt Div-weak(Q)``, the balance times ``-dt``.  ``dt -> 0`` is the undrained
@@ -74,7 +78,8 @@ class PoroProblem:
     def __init__(self, msh, rho: float, metric, mu: float, gamma: float, poisson: float, *, kappa: float = 1.0,
                  period: float | None = None, drained: bool = False, axial_fixed: bool = False, traction: float = 0.0,
                  pressure: str = "jump", quadrature_degree: int = 4, imperfection: Imperfection | None = None,
-                 depolymerisation=None, sliding_ends: float | None = None, where=None, prefix: str = "poro_"):
+                 depolymerisation=None, sliding_ends: float | None = None, where=None, bath: float | None = None,
+                 membrane: float = 1.0, prefix: str = "poro_"):
         """On the mesh ``msh`` of ``(Z, R)`` in ``[0, L] x [0, 1]`` (the cortex ``R > rho``; ``rho = 1``: none), with
         the cortex metric ``metric``, ``mu``, ``gamma`` and the network's ``poisson``.  ``period``: ``Z = L`` tied to
         ``Z = 0`` (every field) and ``u_Z = 0`` on ``Z = 0``; ``axial_fixed``: ``u_Z = 0`` everywhere instead;
@@ -82,12 +87,18 @@ class PoroProblem:
         radial pressure on ``R = 1``; ``imperfection``: applied to the mesh after everything located on it;
         ``depolymerisation``: the network's modulus in time (``damage.Depolymerisation``; None: constant); ``where``: the
         damage shape ``H(Z)`` that localises it (a ``damage.DamageProfile``, its ``damage``; None: everywhere);
-        ``sliding_ends``: the length ``L`` of a tethered axon, ``u_Z = 0`` on ``Z = 0`` and ``Z = L``."""
+        ``sliding_ends``: the length ``L`` of a tethered axon, ``u_Z = 0`` on ``Z = 0`` and ``Z = L``; ``bath``: the
+        osmotic step ``dpi`` of a bath the axoplasm exchanges water with through ``R = rho`` (None: no exchange),
+        ``membrane`` the conductance ``ell`` of that exchange."""
         if pressure not in PRESSURES:
             raise ValueError(f"pressure must be one of {', '.join(PRESSURES)}, got {pressure!r}")
         from ..parameters import PARAMETERS
 
         kappa, poisson = PARAMETERS["kappa"].check(kappa), PARAMETERS["poisson"].check(poisson)
+        if bath is not None:
+            bath, membrane = PARAMETERS["osmotic"].check(bath), PARAMETERS["membrane"].check(membrane)
+            if rho >= 1.0:
+                raise ValueError("an osmotic bath needs a cortex (rho < 1): the water crosses R = rho")
         self.mesh, self.comm, self.rho = msh, msh.comm, float(rho)
         self.pressure_kind, self.time = pressure, 0.0
         self.depolymerisation = depolymerisation
@@ -102,12 +113,15 @@ class PoroProblem:
         self.red = self._reduction(period, drained, axial_fixed, sliding_ends)
         self.curves = SurfaceCurves(self.disp, {"outer": 1.0, "interface": min(rho, 1.0)}, self.comm)
         self._axis_pressure = self._locate_pressure(lambda x: np.isclose(x[1], 0.0) & np.isclose(x[0], 0.0))
+        # the interface's facets (the bath's exchange), on the unperturbed mesh
+        interface = dolfinx.mesh.locate_entities(msh, msh.topology.dim - 1, lambda x: np.isclose(x[1], rho))
         if imperfection is not None:
             imperfection.apply(msh)
             self.curves.record()
         outer = dolfinx.mesh.locate_entities_boundary(msh, msh.topology.dim - 1, lambda x: np.isclose(x[1], 1.0, atol=1e-6)
                                                       if imperfection is None else np.isclose(x[1], imperfection.factor(x[0])))
-        self._forms(metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer, where)
+        self.bath, self.membrane = bath, membrane
+        self._forms(metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer, where, interface)
         self.solver = LDLSolver(self.comm, prefix, LU_OPTIONS)
         self.J = dolfinx.fem.petsc.create_matrix(self.J_form)
         self._F = dolfinx.fem.petsc.create_vector(W)
@@ -118,9 +132,11 @@ class PoroProblem:
     # -- construction ---------------------------------------------------------------------------
     @classmethod
     def cell(cls, axon: Axon, domain: Domain, disc: Discretisation | None = None, kappa: float = 1.0,
-             pressure: str = "jump", comm=None, prefix: str = "poro_", depolymerisation=None) -> PoroProblem:
+             pressure: str = "jump", comm=None, prefix: str = "poro_", depolymerisation=None, bath: float | None = None,
+             membrane: float = 1.0) -> PoroProblem:
         """The periodic cell ``domain`` of ``axon`` (``axon.poisson`` the network's, ``axon.mu`` set: the initial
-        stiffness ratio) with the cosine imperfection of ``disc``; no water crosses ``R = 1`` (the cortex holds none)."""
+        stiffness ratio) with the cosine imperfection of ``disc``; no water crosses ``R = 1`` (the cortex holds none)
+        unless a ``bath`` (the osmotic step) exchanges it through the membrane (conductance ``membrane``)."""
         disc = Discretisation() if disc is None else disc
         if axon.poisson is None or axon.mu is None:
             raise ValueError("the poroelastic axon needs the network's Poisson ratio (poisson) and mu")
@@ -130,17 +146,19 @@ class PoroProblem:
         self = cls(msh, axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), axon.mu, axon.gamma, axon.poisson,
                    kappa=kappa, period=domain.length, pressure=pressure, quadrature_degree=disc.quadrature_degree,
                    imperfection=Imperfection(disc.imperfection, domain.k) if disc.imperfection else None,
-                   depolymerisation=depolymerisation, prefix=prefix)
+                   depolymerisation=depolymerisation, bath=bath, membrane=membrane, prefix=prefix)
         self.axon, self.domain = axon, domain
         return self
 
     @classmethod
     def tethered(cls, axon: Axon, length: float, disc: Discretisation | None = None, k: float | None = None,
-                 kappa: float = 1.0, depolymerisation=None, where=None, comm=None, prefix: str = "poro_") -> PoroProblem:
+                 kappa: float = 1.0, depolymerisation=None, where=None, comm=None, prefix: str = "poro_",
+                 bath: float | None = None, membrane: float = 1.0) -> PoroProblem:
         """A tethered axon of ``length`` (sliding ends, ``Domain.tethered``) with the imperfection of ``disc`` along
         ``cos(k Z)`` (default: every wave ``cos(n pi Z/L)`` the ends allow up to ``n pi/L = 3``, each of that
         amplitude, so that no wave starts from round-off), its network depolymerising (``depolymerisation``) where
-        ``where`` (a ``damage.DamageProfile``) says; no water crosses its surface or its ends."""
+        ``where`` (a ``damage.DamageProfile``) says; no water crosses its surface or its ends (unless a ``bath``:
+        ``cell``)."""
         disc = Discretisation() if disc is None else disc
         if axon.poisson is None or axon.mu is None:
             raise ValueError("the poroelastic axon needs the network's Poisson ratio (poisson) and mu")
@@ -151,7 +169,7 @@ class PoroProblem:
         self = cls(msh, axon.rho, active_metric(axon.lambda_theta, axon.lambda_z), axon.mu, axon.gamma, axon.poisson,
                    kappa=kappa, sliding_ends=length, pressure="jump", quadrature_degree=disc.quadrature_degree,
                    imperfection=Imperfection(disc.imperfection, k) if disc.imperfection else None,
-                   depolymerisation=depolymerisation, where=where, prefix=prefix)
+                   depolymerisation=depolymerisation, where=where, bath=bath, membrane=membrane, prefix=prefix)
         self.axon, self.domain = axon, domain
         return self
 
@@ -203,11 +221,12 @@ class PoroProblem:
         self.period = period
         return constraints.Reduction(self.W, components, np.concatenate(fixed), 1.0 if period is None else period)
 
-    def _forms(self, metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer, where=None):
+    def _forms(self, metric, mu, gamma, poisson, kappa, traction, quadrature_degree, outer, where=None, interface=()):
         msh, W, chi = self.mesh, self.W, self.chi
         const = lambda value: fem.Constant(msh, PETSc.ScalarType(value))
         self.constants = {"mu": const(mu), "gamma": const(gamma), "dt": const(1.0), "kappa": const(kappa),
-                          "traction": const(traction), "modulus": const(self.modulus(0.0))}
+                          "traction": const(traction), "modulus": const(self.modulus(0.0)),
+                          "bath": const(self.bath or 0.0), "membrane": const(self.membrane)}
         mu_c, gamma_c, dt, kappa_c, traction_c = (self.constants[n] for n in ("mu", "gamma", "dt", "kappa", "traction"))
         self.Lambda = lame_lambda(poisson)
         self.w, self.w_n = fem.Function(W), fem.Function(W)
@@ -242,6 +261,12 @@ class PoroProblem:
             g = ufl.grad(f)
             return ufl.as_vector([g[1], 0, g[0]])
         flow = (1 - chi) * ((J_n - 1) * q - dt * ufl.inner(mobility * grad3(p_a), grad3(q))) * R * dx
+        if self.bath is not None:  # the membrane's flux ell (p - p_b), p - p_b = p_a - dpi (p_base is p_w there)
+            facets = np.unique(np.asarray(interface, dtype=np.int32))
+            itags = dolfinx.mesh.meshtags(msh, msh.topology.dim - 1, facets, np.full(facets.size, 2, dtype=np.int32))
+            dS = ufl.Measure("dS", domain=msh, subdomain_data=itags, metadata=meta)(2)
+            ell, dpi = self.constants["membrane"], self.constants["bath"]
+            flow -= dt * ell * (p_a("+") - dpi) * q("+") * R("+") * dS
         residual = ufl.derivative(Pi, self.w, v) + flow
         self.F_form = fem.form(residual)
         self.J_form = fem.form(ufl.derivative(residual, self.w, dw))
@@ -328,10 +353,17 @@ class PoroProblem:
     def set_load(self, traction: float) -> None:
         self.constants["traction"].value = traction
 
+    def set_bath(self, dpi: float) -> None:
+        """The bath's osmotic step (the problem must have been built with a ``bath``)."""
+        if self.bath is None:
+            raise ValueError("this problem has no bath: build it with bath=dpi")
+        self.bath = float(dpi)
+        self.constants["bath"].value = self.bath
+
     # -- the linearised growth -------------------------------------------------------------------------
     def growth_rates(self, n: int = 6, sigma=1.0) -> np.ndarray:
         """The ``n`` growth rates ``s`` nearest ``sigma`` of perturbations ``exp(s t) phi`` of the current state, taken as
-        an equilibrium of the time-continuous problem (one process; SciPy).  ``sigma`` may be a sequence: the union of
+        an equilibrium of the time-continuous problem (SciPy on one process, SLEPc on several).  ``sigma`` may be a sequence: the union of
         the rates nearest each (``leading_growth_rate`` probes a ladder of them).
 
         Backward Euler is ``R(w; w_n, dt) = C(w) - (H(w) - H(w_n)) - dt D(w)``: ``C`` the mechanics and the cortex's
@@ -344,10 +376,10 @@ class PoroProblem:
         import scipy.sparse as sp
         import scipy.sparse.linalg as spla
 
-        if self.comm.size > 1:
-            raise NotImplementedError("growth_rates runs on one process")
         if isinstance(self._history, ufl.Form):
             self._history = fem.form(self._history)
+        if self.comm.size > 1:
+            return self._sorted_rates(self._growth_rates_slepc(n, np.atleast_1d(sigma)))
 
         def scipy_matrix(A):
             indptr, indices, values = A.getValuesCSR()
@@ -364,13 +396,51 @@ class PoroProblem:
             op = spla.LinearOperator(A.shape, matvec=lambda x, lu=lu: lu.solve(Hr @ x), dtype=float)
             nu = spla.eigs(op, k=n + 1, which="LM", return_eigenvectors=False, ncv=max(2 * n + 1, 20), v0=start)
             found.extend(shift + 1.0 / nu)
+        return self._sorted_rates(found)
+
+    @staticmethod
+    def _sorted_rates(found) -> np.ndarray:
+        """By decreasing real part, without the water content's neutral mode (``|s| < 1e-9``), one copy of a rate found
+        from several shifts."""
         s = np.array(found)
         s = s[np.abs(s) > 1e-9]
         s = s[np.argsort(-s.real)]
-        keep = np.ones(s.size, dtype=bool)  # one copy of a rate found from several shifts
+        keep = np.ones(s.size, dtype=bool)
         for i in range(1, s.size):
             keep[i] = np.min(np.abs(s[i] - s[:i][keep[:i]])) > 1e-8 * max(1.0, abs(s[i]))
         return s[keep]
+
+    def _growth_rates_slepc(self, n: int, shifts) -> list:
+        """``growth_rates`` on several processes: SLEPc's shift-and-invert on ``(A - sigma H')^-1 H'`` (a non-Hermitian
+        generalized problem, MUMPS LU), the same pencil as the SciPy route of one process."""
+        from slepc4py import SLEPc
+
+        H = dolfinx.fem.petsc.assemble_matrix(self._history)
+        H.assemble()
+        Hr = self.red.reduce_matrix(H, "H").copy()
+        A = self.jacobian(1.0, self.time).copy()
+        A.axpy(1.0, Hr, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+        found = []
+        for shift in shifts:
+            eps = SLEPc.EPS().create(self.comm)
+            eps.setOperators(A, Hr)
+            eps.setProblemType(SLEPc.EPS.ProblemType.GNHEP)
+            eps.setDimensions(n + 1, max(2 * n + 1, 20))
+            eps.setTarget(float(shift))
+            eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+            eps.setTolerances(1e-12, 500)
+            st = eps.getST()
+            st.setType(SLEPc.ST.Type.SINVERT)
+            st.setShift(float(shift))
+            ksp = st.getKSP()
+            ksp.setType("preonly")
+            pc = ksp.getPC()
+            pc.setType("lu")
+            pc.setFactorSolverType("mumps")
+            eps.solve()
+            found.extend(complex(eps.getEigenvalue(i)) for i in range(eps.getConverged()))
+            eps.destroy()
+        return found
 
     #: the shifts ``leading_growth_rate`` probes: the rates span the diffusive -1/(drainage time) to the undrained
     #: threshold's infinity

@@ -145,20 +145,18 @@ def _equilibrium(Dfun, invR, m, k, S_RR, S_RT, S_RZ, P_TR, P_TT, P_ZT, P_RZ, P_T
     return E_R, E_T, E_Z
 
 
-def _drained_core_equations(R, Dfun, m, k, lame, pore, with_v):
-    """Stress and equilibrium operators of the drained axoplasm on ``[U, (V,) W]`` (no pressure unknown).
-
-    ``lame = Lambda`` (the shear modulus is ``mu_i = 1``), ``pore`` the base pore pressure ``p'``; the stress is
-    assembled as the tensor ``Gamma + Gamma^T + Lambda tr(Gamma) I - p' (tr(Gamma) I - Gamma^T)`` from the
-    components of ``Gamma`` (module docstring), not written out per component.
-    """
+def _tensor_layer(R, Dfun, m, k, dP_of, with_v, multiplier=False):
+    """Stress and equilibrium operators of a layer whose incremental stress is a tensor function of ``Gamma``:
+    ``dP_of(G, tr, P)`` returns ``dP(i, a)`` (``G`` the 3 x 3 operators of ``Gamma``, ``tr`` the nodal operator
+    ``tr(F0^-1 Gamma)`` is built from by the caller, ``P`` the multiplier's operator or None).  ``multiplier``: the layer
+    has a pressure unknown ``P`` and the incompressibility rows ``inc`` (``dP_of`` returns them as ``dP("inc")``)."""
     n = len(R)
     Id = np.eye(n, dtype=FLOAT)
     Z = np.zeros((n, n), dtype=FLOAT)
     sm = (-1) ** m
     su = -sm
     invR = np.diag(1.0 / R)
-    fields = ["U", "V", "W"] if with_v else ["U", "W"]
+    fields = (["U", "V", "W"] if with_v else ["U", "W"]) + (["P"] if multiplier else [])
 
     def op(**blocks):
         return np.hstack([blocks.get(f, Z) for f in fields])
@@ -170,20 +168,33 @@ def _drained_core_equations(R, Dfun, m, k, lame, pore, with_v):
     G = [[dU, -invR @ (m * U + V), -k * U],
          [dV, invR @ (U + m * V), -k * V],
          [dW, -m * invR @ W, k * W]]
-    tr = G[0][0] + G[1][1] + G[2][2]
-    lam, p = FLOAT(lame), FLOAT(pore)
-
-    def dP(i, a):
-        return G[i][a] + G[a][i] + p * G[a][i] + ((lam - p) * tr if i == a else 0)
-
+    dP = dP_of(G, op(P=Id) if multiplier else None)
     # (i, a): current component i, reference direction a (the traction on R = const is a = R)
     S_RR, S_RT, S_RZ = dP(0, 0), dP(1, 0), dP(2, 0)
     P_TR, P_TT, P_ZT, P_RZ, P_TZ, P_ZZ = dP(0, 1), dP(1, 1), dP(2, 1), dP(0, 2), dP(1, 2), dP(2, 2)
     E_R, E_T, E_Z = _equilibrium(Dfun, invR, m, k, S_RR, S_RT, S_RZ, P_TR, P_TT, P_ZT, P_RZ, P_TZ, P_ZZ)
     out = {"U": U, "W": W, "S_RR": S_RR, "S_RZ": S_RZ, "E_R": E_R, "E_Z": E_Z}
+    if multiplier:
+        out["inc"] = dP("inc")
     if with_v:
         out.update(V=V, S_RT=S_RT, E_T=E_T)
     return out
+
+
+def _drained_core_equations(R, Dfun, m, k, lame, pore, with_v):
+    """Stress and equilibrium operators of the drained axoplasm on ``[U, (V,) W]`` (no pressure unknown).
+
+    ``lame = Lambda`` (the shear modulus is ``mu_i = 1``), ``pore`` the base pore pressure ``p'``; the stress is
+    assembled as the tensor ``Gamma + Gamma^T + Lambda tr(Gamma) I - p' (tr(Gamma) I - Gamma^T)`` from the
+    components of ``Gamma`` (module docstring), not written out per component.
+    """
+    lam, p = FLOAT(lame), FLOAT(pore)
+
+    def dP_of(G, _):
+        tr = G[0][0] + G[1][1] + G[2][2]
+        return lambda i, a: G[i][a] + G[a][i] + p * G[a][i] + ((lam - p) * tr if i == a else 0)
+
+    return _tensor_layer(R, Dfun, m, k, dP_of, with_v)
 
 
 def _surface_rows(cortex, k, m, gamma, with_v):

@@ -54,6 +54,10 @@ def plot_kymograph_in_time(times, outer, delta_r, summary: dict):
     rate = summary.get("depolymerisation_rate") or 0.0
     law = (f"\nthe network's modulus falling at the rate {rate:g}/tau ({summary.get('law')}, floor "
            f"{summary.get('modulus_floor', 0.0):g})" if rate > 0 else "")
+    if summary.get("osmotic") is not None:
+        neutral = summary.get("osmotic_neutral")
+        law += (f"\nan osmotic step {summary['osmotic']:g} mu_i at t = 0 (membrane {summary.get('membrane'):g}; the cell's "
+                f"neutral step {'none' if neutral is None else f'{neutral:.4g}'})")
     fig.suptitle(f"poroelastic axoplasm, rho = {summary.get('rho', float('nan')):g}, nu = {summary['poisson']:g}, "
                  f"mu = {summary['mu']:.4g}{' at t = 0' if rate > 0 else ''} (drained threshold "
                  f"{summary['drained_threshold']:.4g}, undrained {summary['undrained_threshold']:.4g}){law}", fontsize=9)

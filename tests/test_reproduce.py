@@ -44,11 +44,15 @@ def test_every_step_and_the_report(tiny):
     assert 0.45 < res["postbuckle_rho0.9"]["final"]["delta_r"] < 0.55
     assert 0.45 < res["pitchfork"]["beta"] < 0.55
     verdicts = {c.statement: c.holds for c in checks(res)}
-    assert len(verdicts) == 21 and all(v is True for v in verdicts.values()), verdicts
+    assert len(verdicts) == 22 and all(v is True for v in verdicts.values()), verdicts
     poro = res["poro"]  # issue 23: the FEM growth rate's zero against the drained linear threshold; beads in time
     assert poro["rates"][0] < 0 < poro["rates"][1]
     assert poro["fem_threshold"] == pytest.approx(poro["summary"]["drained_threshold"], rel=1e-4)
     assert 1.0 < poro["summary"]["onset_time"] < 1.2 and poro["summary"]["delta_r_final"] > 0.1
+    bath = poro["osmotic"]  # issue 23: the osmotic step that beads the cell at 0.8 mu_d, by collocation and by the FEM (h = 0.4)
+    assert bath["collocation"] == pytest.approx(0.15987587, rel=1e-7) and bath["fem"] == pytest.approx(bath["collocation"], rel=2e-3)
+    assert bath["march"]["onset_time"] is not None and bath["march"]["swollen_growth_rate"] > 0
+    assert "### An osmotic bath" in (out / "report.md").read_text()
     drained = {r["poisson"]: r for r in res["drained"]["rows"]}  # issue 23: the long-wave and the finite-wavelength regimes
     assert drained[0.3]["regime"] == "long-wave" and drained[0.3]["mu_cr"] == pytest.approx(27.84751879, rel=1e-8)
     assert drained[0.49]["k_cr"] == pytest.approx(0.57525614, rel=1e-7) and res["drained"]["routes_worst"] < 1e-8
@@ -146,12 +150,14 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     bad["bending"]["rows"][0]["negative_1"] = 3  # a bending instability on the finest mesh
     bad["drained"]["routes_worst"] = 1e-3  # the two routes of the drained thresholds apart
     bad["poro"]["depolymerised"] = _depolymerised(fast_onset=300.0)  # the fast one beading half way to the undrained threshold
+    bad["poro"]["osmotic"]["fem"] *= 1.01  # the FEM's beading step 1 % from the collocation's
     cs = checks(bad)
 
     def find(prefix):
         return next(c for c in cs if c.statement.startswith(prefix))
 
-    assert len(cs) == 21
+    assert len(cs) == 22
+    assert find("a hypo-osmotic step beads").holds is False and "(+1.0e-02, h = 0.4)" in find("a hypo-osmotic step").computed
     fast = find("a network that softens slower")
     assert fast.holds is False and "r tau = 100: Delta r = 0.01 at t = " in fast.computed and "mu/m = 300" in fast.computed
     drained = find("a drained axoplasm")
@@ -164,5 +170,5 @@ def test_statements_that_fail_or_are_not_checked_are_reported(tiny, tmp_path):
     assert sum(c.holds is True for c in cs) == 16
     write_report(tmp_path, TINY, bad, {name: 60.0 for name in bad}, {"axonbeading": "test"})
     md = (tmp_path / "report.md").read_text()
-    assert "16 of 21 statements hold, the others are discussed below." in md
+    assert "16 of 22 statements hold, the others are discussed below." in md
     assert "| **does not hold** |" in md and "| **not checked** |" in md

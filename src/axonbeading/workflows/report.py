@@ -144,6 +144,8 @@ def checks(results: dict) -> list[Check]:
         out.append(_poro_check(results["poro"]))
         if results["poro"].get("depolymerised"):
             out.append(_depolymerisation_check(results["poro"]))
+        if results["poro"].get("osmotic"):
+            out.append(_osmotic_check(results["poro"]))
     return out
 
 
@@ -162,6 +164,22 @@ def _poro_check(po: dict) -> Check:
                  f"t = {s['t_final']:g}, the water conserved to {abs(s['water_final']):.1e} (the section on the poroelastic axoplasm)",
                  po["rates"][0] < 0 < po["rates"][1] and abs(err) < 1e-3 and s["onset_time"] is not None
                  and abs(s["water_final"]) < 1e-8 and s["error"] is None)
+
+
+def _osmotic_check(po: dict) -> Check:
+    """The statement of the osmotic bath: the cell at 0.8 times its drained threshold has a beading step, the FEM's
+    growth rate changes sign there (2e-3), and a march after twice that step beads."""
+    o = po["osmotic"]
+    march = o.get("march") or {}
+    err = None if o.get("fem") is None else o["fem"] / o["collocation"] - 1
+    holds = (err is not None and o["fem_rates"][0] < 0 < o["fem_rates"][1] and abs(err) < 2e-3
+             and march.get("onset_time") is not None and march.get("error") is None)
+    return Check("a hypo-osmotic step beads an axon that is stable without it (beyond the paper)", "(beyond the paper)",
+                 f"rho = {po['rho']:g}, lambda_a = {po['lambda_a']:g}, nu = {po['summary']['poisson']:g}, k = {o['k']:.4g}, "
+                 f"mu = {o['mu']:.5g} (0.8 times the drained threshold): the step that beads it {_f(o['collocation'], '.7g')} "
+                 f"mu_i (collocation about the swollen axon); the FEM's growth rate changes sign at {_f(o.get('fem'), '.7g')} "
+                 f"({_f(err, '+.1e')}, h = {o['h']:g}); after a step of {_f(march.get('osmotic'), '.4g')} Delta r reaches 0.01 at "
+                 f"t = {_f(march.get('onset_time'), '.4g')} tau (the section on the poroelastic axoplasm)", holds)
 
 
 def _depolymerisation_check(po: dict) -> Check:
@@ -198,7 +216,24 @@ def _poro_section(po: dict) -> list:
             f"![kymograph in time]({po['run_dir']}/kymograph.png)", "",
             *([f"![the cell in time]({po['run_dir']}/animation.gif)", ""]
               if any(str(f).endswith("animation.gif") for f in s.get("figures", [])) else []),
-            f"Run folder: `{po['run_dir']}` (`trajectory.csv`, `profiles.npz`).", ""] + _depolymerisation_lines(po)
+            f"Run folder: `{po['run_dir']}` (`trajectory.csv`, `profiles.npz`).", ""] + _depolymerisation_lines(po) + _osmotic_lines(po)
+
+
+def _osmotic_lines(po: dict) -> list:
+    """The osmotic bath of the poro step: the beading step by two routes and the march after twice it."""
+    o = po.get("osmotic")
+    if not o or not o.get("march"):
+        return []
+    m = o["march"]
+    return ["### An osmotic bath", "",
+            f"The cell at mu = {o['mu']:.5g} (0.8 times its drained threshold) exchanges water with a bath through its membrane "
+            "(`docs/derivations.md`, \"An osmotic bath\"). A hypo-osmotic step swells it. Its straight state turns unstable at "
+            f"the step {o['collocation']:.7g} mu_i (collocation about the swollen axon; the FEM's growth rate changes sign at "
+            f"{o['fem']:.7g}). After a step of {m['osmotic']:.4g} mu_i the straight axon swells by a = "
+            f"{m['swelling_equilibrium']:.5f} (swelling time {m['swelling_time']:.3g} tau), the swollen cell grows at "
+            f"{m['swollen_growth_rate']:.4g}/tau, Delta r reaches 0.01 at t = {_f(m['onset_time'], '.4g')} tau and "
+            f"{m['delta_r_final']:.3g} at t = {m['t_final']:.4g} tau; water taken up {m['water_final']:.4g} (per radian).", "",
+            f"![kymograph after an osmotic step]({o['run_dir']}/kymograph.png)", ""]
 
 
 def _depolymerisation_lines(po: dict) -> list:

@@ -69,6 +69,7 @@ class Plan:
     poro_poisson: float = PORO_DEFAULTS["poisson"]
     poro_t_end: float = 10.0  # ... and the end of its march (tau)
     poro_rates: tuple = (0.01, 100.0)  # ... and a slow and a fast depolymerisation of its network, from 0.8 mu_d (1/tau; (): none)
+    poro_osmotic: float = 2.0  # ... and at 0.8 mu_d an osmotic bath: its beading step, and a march after this many times it (0: none)
     plain_ds: float = 0.02  # the largest step of the plain P2/P0 runs (with 0.2 they leave the beaded branch past the onset)
     frames: int = 60  # frames of each animation
     expected_minutes: float = 0.0
@@ -447,9 +448,14 @@ def step_poro(plan: Plan, out: Path, progress) -> dict:
     response at the geometric mean of its two thresholds (``workflows.poro.run_poro``), and the sign of its FEM growth rate
     at 0.99 and 1.01 times the drained linear threshold (the zero between them against the linear value); then the
     same cell from 0.8 times its drained threshold with its network depolymerising (exponentially) at each rate of
-    ``poro_rates``: when it beads (the march ends at Delta r = 0.1), against the times its two thresholds are crossed."""
+    ``poro_rates``: when it beads (the march ends at Delta r = 0.1), against the times its two thresholds are crossed;
+    with ``poro_osmotic`` the cell at 0.8 times its drained threshold in an osmotic bath: the step that beads it by
+    collocation (``linear.swollen``) against the zero of the FEM's growth rate at ``(1 -+ 0.002)`` times it, and a march
+    after ``poro_osmotic`` times that step."""
     from ..damage import Depolymerisation
-    from .poro import fem_threshold, run_poro
+    from ..linear.swollen import swollen_neutral_values
+    from ..swelling import osmotic_maximum
+    from .poro import fem_threshold, run_poro, swollen_growth_rate
 
     axon = Axon(0.9, paper.LAMBDA_FEM, poisson=plan.poro_poisson)
     run_dir = out / "runs" / "poro"
@@ -466,14 +472,31 @@ def step_poro(plan: Plan, out: Path, progress) -> dict:
                               "mu_onset": s["mu_onset"],
                               "run_dir": str((out / "runs" / f"poro_rate{r:g}").relative_to(out))})
         progress()
+    osmotic = None
+    if plan.poro_osmotic:
+        k = summary["k"]
+        bathed = axon.replace(mu=0.8 * marginal_mu(axon, Mode(k)))
+        roots = swollen_neutral_values(bathed, Mode(k), "dpi", (0.0, 0.999 * osmotic_maximum(bathed)[1]), 21)
+        dpi_c = float(roots[0]) if roots.size else None
+        osmotic = {"mu": bathed.mu, "k": k, "h": plan.poro_h, "collocation": dpi_c}
+        if dpi_c is not None:
+            fem = [swollen_growth_rate(bathed, k, f * dpi_c, plan.poro_h)[0] for f in (0.998, 1.002)]
+            osmotic.update(fem_rates=fem, fem=dpi_c * (0.998 + 0.004 * fem[0] / (fem[0] - fem[1])))
+            progress()
+            bath_dir = out / "runs" / "poro_osmotic"
+            s = run_poro(bathed, bath_dir, k=k, h=plan.poro_h, osmotic=plan.poro_osmotic * dpi_c, frames=0)
+            osmotic["march"] = {key: s[key] for key in ("osmotic", "swollen_growth_rate", "onset_time", "delta_r_final", "t_final",
+                                                        "water_final", "swelling_equilibrium", "swelling_time", "steps", "error")}
+            osmotic["run_dir"] = str(bath_dir.relative_to(out))
+        progress()
     return {"rho": axon.rho, "lambda_a": axon.lambda_a, "summary": summary, "rates": list(rates), "fem_threshold": zero,
-            "run_dir": str(run_dir.relative_to(out)), "depolymerised": depolymerised}
+            "run_dir": str(run_dir.relative_to(out)), "depolymerised": depolymerised, "osmotic": osmotic}
 
 
 def _steps(plan):
     steps = [("linear", step_linear, 3), ("map", step_map, 1), ("azimuthal", step_azimuthal, 2), ("tension", step_tension, 5),
              ("drained", step_drained, 1)]
-    steps += [("poro", step_poro, 2 + len(plan.poro_rates))] if plan.poro_h else []
+    steps += [("poro", step_poro, 2 + len(plan.poro_rates) + (2 if plan.poro_osmotic else 0))] if plan.poro_h else []
     steps += [(f"postbuckle_rho{rho:g}", lambda p, o, g, rho=rho: step_postbuckle(p, o, g, rho), None) for rho in paper.FIGURE_RHOS]
     steps += [("discretisation", step_discretisation, len(plan.error_hs) * len(plan.error_augmentations)),
               ("pitchfork", step_pitchfork, 1), ("criticality", step_criticality, 3)]

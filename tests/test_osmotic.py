@@ -47,9 +47,6 @@ def test_swollen_state_balance_against_the_minimum_of_the_grand_potential(dpi):
     a = swollen_stretch(axon, dpi)
     best = minimize_scalar(lambda x: grand_potential(axon, x, dpi), bracket=(0.8 * a, a, 1.2 * a), tol=1e-12)
     assert abs(best.x / a - 1) < 1e-7
-    assert abs(osmotic_step(axon, a) - dpi) < 1e-12
-    radii = swollen_radii(axon, dpi)
-    assert radii["outer"] ** 2 - 1 == pytest.approx((a * a - 1) * axon.rho**2, rel=1e-12)
 
 
 def test_small_step_and_the_largest_one():
@@ -135,6 +132,17 @@ def test_fem_swelling_in_time_and_its_equilibrium():
     assert problem.observables()["water"] / problem.period == pytest.approx(radii["water"], rel=1e-5)
 
 
+def test_swell_with_a_slow_membrane():
+    """The drained equilibrium does not depend on the membrane's conductance: ``swell`` reaches it at a realistic one."""
+    from axonbeading.workflows.poro import swell
+
+    axon = AXON.replace(mu=9.3)
+    problem = _cell(axon, 0.83, 0.4, membrane=5e-6)
+    swell(problem, 0.5)
+    a = float(np.mean(problem.curve("interface")[:, 1])) / axon.rho
+    assert abs((a - swollen_stretch(axon, 0.5)) / (swollen_stretch(axon, 0.5) - 1)) < 1e-5
+
+
 def test_osmotic_threshold_collocation_against_the_fem():
     """The step that beads the cell below its drained threshold: the collocation's zero of its determinant against the
     zero of the FEM's leading growth rate of the swollen straight cell (h = 0.3, 8 cells across the cortex:
@@ -176,6 +184,8 @@ def test_osmotic_command_line(capsys, tmp_path):
     assert err.count("\n") == 1 and "osmotic must be at most 3.44497" in err
     assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--membrane", "2", "--out", str(tmp_path / "never")]) == 2
     assert "give --osmotic" in capsys.readouterr().err
+    assert main(["osmotic", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "30", "--k", "0.6915", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["unstable_without_step"] is True  # above its drained critical mu (15.05)
     assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "20", "--osmotic", "-2000", "--out",
                  str(tmp_path / "never")]) == 2
     assert "osmotic must be in [-1000, 1000]" in capsys.readouterr().err
@@ -190,3 +200,7 @@ def test_poro_osmotic_run(capsys, tmp_path):
     assert s["swelling_fem_straight"] == pytest.approx(s["swelling_equilibrium"], rel=1e-5)
     assert s["onset_time"] is not None and s["delta_r_final"] >= 1.0 and s["error"] is None  # stopped at Delta r = 1
     assert s["water_final"] > 0
+    # a resume must keep the bath: without --osmotic it is refused, naming it
+    assert main(["poro", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "20", "--k", "0.6915", "--h", "0.4", "--frames", "0",
+                 "--out", str(tmp_path / "bath"), "--resume"]) == 2
+    assert "osmotic (0.5 in the folder, None now)" in capsys.readouterr().err

@@ -486,6 +486,8 @@ def test_poro_under_mpi_and_its_resume(tmp_path):
     import sys
     from pathlib import Path
 
+    if not Path(sys.executable).with_name("mpirun").exists():
+        pytest.skip("no mpirun beside the interpreter")
     exe = str(Path(sys.executable).with_name("axonbeading"))
     args = ["poro", "--rho", "0.8", "--lambda-a", "0.5", "--mu", "20", "--k", "0.6915", "--osmotic", "0.5", "--h", "0.4",
             "--t-end", "2", "--frames", "0", "--json"]
@@ -500,6 +502,9 @@ def test_poro_under_mpi_and_its_resume(tmp_path):
         with open(folder / "trajectory.csv") as f:
             runs[name] = (json.loads(p.stdout), list(csv.DictReader(f)))
     assert (tmp_path / "two" / "checkpoint_rank1.npz").exists()
+    other = subprocess.run(mpirun + [exe] + args + ["--out", str(tmp_path / "one"), "--resume"], capture_output=True, text=True,
+                           timeout=300)  # a one-process run resumed on two: refused, naming the processes
+    assert other.returncode == 2 and "processes (1 in the folder, 2 now)" in other.stderr
     (one, rows1) = runs["one"]
     for name in ("two", "resumed"):
         summary, rows = runs[name]

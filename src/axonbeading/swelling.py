@@ -71,7 +71,7 @@ def osmotic_step(axon: Axon, a: float, mu=None) -> float:
 def osmotic_maximum(axon: Axon, mu=None) -> tuple:
     """``(a_max, dpi_max)``: the largest osmotic step a straight axon holds, and its swelling there (the maximum of
     ``osmotic_step`` over ``a > 1``; the cortex's and the network's stresses saturate as ``a`` grows, so
-    ``dpi(a)`` falls back towards ``1 + mu B_RR log(1/rho)`` as ``a -> infinity``).  Past it no swollen straight state exists:
+    ``dpi(a)`` falls back towards ``1 + mu B_RR log(1/rho) - Gamma`` as ``a -> infinity``).  Past it no swollen straight state exists:
     it is the fold at which the homogeneous swelling runs away (the ``k -> 0`` limit of the beading modes)."""
     res = minimize_scalar(lambda x: -osmotic_step(axon, math.exp(x), mu), bounds=(0.0, math.log(50.0)), method="bounded",
                           options={"xatol": 1e-12})
@@ -157,12 +157,12 @@ def long_wave_step(axon: Axon, mu=None) -> float | None:
     average: the ``k -> 0`` limit of the beading modes, localised bulging).  None if it stays positive up to the fold
     (where ``H_aa = 0`` and ``det H`` is ``-H_al^2 <= 0``)."""
     a_max, dpi_max = osmotic_maximum(axon, mu)
-    det = lambda d: float(np.linalg.det(slice_hessian(axon, d, mu)))
-    grid = np.linspace(0.0, dpi_max, 41)[:-1]
+    det = lambda d: float(np.linalg.det(slice_hessian(axon, d, mu, a=a_max if d == dpi_max else None)))
+    grid = np.linspace(0.0, dpi_max, 41)  # the last point is the fold itself (a = a_max)
     values = [det(d) for d in grid]
     if values[0] <= 0:
         return 0.0
     for d0, d1, v0, v1 in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
         if v0 * v1 < 0:
-            return brentq(det, d0, d1, xtol=1e-12)
+            return brentq(det, d0, d1 * (1 - 1e-12) if d1 == dpi_max else d1, xtol=1e-12)
     return None

@@ -370,7 +370,7 @@ class PoroProblem:
         constraint, ``H`` the axoplasm's volume ``int (J - 1) q``, ``D`` its Darcy flux (the last two in the
         axoplasm's pressure rows only, which may be divided by ``dt``).  Linearised, ``(C' - D') phi = s H' phi`` with
         ``H' = dR/dw_n`` and ``C' - D' = dR/dw`` at ``dt = 1`` plus ``H'``.  Sorted by decreasing real part, without the
-        neutral mode of the water content (``s = 0`` exactly: the constant pressure test makes ``int (J - 1)`` a
+        neutral mode of the water content (closed axons; a bath lets the content relax, and that mode is not neutral) (``s = 0`` exactly: the constant pressure test makes ``int (J - 1)`` a
         conserved quantity, a uniform swelling at another water content is a drained equilibrium too): its
         ``|s| < 1e-9``."""
         import scipy.sparse as sp

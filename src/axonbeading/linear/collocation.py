@@ -147,8 +147,8 @@ def _equilibrium(Dfun, invR, m, k, S_RR, S_RT, S_RZ, P_TR, P_TT, P_ZT, P_RZ, P_T
 
 def _tensor_layer(R, Dfun, m, k, dP_of, with_v, multiplier=False):
     """Stress and equilibrium operators of a layer whose incremental stress is a tensor function of ``Gamma``:
-    ``dP_of(G, tr, P)`` returns ``dP(i, a)`` (``G`` the 3 x 3 operators of ``Gamma``, ``tr`` the nodal operator
-    ``tr(F0^-1 Gamma)`` is built from by the caller, ``P`` the multiplier's operator or None).  ``multiplier``: the layer
+    ``dP_of(G, P)`` returns ``dP(i, a)`` (``G`` the 3 x 3 operators of ``Gamma``, ``P`` the multiplier's operator or
+    None).  ``multiplier``: the layer
     has a pressure unknown ``P`` and the incompressibility rows ``inc`` (``dP_of`` returns them as ``dP("inc")``)."""
     n = len(R)
     Id = np.eye(n, dtype=FLOAT)

@@ -17,7 +17,7 @@ collocation (``collocation._tensor_layer``, the same rows: equilibrium, the inte
 surface) is no longer affine in ``mu`` or ``dpi`` (``a`` depends on both): the neutral values are the zeros of its
 determinant, bracketed on a grid and refined by Brent, kept where two resolutions agree (spurious roots of the
 discretisation do not converge).  The FEM's route is the zero of the swollen cell's leading growth rate
-(``workflows.poro.osmotic_threshold``).
+(``workflows.poro.swollen_growth_rate``).
 """
 
 from __future__ import annotations
@@ -208,7 +208,7 @@ def swollen_critical_point(axon: Axon, mu: float | None = None, k_range: tuple =
         return OsmoticCriticalPoint(regime="long-wave", k_cr=0.0, dpi_cr=long_wave, a_cr=swollen_stretch(axon, long_wave, mu),
                                     long_wave=long_wave, **common)
     i = int(np.argmin(values))
-    if i == 0 and long_wave is not None:  # decreasing towards the long waves
+    if i == 0 and long_wave is not None and long_wave <= values[0]:  # decreasing towards the long waves
         return OsmoticCriticalPoint(regime="long-wave", k_cr=0.0, dpi_cr=long_wave, a_cr=swollen_stretch(axon, long_wave, mu),
                                     long_wave=long_wave, **common)
     lo, hi = ks[max(i - 1, 0)], ks[min(i + 1, n_k - 1)]
@@ -230,8 +230,12 @@ def osmotic_stability(axon: Axon, dpi: float | None = None, k: float | None = No
         raise ValueError("mu is required")
     swollen = None if dpi is None else {"osmotic": dpi, **swollen_radii(axon, dpi)}  # first: a step it cannot hold fails at once
     a_max, dpi_max = osmotic_maximum(axon)
-    out = {"mu": axon.mu, "poisson": axon.poisson, "swelling_stiffness": swelling_stiffness(axon), "osmotic_maximum": dpi_max,
-           "swelling_maximum": a_max, "long_wave_step": long_wave_step(axon)}
+    from .critical import critical_point
+
+    drained = critical_point(axon.replace(mu=None))
+    out = {"mu": axon.mu, "poisson": axon.poisson, "unstable_without_step": drained.mu_cr is not None and axon.mu >= drained.mu_cr,
+           "swelling_stiffness": swelling_stiffness(axon), "osmotic_maximum": dpi_max, "swelling_maximum": a_max,
+           "long_wave_step": long_wave_step(axon)}
     if k is not None:
         roots = swollen_neutral_values(axon, Mode(k, m), "dpi", (0.0, dpi_max * (1 - 1e-9)), 41)
         out.update(k=k, m=m, neutral_steps=[float(v) for v in roots if v > 0])

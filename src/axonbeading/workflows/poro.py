@@ -100,9 +100,13 @@ def swell(problem: PoroProblem, dpi: float, increment: float = 0.25) -> int:
     """Bring the straight cell ``problem`` (built with a bath) to its drained equilibrium with the bath ``dpi``: drained
     solves (one step of ``dt = 1e6``, Newton to the round-off of the residual) at steps of the bath of at most
     ``increment``; the clock is left where it was.  Returns the number of solves."""
+    if problem.bath is None:
+        raise ValueError("swell needs a problem with a bath (PoroProblem(..., bath=0.0))")
     n = max(1, math.ceil(abs(dpi - problem.bath) / increment))
     start, clock = problem.bath, problem.time
-    settings = TimeSettings(t_end=1e6, dt=1e6, dt_min=1e-4, rtol=1e-15, atol=1e-11 * problem.scale, max_iterations=30)
+    # a step long against the membrane's time too: the equilibrium does not depend on ell, its residual's weight does
+    dt = 1e6 / min(1.0, problem.membrane)
+    settings = TimeSettings(t_end=dt, dt=dt, dt_min=1e-4, rtol=1e-15, atol=1e-11 * problem.scale, max_iterations=30)
     for j in range(1, n + 1):
         problem.set_bath(start + (dpi - start) * j / n)
         march(problem, settings)
@@ -242,24 +246,27 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     params = {**axon.parameters(include_mu=True), "k": k, "kappa": kappa, "h": h, "imperfection": imperfection, "t_end": t_end,
               "onset_delta_r": onset_delta_r, **(law or Depolymerisation()).parameters(), "dt_max": dt_max, "length": length,
               **({"where": where.kind, "front": where.position, "width": where.width, "end": where.end} if where else {}),
-              "watch_change": watch_change, "stop_delta_r": stop_delta_r,
-              **({"osmotic": osmotic, "membrane": membrane} if osmotic is not None else {})}
-    if resume:
-        folder.check_resume(params)
+              "watch_change": watch_change, "stop_delta_r": stop_delta_r, "osmotic": osmotic, "membrane": membrane,
+              "processes": comm.size}
+    if resume:  # older folders: no bath, one process
+        folder.check_resume(params, {"osmotic": None, "membrane": None, "processes": 1})
     problem = build(disc, law, osmotic)
     folder.write_parameters(params, problem.W.dofmap.index_map.size_global)
     if dt_max is None:
         dt_max = 0.1 / rate if rate > 0 else np.inf
         if law is not None:
             dt_max = min(dt_max, 0.05 / law.rate)
-        if swelling_time is not None:
-            dt_max = min(dt_max, 0.1 * swelling_time)
+        if swelling_time is not None:  # the swelling resolved, but not at the cost of 10^6 steps near a threshold
+            dt_max = min(dt_max, max(0.1 * swelling_time, t_end / 200.0))
     outer, restart, checkpoint = [problem.curve("outer")], None, checkpoint_path(folder.path, comm.rank)
-    if resume and checkpoint.exists():
+    if resume and comm.allreduce(int(checkpoint.exists()), op=MPI.MIN):  # every process has its own
         with np.load(checkpoint) as saved:
             problem.restore(saved["state"], float(saved["time"]))
             outer = list(saved["outer"])
             restart = Trajectory.from_arrays({name[3:]: saved[name] for name in saved.files if name.startswith("tr_")})
+        if len(set(comm.allgather(problem.time))) > 1:
+            raise ValueError(f"--resume: the processes' checkpoints in {folder.path} are at different times (an interrupted "
+                             "write): run again without --resume")
     last = {"steps": len(restart.times) if restart else 1, "time": time.time()}
 
     def record(t, prob, trajectory):

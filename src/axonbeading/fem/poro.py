@@ -363,16 +363,16 @@ class PoroProblem:
     # -- the linearised growth -------------------------------------------------------------------------
     def growth_rates(self, n: int = 6, sigma=1.0) -> np.ndarray:
         """The ``n`` growth rates ``s`` nearest ``sigma`` of perturbations ``exp(s t) phi`` of the current state, taken as
-        an equilibrium of the time-continuous problem (SciPy on one process, SLEPc on several).  ``sigma`` may be a sequence: the union of
-        the rates nearest each (``leading_growth_rate`` probes a ladder of them).
+        an equilibrium of the time-continuous problem (SciPy on one process, SLEPc on several).  ``sigma`` may be a
+        sequence: the union of the rates nearest each (``leading_growth_rate`` probes a ladder of them).
 
         Backward Euler is ``R(w; w_n, dt) = C(w) - (H(w) - H(w_n)) - dt D(w)``: ``C`` the mechanics and the cortex's
-        constraint, ``H`` the axoplasm's volume ``int (J - 1) q``, ``D`` its Darcy flux (the last two in the
-        axoplasm's pressure rows only, which may be divided by ``dt``).  Linearised, ``(C' - D') phi = s H' phi`` with
-        ``H' = dR/dw_n`` and ``C' - D' = dR/dw`` at ``dt = 1`` plus ``H'``.  Sorted by decreasing real part, without the
-        neutral mode of the water content (closed axons; a bath lets the content relax, and that mode is not neutral) (``s = 0`` exactly: the constant pressure test makes ``int (J - 1)`` a
-        conserved quantity, a uniform swelling at another water content is a drained equilibrium too): its
-        ``|s| < 1e-9``."""
+        constraint, ``H`` the axoplasm's volume ``int (J - 1) q``, ``D`` its Darcy flux and the membrane's (the last two
+        in the axoplasm's pressure rows only, which may be divided by ``dt``).  Linearised, ``(C' - D') phi = s H' phi``
+        with ``H' = dR/dw_n`` and ``C' - D' = dR/dw`` at ``dt = 1`` plus ``H'``.  Sorted by decreasing real part, without
+        the neutral mode of the water content, ``|s| < 1e-9`` (closed axons: ``s = 0`` exactly, the constant pressure
+        test makes ``int (J - 1)`` a conserved quantity and a uniform swelling at another water content is a drained
+        equilibrium too; with a bath that mode relaxes and is not neutral)."""
         import scipy.sparse as sp
         import scipy.sparse.linalg as spla
 

@@ -98,7 +98,7 @@ def fem_threshold(axon: Axon, k: float, h: float, kappa: float = 1.0) -> tuple:
 
 def swell(problem: PoroProblem, dpi: float, increment: float = 0.25) -> int:
     """Bring the straight cell ``problem`` (built with a bath) to its drained equilibrium with the bath ``dpi``: drained
-    solves (one step of ``dt = 1e6``, Newton to the round-off of the residual) at steps of the bath of at most
+    solves (one step of ``dt = 1e6/min(1, ell)``, Newton to the round-off of the residual) at steps of the bath of at most
     ``increment``; the clock is left where it was.  Returns the number of solves."""
     if problem.bath is None:
         raise ValueError("swell needs a problem with a bath (PoroProblem(..., bath=0.0))")
@@ -167,7 +167,8 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
     ``dpi`` of a bath the axoplasm exchanges water with from ``t = 0+`` through the membrane of conductance ``membrane``
     (default ``PARAMETERS``'); ``t_end`` then defaults to at least 10 swelling times
     (``linear.consolidation.osmotic_swelling_time``) and 25 e-foldings of the swollen cell's growth after them,
-    ``dt_max`` to at most a tenth of a swelling time, ``stop_delta_r`` to ``OSMOTIC_STOP_DELTA_R``.  ``progress(t, observables)``
+    ``dt_max`` to at most a tenth of a swelling time (or ``t_end/2000`` if that is longer), ``stop_delta_r`` to
+    ``OSMOTIC_STOP_DELTA_R``.  ``progress(t, observables)``
     after every step."""
     if axon.poisson is None:
         raise ParameterError("poro needs the network's Poisson ratio (--poisson)")
@@ -257,7 +258,7 @@ def run_poro(axon: Axon, out, k: float | None = None, t_end: float | None = None
         if law is not None:
             dt_max = min(dt_max, 0.05 / law.rate)
         if swelling_time is not None:  # the swelling resolved, but not at the cost of 10^6 steps near a threshold
-            dt_max = min(dt_max, max(0.1 * swelling_time, t_end / 200.0))
+            dt_max = min(dt_max, max(0.1 * swelling_time, t_end / 2000.0))
     outer, restart, checkpoint = [problem.curve("outer")], None, checkpoint_path(folder.path, comm.rank)
     if resume and comm.allreduce(int(checkpoint.exists()), op=MPI.MIN):  # every process has its own
         with np.load(checkpoint) as saved:

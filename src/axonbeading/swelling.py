@@ -38,17 +38,19 @@ def _state(axon: Axon, mu) -> BaseState:
     return BaseState.of(axon, mu)
 
 
-def cortex_radial_stress(axon: Axon, a: float, mu=None) -> float:
-    """``sigma_rr`` of the cortex at its inner surface ``r = a rho`` when the core has swollen by ``a`` (see the
-    module): the cortex's radial equilibrium, integrated from its free outer surface (tension ``Gamma``)."""
+def cortex_radial_stress(axon: Axon, a: float, mu=None, R: float | None = None) -> float:
+    """``sigma_rr`` of the cortex at the reference radius ``R`` (default its inner surface ``rho``, ``r = a rho``) when
+    the core has swollen by ``a`` (see the module): the cortex's radial equilibrium, integrated from its free outer
+    surface (tension ``Gamma``)."""
     base = _state(axon, mu)
     rho, (B_RR, B_TT, _), s = base.rho, base.metric, (a * a - 1.0) * base.rho**2
+    R = rho if R is None else R
 
     def integrand(R):
         r2 = R * R + s
         return (B_TT * r2 / (R * R) - B_RR * R * R / r2) * R / r2
 
-    integral, _ = quad(integrand, rho, 1.0, epsabs=1e-14, epsrel=1e-12, limit=200)
+    integral = quad(integrand, R, 1.0, epsabs=1e-14, epsrel=1e-12, limit=200)[0] if R < 1.0 else 0.0
     return -base.gamma / math.sqrt(1.0 + s) - base.mu * integral
 
 

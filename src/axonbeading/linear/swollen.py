@@ -27,13 +27,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import quad
 from scipy.optimize import brentq, minimize_scalar
 
 from ..basestate import BaseState
 from ..constitutive import active_metric, lame_lambda
 from ..model import Axon, Mode
-from ..swelling import swollen_stretch
+from ..swelling import cortex_radial_stress, swollen_stretch
 from .collocation import FLOAT, _core_grid, _surface_rows, _tensor_layer, cheb, default_points
 
 __all__ = ["SOLVABLE", "OsmoticCriticalPoint", "osmotic_stability", "swollen_critical_point", "swollen_neutral_values",
@@ -44,20 +43,12 @@ SOLVABLE = ("dpi", "mu")
 
 
 def _cortex_multiplier(axon: Axon, mu: float, a: float, R: np.ndarray) -> np.ndarray:
-    """``q0(R) = mu (R/r)^2 B_RR - sigma_rr(R)`` at the nodes ``R`` of the swollen cortex (the module)."""
-    B_RR, B_TT, _ = active_metric(axon.lambda_theta, axon.lambda_z)
+    """``q0(R) = mu (R/r)^2 B_RR - sigma_rr(R)`` at the nodes ``R`` of the swollen cortex (the module;
+    ``swelling.cortex_radial_stress``)."""
+    B_RR = active_metric(axon.lambda_theta, axon.lambda_z)[0]
     s = (a * a - 1.0) * axon.rho**2
-
-    def g(x):
-        r2 = x * x + s
-        return (B_TT * r2 / (x * x) - B_RR * x * x / r2) * x / r2
-
-    out = []
-    for x in np.asarray(R, dtype=float):
-        integral = quad(g, x, 1.0, epsabs=1e-14, epsrel=1e-12, limit=200)[0] if x < 1.0 else 0.0
-        sigma = -axon.gamma / math.sqrt(1.0 + s) - mu * integral
-        out.append(mu * B_RR * x * x / (x * x + s) - sigma)
-    return np.array(out, dtype=FLOAT)
+    return np.array([mu * B_RR * x * x / (x * x + s) - cortex_radial_stress(axon, a, mu, x) for x in np.asarray(R, dtype=float)],
+                    dtype=FLOAT)
 
 
 def swollen_system(axon: Axon, mode: Mode, mu: float, dpi: float, n_core: int = 20, n_cortex: int | None = None) -> np.ndarray:
